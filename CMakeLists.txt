@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.20)
+project(fiberflow LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FF_NATIVE "Compile for the build machine (-march=native)" ON)
+option(FF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FF_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+add_compile_options(-Wall -Wextra)
+if(FF_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(FF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3 fftw3f)
+find_package(OpenMP REQUIRED)
+find_package(xsimd REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# FFTW's OpenMP libraries have no pkg-config file of their own.
+find_library(FFTW_OMP fftw3_omp REQUIRED)
+find_library(FFTWF_OMP fftw3f_omp REQUIRED)
+
+# The kernel library: header kernels plus the solver driver.
+add_library(ffcore STATIC
+  solver/scene.cpp
+  solver/torus.cpp
+  solver/fiber_file.cpp
+  solver/volume.cpp
+  solver/summary.cpp
+  solver/run.cpp)
+# xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
+target_include_directories(ffcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${xsimd_INCLUDE_DIRS})
+target_link_libraries(ffcore PUBLIC PkgConfig::FFTW ${FFTW_OMP} ${FFTWF_OMP}
+  OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+
+add_executable(fiberflow solver/main.cpp)
+target_link_libraries(fiberflow PRIVATE ffcore CLI11::CLI11)
+
+enable_testing()
+add_subdirectory(tests)
+if(FF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

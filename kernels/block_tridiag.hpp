@@ -1,0 +1,53 @@
+// Periodic block-tridiagonal 3x3 solve (76), reduced by (80)-(85) to four non-periodic solves
+// with shared coefficients and one 3x3 system.
+#pragma once
+#include <vector>
+
+#include "kernels/mat3.hpp"
+
+namespace ff::ref {
+
+template <class T>
+struct block_work {
+  std::vector<mat3<T>> E, Q;  // E_k = B'_k^-1 C_k;  Q_k first three columns of M_k
+  std::vector<vec3<T>> Y;     // Y_k last column of M_k
+  void resize(int np) {
+    E.resize(np);
+    Q.resize(np + 1);
+    Y.resize(np + 1);
+  }
+};
+
+// Solves -A_k Z_{k-1} + B_k Z_k - C_k Z_{k+1} = R_k, k = 0..np-1 modulo np (np >= 3).
+template <class T>
+void periodic_block_tridiag(int np, const mat3<T>* A, const mat3<T>* B, const mat3<T>* C,
+                            const vec3<T>* R, vec3<T>* Z, block_work<T>& w) {
+  // (80): -A_k M_{k-1} + B_k M_k - C_k M_{k+1} = (0|0|0|R_k), k = 1..np-1, M_0 = M_np = (I|0).
+  // Block LU forward sweep: M_k = g_k + E_k M_{k+1}, with g_0 = M_0 and E_0 = 0.
+  mat3<T> E_prev{}, gQ_prev = identity3<T>();
+  vec3<T> gY_prev{0, 0, 0};
+  for (int k = 1; k < np; ++k) {
+    const mat3<T> Binv = inverse(B[k] - A[k] * E_prev);
+    w.E[k] = Binv * C[k];
+    w.Q[k] = Binv * (A[k] * gQ_prev);
+    w.Y[k] = Binv * (R[k] + A[k] * gY_prev);
+    E_prev = w.E[k];
+    gQ_prev = w.Q[k];
+    gY_prev = w.Y[k];
+  }
+  // Back substitution from M_np = (I|0).
+  w.Q[np] = identity3<T>();
+  w.Y[np] = {0, 0, 0};
+  for (int k = np - 1; k >= 1; --k) {
+    w.Q[k] = w.Q[k] + w.E[k] * w.Q[k + 1];
+    w.Y[k] = w.Y[k] + w.E[k] * w.Y[k + 1];
+  }
+  // (85): (B_0 - A_0 Q_{np-1} - C_0 Q_1) alpha = R_0 + A_0 Y_{np-1} + C_0 Y_1
+  const mat3<T> S = B[0] - A[0] * w.Q[np - 1] - C[0] * w.Q[1];
+  const vec3<T> alpha = inverse(S) * (R[0] + A[0] * w.Y[np - 1] + C[0] * w.Y[1]);
+  // (81): Z_k = Q_k alpha + Y_k, and Z_0 = alpha.
+  Z[0] = alpha;
+  for (int k = 1; k < np; ++k) Z[k] = w.Q[k] * alpha + w.Y[k];
+}
+
+}  // namespace ff::ref

@@ -1,0 +1,32 @@
+// Fiber force density (34)-(38)/(56): f_k = (g(X_{k+1} - X_k) + g(X_{k-1} - X_k)) / ds.
+#pragma once
+#include "kernels/tension.hpp"
+#include "layout/fibers.hpp"
+
+namespace ff::ref {
+
+template <class T>
+vec3<T> point_of(const fiber_view<const T>& X, int k, int l) {
+  const index_t q = X.at(k, l);
+  return {X.x[q], X.y[q], X.z[q]};
+}
+
+// Force of closed fiber l (indices modulo np) into f; every real fiber when l < 0.
+template <class T>
+void fiber_force(const tension_law<T>& law, T ds, const fiber_view<const T>& X,
+                 const fiber_view<T>& f, int l = -1) {
+  const int l0 = l < 0 ? 0 : l, l1 = l < 0 ? X.nf : l + 1;
+  for (int fib = l0; fib < l1; ++fib)
+    for (int k = 0; k < X.np; ++k) {
+      const vec3<T> p = point_of(X, k, fib);
+      const vec3<T> next = point_of(X, (k + 1) % X.np, fib);
+      const vec3<T> prev = point_of(X, (k + X.np - 1) % X.np, fib);
+      const vec3<T> fk = (T(1) / ds) * (link_force(law, next - p, ds) + link_force(law, prev - p, ds));
+      const index_t q = f.at(k, fib);
+      f.x[q] = fk.x;
+      f.y[q] = fk.y;
+      f.z[q] = fk.z;
+    }
+}
+
+}  // namespace ff::ref

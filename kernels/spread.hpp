@@ -1,0 +1,32 @@
+// Spreading (42)/(48): F(x) += sum_k f_k delta_h(x - X_k) dq ds, the SCATTER of the paper.
+#pragma once
+#include "kernels/delta.hpp"
+#include "layout/fibers.hpp"
+
+namespace ff::ref {
+
+// f[s][p] already carries the quadrature weight dq ds; `scale` multiplies the result (dt/rho in
+// (49), 1 for a plain F). Only lattice planes k0 <= k < k1 are written.
+template <class T>
+void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, T scale,
+            const vec_view<T>& F, int k0 = 0, int k1 = -1) {
+  const grid_shape& g = F.g;
+  if (k1 < 0) k1 = g.n;
+  const T c0 = scale / (h * h * h);  // delta_h = phi phi phi / h^3
+  stencil<T> st;
+  for (int p = 0; p < X.count; ++p) {
+    point_stencil(kind, X.x[p], X.y[p], X.z[p], h, g.n, st);
+    const T fp[3] = {c0 * f[0][p], c0 * f[1][p], c0 * f[2][p]};
+    for (int c = 0; c < 4; ++c) {
+      if (st.k[c] < k0 || st.k[c] >= k1) continue;
+      for (int b = 0; b < 4; ++b)
+        for (int a = 0; a < 4; ++a) {
+          const T w = st.wx[a] * st.wy[b] * st.wz[c];
+          const index_t q = g.at(st.i[a], st.j[b], st.k[c]);
+          for (int s = 0; s < 3; ++s) F.c[s][q] += w * fp[s];
+        }
+    }
+  }
+}
+
+}  // namespace ff::ref

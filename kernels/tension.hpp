@@ -1,0 +1,62 @@
+// Stress-strain laws sigma (35), (58)-(61), the link force g (37)/(57) and its Jacobian G (67).
+#pragma once
+#include <cmath>
+
+#include "kernels/mat3.hpp"
+
+namespace ff {
+
+enum class law_kind { linear, quadratic, slack };
+
+// sigma(t) of the stretch t = |dX/ds|: tension per unit transverse length of a layer.
+//   linear:    k t              (zero rest length)
+//   quadratic: k t^2            (zero rest length, satisfies (58)-(61))
+//   slack:     k (t - t0)^2 for t > t0, else 0   (rest stretch t0: prestressed walls)
+template <class T>
+struct tension_law {
+  law_kind kind = law_kind::slack;
+  T k = 1;
+  T t0 = 0;
+  T sigma(T t) const {
+    switch (kind) {
+      case law_kind::linear: return k * t;
+      case law_kind::quadratic: return k * t * t;
+      default: return t > t0 ? k * (t - t0) * (t - t0) : T(0);
+    }
+  }
+  T dsigma(T t) const {
+    switch (kind) {
+      case law_kind::linear: return k;
+      case law_kind::quadratic: return T(2) * k * t;
+      default: return t > t0 ? T(2) * k * (t - t0) : T(0);
+    }
+  }
+};
+
+namespace ref {
+
+// (37): g(r) = r/|r| sigma(|r|/ds)
+template <class T>
+vec3<T> link_force(const tension_law<T>& law, vec3<T> r, T ds) {
+  const T len = norm(r);
+  if (len == T(0)) return {0, 0, 0};
+  return (law.sigma(len / ds) / len) * r;
+}
+
+// (67): G_ij = (delta_ij - r_i r_j/|r|^2) sigma/|r| + (r_i r_j/|r|^2) sigma'/ds; G(0) = sigma'(0)/ds I
+template <class T>
+mat3<T> link_jacobian(const tension_law<T>& law, vec3<T> r, T ds) {
+  const T len = norm(r);
+  if (len == T(0)) return (law.dsigma(T(0)) / ds) * identity3<T>();
+  const T t = len / ds;
+  const T across = law.sigma(t) / len, along = law.dsigma(t) / ds;
+  const T e[3] = {r.x / len, r.y / len, r.z / len};
+  mat3<T> G;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      G.a[i][j] = ((i == j ? T(1) : T(0)) - e[i] * e[j]) * across + e[i] * e[j] * along;
+  return G;
+}
+
+}  // namespace ref
+}  // namespace ff

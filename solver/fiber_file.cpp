@@ -1,0 +1,139 @@
+// Closed fibers from CSV: header fiber,x,y,z; rows of a fiber consecutive and in order.
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "solver/setup.hpp"
+
+namespace ff {
+namespace {
+
+struct raw_fiber {
+  long id;
+  std::vector<double> x, y, z;
+  double length = 0;
+};
+
+[[noreturn]] void bad(const std::string& file, long line, const std::string& what) {
+  throw input_error(file + ":" + std::to_string(line) + ": " + what);
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(" \t\r"), e = item.find_last_not_of(" \t\r");
+    out.push_back(b == std::string::npos ? "" : item.substr(b, e - b + 1));
+  }
+  if (!s.empty() && s.back() == ',') out.push_back("");
+  return out;
+}
+
+double number(const std::string& s, const std::string& file, long line, const char* col) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(s, &used);
+  } catch (...) {
+    used = 0;
+  }
+  if (s.empty() || used != s.size()) bad(file, line, std::string("column ") + col + " is not a number: '" + s + "'");
+  if (!std::isfinite(v)) bad(file, line, std::string("column ") + col + " is not finite");
+  return v;
+}
+
+void check_fiber(const raw_fiber& f, const std::string& file, long line) {
+  const size_t n = f.x.size();
+  if (n < 3) bad(file, line, "fiber " + std::to_string(f.id) + " has " + std::to_string(n) + " points (a closed fiber needs >= 3)");
+  for (size_t k = 0; k < n; ++k) {
+    const size_t k1 = (k + 1) % n;
+    if (f.x[k] == f.x[k1] && f.y[k] == f.y[k1] && f.z[k] == f.z[k1])
+      bad(file, line, "fiber " + std::to_string(f.id) + " repeats point " + std::to_string(k1) +
+                          (k1 == 0 ? " (the closing segment is implicit: do not repeat the first point)" : ""));
+  }
+}
+
+std::vector<raw_fiber> parse(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw input_error(file + ": cannot be read");
+  std::string s;
+  long line = 0;
+  std::vector<raw_fiber> fibers;
+  std::map<long, bool> seen;
+  while (std::getline(in, s)) {
+    ++line;
+    if (line == 1) {
+      if (split(s) != std::vector<std::string>{"fiber", "x", "y", "z"})
+        bad(file, 1, "header must be 'fiber,x,y,z'");
+      continue;
+    }
+    if (s.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const auto cols = split(s);
+    if (cols.size() != 4) bad(file, line, "expected 4 columns, found " + std::to_string(cols.size()));
+    std::size_t used = 0;
+    long id = -1;
+    try {
+      id = std::stol(cols[0], &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (cols[0].empty() || used != cols[0].size() || id < 0) bad(file, line, "fiber id must be an integer >= 0");
+    const double p[3] = {number(cols[1], file, line, "x"), number(cols[2], file, line, "y"),
+                         number(cols[3], file, line, "z")};
+    for (double v : p)
+      if (v < 0 || v > 1) bad(file, line, "point outside the unit box [0, 1]^3");
+    if (fibers.empty() || fibers.back().id != id) {
+      if (!fibers.empty()) check_fiber(fibers.back(), file, line - 1);
+      if (seen[id]) bad(file, line, "rows of fiber " + std::to_string(id) + " are not consecutive");
+      seen[id] = true;
+      fibers.push_back({id, {}, {}, {}});
+    }
+    fibers.back().x.push_back(p[0]), fibers.back().y.push_back(p[1]), fibers.back().z.push_back(p[2]);
+  }
+  if (fibers.empty()) bad(file, line, "no fibers in the file");
+  check_fiber(fibers.back(), file, line);
+  return fibers;
+}
+
+}  // namespace
+
+std::vector<group_init> read_fiber_file(const fiber_file_spec& spec) {
+  std::vector<raw_fiber> fibers = parse(spec.file);
+  std::vector<std::vector<const raw_fiber*>> groups;
+  for (auto& f : fibers) {
+    const size_t n = f.x.size();
+    for (size_t k = 0; k < n; ++k) {
+      const size_t k1 = (k + 1) % n;
+      f.length += std::hypot(f.x[k1] - f.x[k], f.y[k1] - f.y[k], f.z[k1] - f.z[k]);
+    }
+    bool placed = false;
+    for (auto& g : groups)
+      if (g[0]->x.size() == n && std::abs(g[0]->length - f.length) <= 1e-3 * g[0]->length) {
+        g.push_back(&f), placed = true;
+        break;
+      }
+    if (!placed) groups.push_back({&f});
+  }
+  std::vector<group_init> out;
+  for (const auto& members : groups) {
+    group_init g;
+    g.nf = int(members.size()), g.np = int(members[0]->x.size());
+    double L = 0;
+    for (const auto* f : members) L += f->length / g.nf;
+    g.ds = L / g.np;
+    g.dq = spec.spacing;
+    g.law = {spec.law, spec.stiffness, spec.rest_length};
+    g.x.resize(size_t(g.np) * g.nf), g.y.resize(g.x.size()), g.z.resize(g.x.size());
+    for (int l = 0; l < g.nf; ++l)
+      for (int k = 0; k < g.np; ++k) {
+        const size_t q = size_t(k) * g.nf + l;
+        g.x[q] = members[l]->x[k], g.y[q] = members[l]->y[k], g.z[q] = members[l]->z[k];
+      }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+}  // namespace ff

@@ -1,0 +1,307 @@
+// Scene parsing and validation: unknown keys, wrong types and out-of-range values are refused.
+#include "solver/scene.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+namespace ff {
+namespace {
+
+enum class ktype { integer, real, string };
+
+struct key_info {
+  const char* path;  // "fibers[].file" for keys inside [[fibers]] tables
+  ktype type;
+  const char* help;
+};
+
+const key_info schema[] = {
+    {"name", ktype::string, "scene name (default: the file's stem); output goes to out/<name>"},
+    {"scene", ktype::string, "\"torus\" (the paper's test problem) or \"fibers\" (CSV files)"},
+    {"grid", ktype::integer, "lattice points per axis N (even, >= 8); h = 1/N"},
+    {"steps", ktype::integer, "time steps to run (>= 1)"},
+    {"dt", ktype::real, "time step (> 0); default the paper's 2^-12 (64/N)^2"},
+    {"beta", ktype::real, "implicit-force parameter of (46) (>= 0; 0 = explicit); default dt"},
+    {"kernel", ktype::string, "delta function: \"cosine\" (40) or \"peskin4\""},
+    {"fluid.rho", ktype::real, "density (> 0), default 1"},
+    {"fluid.mu", ktype::real, "viscosity (> 0), default 0.125"},
+    {"newton.tol", ktype::real, "Newton stop: max residual / h (> 0); default 1e-10 double, 1e-5 float"},
+    {"newton.max_iter", ktype::integer, "Newton iterations before the step fails (>= 1), default 30"},
+    {"torus.major_radius", ktype::real, "R, default 0.25"},
+    {"torus.minor_radius", ktype::real, "r of the outer layer; default sqrt(2) n R / m (equilibrium pitch)"},
+    {"torus.m", ktype::integer, "short (poloidal) turns per fiber, default 3"},
+    {"torus.n", ktype::integer, "long (toroidal) turns per fiber, default 1"},
+    {"torus.wavenumber", ktype::integer, "bumps of the radius perturbation, default 3"},
+    {"torus.amplitude", ktype::real, "relative perturbation eps of the tube radius, default 0.05"},
+    {"torus.law", ktype::string, "tension law: \"linear\", \"quadratic\" or \"slack\" (default)"},
+    {"torus.stiffness", ktype::real, "k of the law (> 0), tension per unit transverse length"},
+    {"torus.rest_length", ktype::real, "slack law: rest stretch t0 (0 <= t0 < 2), default 0.9"},
+    {"torus.layer_gap", ktype::real, "distance between the layers in h, default 0.5"},
+    {"torus.spacing", ktype::real, "fiber and point spacing in h, default 0.5"},
+    {"fibers[].file", ktype::string, "CSV with header fiber,x,y,z (path relative to the scene)"},
+    {"fibers[].law", ktype::string, "\"linear\", \"quadratic\" or \"slack\""},
+    {"fibers[].stiffness", ktype::real, "k of the law (> 0)"},
+    {"fibers[].spacing", ktype::real, "transverse spacing dq of neighbouring fibers (> 0)"},
+    {"fibers[].rest_length", ktype::real, "slack law: rest stretch t0 (0 <= t0 < 2)"},
+};
+
+const key_info* find_key(const std::string& p) {
+  for (const auto& k : schema)
+    if (p == k.path) return &k;
+  return nullptr;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string display(std::string p) {  // fibers[].file -> fibers.file for messages
+  auto at = p.find("[]");
+  if (at != std::string::npos) p.erase(at, 2);
+  return p;
+}
+
+[[noreturn]] void unknown_key(const std::string& path) {
+  std::string best;
+  std::size_t bd = 1000;
+  for (const auto& k : schema) {
+    const std::size_t d = edit_distance(display(path), display(k.path));
+    if (d < bd) bd = d, best = display(k.path);
+  }
+  std::string msg = "unknown key '" + display(path) + "'";
+  if (bd <= 3) msg += " (did you mean '" + best + "'?)";
+  throw input_error(msg);
+}
+
+void check_type(const std::string& path, const toml::node& v, ktype t) {
+  const bool ok = (t == ktype::integer && v.is_integer()) ||
+                  (t == ktype::real && (v.is_floating_point() || v.is_integer())) ||
+                  (t == ktype::string && v.is_string());
+  if (!ok) {
+    const char* want = t == ktype::integer ? "an integer" : t == ktype::real ? "a number" : "a string";
+    throw input_error("key '" + display(path) + "' must be " + want);
+  }
+}
+
+void check_table(const toml::table& t, const std::string& prefix);
+
+void check_node(const std::string& path, const toml::node& v) {
+  if (const auto* sub = v.as_table()) return check_table(*sub, path + ".");
+  if (const auto* arr = v.as_array()) {
+    if (path != "fibers") unknown_key(path);
+    for (const auto& el : *arr) {
+      if (!el.is_table()) throw input_error("'fibers' must be an array of tables ([[fibers]])");
+      check_table(*el.as_table(), "fibers[].");
+    }
+    return;
+  }
+  const key_info* k = find_key(path);
+  if (!k) unknown_key(path);
+  check_type(path, v, k->type);
+}
+
+void check_table(const toml::table& t, const std::string& prefix) {
+  for (const auto& [key, v] : t) {
+    const std::string path = prefix + std::string(key.str());
+    if (v.is_table() && !find_key(path)) {
+      bool known_prefix = false;
+      for (const auto& k : schema) known_prefix |= std::string(k.path).rfind(path + ".", 0) == 0;
+      if (!known_prefix) unknown_key(path);
+    }
+    check_node(path, v);
+  }
+}
+
+// --set a.b=value: the value is parsed as TOML (numbers, strings, booleans), else a string.
+void apply_override(toml::table& root, const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0) throw input_error("--set expects key=value, got '" + kv + "'");
+  const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"v", value}};
+  }
+  toml::table* t = &root;
+  std::string rest = key;
+  for (auto dot = rest.find('.'); dot != std::string::npos; dot = rest.find('.')) {
+    const std::string part = rest.substr(0, dot);
+    rest = rest.substr(dot + 1);
+    if (part == "fibers") {  // fibers.<i>.key
+      auto* arr = t->get_as<toml::array>("fibers");
+      const auto dot2 = rest.find('.');
+      std::size_t idx = 0;
+      try {
+        idx = std::stoul(rest.substr(0, dot2));
+      } catch (...) {
+        throw input_error("--set " + key + ": expected fibers.<index>.<key>");
+      }
+      if (!arr || idx >= arr->size() || dot2 == std::string::npos)
+        throw input_error("--set " + key + ": no such [[fibers]] entry");
+      t = arr->get(idx)->as_table();
+      rest = rest.substr(dot2 + 1);
+      continue;
+    }
+    if (!t->contains(part)) t->insert(part, toml::table{});
+    t = t->get_as<toml::table>(part);
+    if (!t) throw input_error("--set " + key + ": '" + part + "' is not a table");
+  }
+  t->insert_or_assign(rest, *parsed.get("v"));
+}
+
+law_kind parse_law(const std::string& s, const std::string& where) {
+  if (s == "linear") return law_kind::linear;
+  if (s == "quadratic") return law_kind::quadratic;
+  if (s == "slack") return law_kind::slack;
+  throw input_error(where + ": unknown law '" + s + "' (linear, quadratic, slack)");
+}
+
+template <class T>
+T get_or(const toml::table& t, const std::string& dotted, T def) {
+  const toml::node_view<const toml::node> v = t.at_path(dotted);
+  if (!v) return def;
+  if constexpr (std::is_same_v<T, std::string>) return *v.value<std::string>();
+  else return *v.value<T>();
+}
+
+void require(bool ok, const std::string& msg) {
+  if (!ok) throw input_error(msg);
+}
+
+void check_law(law_kind law, double k, double t0, const std::string& where) {
+  require(std::isfinite(k) && k > 0, where + ".stiffness must be > 0");
+  require(law != law_kind::slack || (t0 >= 0 && t0 < 2), where + ".rest_length must be in [0, 2)");
+}
+
+void read_torus(const toml::table& t, torus_spec& s) {
+  s.major_radius = get_or(t, "torus.major_radius", s.major_radius);
+  s.minor_radius = get_or(t, "torus.minor_radius", s.minor_radius);
+  s.m = int(get_or<int64_t>(t, "torus.m", s.m));
+  s.n = int(get_or<int64_t>(t, "torus.n", s.n));
+  s.wavenumber = int(get_or<int64_t>(t, "torus.wavenumber", s.wavenumber));
+  s.amplitude = get_or(t, "torus.amplitude", s.amplitude);
+  s.law = parse_law(get_or<std::string>(t, "torus.law", "slack"), "torus.law");
+  s.stiffness = get_or(t, "torus.stiffness", s.stiffness);
+  s.rest_length = get_or(t, "torus.rest_length", s.rest_length);
+  s.layer_gap = get_or(t, "torus.layer_gap", s.layer_gap);
+  s.spacing = get_or(t, "torus.spacing", s.spacing);
+  require(s.major_radius > 0 && s.major_radius < 0.5, "torus.major_radius must be in (0, 0.5)");
+  require(s.m >= 1 && s.n >= 1, "torus.m and torus.n must be >= 1");
+  if (s.minor_radius == 0) s.minor_radius = std::sqrt(2.0) * s.n * s.major_radius / s.m;
+  require(s.minor_radius > 0 && s.minor_radius < s.major_radius,
+          "torus.minor_radius must be in (0, major_radius)");
+  require(s.wavenumber >= 0, "torus.wavenumber must be >= 0");
+  require(s.amplitude >= 0 && s.amplitude < 0.5, "torus.amplitude must be in [0, 0.5)");
+  require(s.layer_gap >= 0, "torus.layer_gap must be >= 0");
+  require(s.spacing > 0.05 && s.spacing <= 4, "torus.spacing must be in (0.05, 4]");
+  check_law(s.law, s.stiffness, s.rest_length, "torus");
+}
+
+void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& sc) {
+  const auto* arr = t.get_as<toml::array>("fibers");
+  require(arr && !arr->empty(), "a 'fibers' scene needs at least one [[fibers]] table");
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const auto& ft = *arr->get(i)->as_table();
+    const std::string where = "fibers[" + std::to_string(i) + "]";
+    fiber_file_spec f;
+    require(ft.contains("file"), where + ": missing key 'file'");
+    std::filesystem::path p = get_or<std::string>(ft, "file", "");
+    f.file = (p.is_absolute() ? p : dir / p).string();
+    require(std::filesystem::is_regular_file(f.file), where + ": file '" + f.file + "' not found");
+    require(ft.contains("law") && ft.contains("stiffness") && ft.contains("spacing"),
+            where + ": needs keys law, stiffness and spacing");
+    f.law = parse_law(get_or<std::string>(ft, "law", ""), where + ".law");
+    f.stiffness = get_or(ft, "stiffness", 0.0);
+    f.spacing = get_or(ft, "spacing", 0.0);
+    f.rest_length = get_or(ft, "rest_length", 0.0);
+    require(f.law != law_kind::slack || ft.contains("rest_length"),
+            where + ": the slack law needs rest_length");
+    require(std::isfinite(f.spacing) && f.spacing > 0, where + ".spacing must be > 0");
+    check_law(f.law, f.stiffness, f.rest_length, where);
+    sc.fibers.push_back(f);
+  }
+}
+
+void read_top(const toml::table& t, scene& sc) {
+  sc.kind = get_or<std::string>(t, "scene", "");
+  require(sc.kind == "torus" || sc.kind == "fibers",
+          sc.kind.empty() ? "missing key 'scene' (\"torus\" or \"fibers\")"
+                          : "unknown scene '" + sc.kind + "' (torus, fibers)");
+  sc.grid = int(get_or<int64_t>(t, "grid", sc.grid));
+  require(sc.grid >= 8 && sc.grid % 2 == 0, "grid must be even and >= 8, got " + std::to_string(sc.grid));
+  require(sc.grid <= 1024, "grid must be <= 1024, got " + std::to_string(sc.grid));
+  sc.steps = int(get_or<int64_t>(t, "steps", sc.steps));
+  require(sc.steps >= 1, "steps must be >= 1");
+  sc.dt = get_or(t, "dt", 0.0);
+  require(!t.contains("dt") || (std::isfinite(sc.dt) && sc.dt > 0), "dt must be > 0");
+  sc.beta = get_or(t, "beta", -1.0);
+  require(!t.contains("beta") || (std::isfinite(sc.beta) && sc.beta >= 0), "beta must be >= 0");
+  const std::string k = get_or<std::string>(t, "kernel", "cosine");
+  require(k == "cosine" || k == "peskin4", "unknown kernel '" + k + "' (cosine, peskin4)");
+  sc.kernel = k == "cosine" ? kernel_kind::cosine : kernel_kind::peskin4;
+  sc.rho = get_or(t, "fluid.rho", sc.rho);
+  sc.mu = get_or(t, "fluid.mu", sc.mu);
+  require(std::isfinite(sc.rho) && sc.rho > 0, "fluid.rho must be > 0");
+  require(std::isfinite(sc.mu) && sc.mu > 0, "fluid.mu must be > 0");
+  sc.newton_tol = get_or(t, "newton.tol", 0.0);
+  require(!t.at_path("newton.tol") || sc.newton_tol > 0, "newton.tol must be > 0");
+  sc.newton_max_iter = int(get_or<int64_t>(t, "newton.max_iter", sc.newton_max_iter));
+  require(sc.newton_max_iter >= 1, "newton.max_iter must be >= 1");
+}
+
+}  // namespace
+
+scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  namespace fs = std::filesystem;
+  require(fs::is_regular_file(path), "scene file '" + path + "' not found");
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << path << ":" << e.source().begin.line << ": " << e.description();
+    throw input_error(os.str());
+  }
+  for (const auto& kv : overrides) apply_override(t, kv);
+  check_table(t, "");
+  scene sc;
+  sc.name = get_or<std::string>(t, "name", fs::path(path).stem().string());
+  require(!sc.name.empty() && sc.name.find('/') == std::string::npos, "name must be a plain word");
+  read_top(t, sc);
+  if (sc.kind == "torus") read_torus(t, sc.torus);
+  else read_fibers(t, fs::absolute(path).parent_path(), sc);
+  if (sc.kind == "torus")
+    require(!t.contains("fibers"), "a torus scene takes no [[fibers]] tables");
+  else
+    require(!t.contains("torus"), "a fibers scene takes no [torus] table");
+  return sc;
+}
+
+std::string scene_keys_help() {
+  std::ostringstream os;
+  for (const auto& k : schema) os << "  " << display(k.path) << ": " << k.help << "\n";
+  return os.str();
+}
+
+const char* law_name(law_kind k) {
+  return k == law_kind::linear ? "linear" : k == law_kind::quadratic ? "quadratic" : "slack";
+}
+const char* kernel_name(kernel_kind k) { return k == kernel_kind::cosine ? "cosine" : "peskin4"; }
+
+}  // namespace ff

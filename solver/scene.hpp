@@ -1,0 +1,65 @@
+// Scenes: TOML files describing the fluid, the fibers and the run; checked before anything runs.
+#pragma once
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "kernels/delta.hpp"
+#include "kernels/tension.hpp"
+
+namespace ff {
+
+// Bad input: reported on one line, exit status 2.
+struct input_error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct torus_spec {
+  double major_radius = 0.25;  // R
+  double minor_radius = 0;     // r of the outer layer; 0: the equilibrium sqrt(2) n R / m
+  int m = 3, n = 1;            // poloidal and toroidal turns of a fiber before it closes
+  int wavenumber = 3;          // bumps of the perturbation r (1 - amplitude cos(wavenumber phi))
+  double amplitude = 0.05;
+  law_kind law = law_kind::slack;
+  double stiffness = 1600;
+  double rest_length = 0.9;    // slack law: rest stretch t0
+  double layer_gap = 0.5;      // between the two layers, in mesh widths h
+  double spacing = 0.5;        // between fibers in a layer and points on a fiber, in h
+};
+
+struct fiber_file_spec {
+  std::string file;  // resolved path
+  law_kind law = law_kind::linear;
+  double stiffness = 0;
+  double spacing = 0;      // dq: transverse spacing of neighbouring fibers
+  double rest_length = 0;  // slack law: rest stretch t0
+};
+
+struct scene {
+  std::string name, kind;  // kind: "torus" or "fibers"
+  int grid = 64;
+  int steps = 100;
+  double dt = 0;     // 0: the paper's scaling 2^-12 (64/N)^2
+  double beta = -1;  // < 0: the paper's scaling beta = dt
+  double rho = 1, mu = 0.125;
+  kernel_kind kernel = kernel_kind::cosine;
+  double newton_tol = 0;  // 0: by precision (1e-10 h in double, 1e-5 h in float)
+  int newton_max_iter = 30;
+  torus_spec torus;
+  std::vector<fiber_file_spec> fibers;
+  double h() const { return 1.0 / grid; }
+  double dt_or_default() const { return dt > 0 ? dt : paper_dt(grid); }
+  double beta_or_default() const { return beta >= 0 ? beta : dt_or_default(); }
+  static double paper_dt(int n) { return (1.0 / 4096) * (64.0 / n) * (64.0 / n); }
+};
+
+// Reads a scene file, applies `--set key=value` overrides, checks every key and value.
+scene load_scene(const std::string& path, const std::vector<std::string>& overrides);
+
+// The documented scene keys, one line each, for --help.
+std::string scene_keys_help();
+
+const char* law_name(law_kind k);
+const char* kernel_name(kernel_kind k);
+
+}  // namespace ff

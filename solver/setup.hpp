@@ -1,0 +1,35 @@
+// Initial fiber configurations, in double precision, before the solver takes them in.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "solver/scene.hpp"
+
+namespace ff {
+
+struct group_init {
+  int nf = 0, np = 0;
+  std::vector<double> x, y, z;  // point k of fiber l at k*nf + l
+  tension_law<double> law;
+  double ds = 0, dq = 0;  // reference spacing along the fibers and across them (Eq. 11)
+  int layer = -1;         // torus: 0 outer layer, 1 inner layer; -1 for other fibers
+  int wrap_shift = 0;     // layers: fiber nf (wrapped to 0) is fiber 0 with points shifted by this
+};
+
+// The paper's fiber-wound torus at lattice size N: two layers, helical fibers (m, n) of opposite
+// pitch, points evenly spaced by arc length, fiber l = fiber 0 turned about the torus axis.
+std::vector<group_init> build_torus(const torus_spec& t, int N);
+
+// Closed fibers from a CSV file (header fiber,x,y,z); fibers with the same point count and
+// length form one group.
+std::vector<group_init> read_fiber_file(const fiber_file_spec& f);
+
+// Volume enclosed by a layer's (fiber x point) quad mesh (divergence theorem on its triangles).
+double layer_volume(const group_init& g, const double* x, const double* y, const double* z,
+                    int ld);
+
+// Amplitude of the cos(w phi) mode of the tube radius of a layer about the torus centre line.
+double bump_amplitude(const torus_spec& t, const group_init& g, const double* x, const double* y,
+                      const double* z, int ld);
+
+}  // namespace ff

@@ -1,0 +1,9 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB FF_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(ff_tests ${FF_TESTS})
+target_link_libraries(ff_tests PRIVATE ffcore GTest::gtest_main)
+target_compile_definitions(ff_tests PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FF_BINARY="$<TARGET_FILE:fiberflow>")
+add_dependencies(ff_tests fiberflow)
+gtest_discover_tests(ff_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
