@@ -3,34 +3,81 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace ff {
 
+namespace {
+
+// Least squares of a on the basis (1, t, e^{-g t} cos w t, e^{-g t} sin w t); returns the
+// residual sum of squares.
+double fit_rss(const std::vector<double>& t, const std::vector<double>& a, int i0, double w,
+               double g) {
+  double M[4][5] = {};
+  for (size_t i = i0; i < a.size(); ++i) {
+    const double s = t[i] - t[i0], e = std::exp(-g * s);
+    const double b[4] = {1, s, e * std::cos(w * s), e * std::sin(w * s)};
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) M[r][c] += b[r] * b[c];
+      M[r][4] += b[r] * a[i];
+    }
+  }
+  double yy = 0;
+  for (size_t i = i0; i < a.size(); ++i) yy += a[i] * a[i];
+  double c[4];
+  for (int k = 0; k < 4; ++k) {  // Gaussian elimination with partial pivoting
+    int piv = k;
+    for (int r = k + 1; r < 4; ++r)
+      if (std::abs(M[r][k]) > std::abs(M[piv][k])) piv = r;
+    std::swap(M[k], M[piv]);
+    if (std::abs(M[k][k]) < 1e-300) return INFINITY;
+    for (int r = k + 1; r < 4; ++r) {
+      const double f = M[r][k] / M[k][k];
+      for (int cc = k; cc < 5; ++cc) M[r][cc] -= f * M[k][cc];
+    }
+  }
+  for (int k = 3; k >= 0; --k) {
+    c[k] = M[k][4];
+    for (int cc = k + 1; cc < 4; ++cc) c[k] -= M[k][cc] * c[cc];
+    c[k] /= M[k][k];
+  }
+  double fit = 0;  // rss = yy - c . (B^T a) for the least-squares solution
+  for (size_t i = i0; i < a.size(); ++i) {
+    const double s = t[i] - t[i0], e = std::exp(-g * s);
+    const double v = c[0] + c[1] * s + c[2] * e * std::cos(w * s) + c[3] * e * std::sin(w * s);
+    fit += (a[i] - v) * (a[i] - v);
+  }
+  (void)yy;
+  return fit;
+}
+
+}  // namespace
+
 std::optional<double> estimate_period(const std::vector<double>& t, const std::vector<double>& a) {
   const int n = int(a.size());
-  if (n < 8) return std::nullopt;
-  std::vector<int> ext{0};  // t = 0: the fluid starts at rest
-  for (int i = 1; i + 1 < n; ++i)
-    if ((a[i] - a[i - 1]) * (a[i + 1] - a[i]) < 0 || (a[i] == a[i - 1] && a[i + 1] != a[i]))
-      ext.push_back(i);
-  // Persistence: drop the adjacent pair of extrema closest in value while it is a wiggle.
-  const auto [lo, hi] = std::minmax_element(a.begin(), a.end());
-  const double thr = 0.1 * (*hi - *lo);
-  for (;;) {
-    int best = -1;
-    double bd = thr;
-    for (size_t j = 1; j + 1 < ext.size(); ++j) {
-      const double d = std::abs(a[ext[j]] - a[ext[j + 1]]);
-      if (d < bd) bd = d, best = int(j);
+  if (n < 16) return std::nullopt;
+  // Skip the start-up: fit from the first local extremum after t = 0.
+  int i0 = 1;
+  while (i0 + 1 < n && (a[i0] - a[i0 - 1]) * (a[i0 + 1] - a[i0]) > 0) ++i0;
+  if (n - i0 < 16) return std::nullopt;
+  const double span = t[n - 1] - t[i0];
+  double mean = 0, var = 0;
+  for (int i = i0; i < n; ++i) mean += a[i] / (n - i0);
+  for (int i = i0; i < n; ++i) var += (a[i] - mean) * (a[i] - mean);
+  double best = INFINITY, bestT = 0;
+  const int NT = 300, NG = 40;
+  for (int it = 0; it < NT; ++it) {
+    const double T = span * (0.5 + 3.5 * it / (NT - 1));  // periods from span/2 to 4 span
+    for (int ig = 0; ig < NG; ++ig) {
+      const double rss = fit_rss(t, a, i0, 2 * M_PI / T, 6.0 / span * ig / (NG - 1));
+      if (rss < best) best = rss, bestT = T;
     }
-    if (best < 0) break;
-    ext.erase(ext.begin() + best, ext.begin() + best + 2);
   }
-  // A last extremum that differs little from the one before is not yet a swing.
-  if (ext.size() >= 2 && std::abs(a[ext.back()] - a[ext[ext.size() - 2]]) < thr) ext.pop_back();
-  if (ext.size() < 2) return std::nullopt;
-  return 2 * (t[ext.back()] - t[ext.front()]) / double(ext.size() - 1);
+  // A period at the edge of the search or a poor fit is not a measured vibration.
+  if (!(best < 0.05 * var) || bestT <= span * 0.5 + 1e-12 || bestT >= 4 * span - 1e-12)
+    return std::nullopt;
+  return bestT;
 }
 
 void checksum::add(const void* p, std::size_t bytes) {

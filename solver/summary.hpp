@@ -8,9 +8,9 @@
 
 namespace ff {
 
-// Period of a damped oscillation a(t) that starts at rest (t = 0 is an extremum): twice the mean
-// spacing of its extrema, after wiggles smaller than a tenth of the range are dropped in pairs.
-// Null when no swing follows t = 0.
+// Period of a damped oscillation a(t): from the first extremum after t = 0 (the start-up is
+// skipped), a least-squares fit of c0 + c1 t + e^{-g t}(A cos wt + B sin wt) over a grid of
+// (w, g). Null when the best fit leaves more than 5% of the variance or lies at the search edge.
 std::optional<double> estimate_period(const std::vector<double>& t, const std::vector<double>& a);
 
 // FNV-1a 64-bit over raw bytes: the state checksum, bit-exact.
