@@ -21,8 +21,8 @@ struct torus_spec {
   int wavenumber = 3;          // bumps of the perturbation r (1 - amplitude cos(wavenumber phi))
   double amplitude = 0.05;
   law_kind law = law_kind::slack;
-  double stiffness = 1600;
-  double rest_length = 0.9;    // slack law: rest stretch t0
+  double stiffness = 3400;     // calibrated: period 0.0625 at 64^3 (scenes/torus.toml)
+  double rest_length = 0.93;   // slack law: rest stretch t0
   double layer_gap = 0.5;      // between the two layers, in mesh widths h
   double spacing = 0.5;        // between fibers in a layer and points on a fiber, in h
 };

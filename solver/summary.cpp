@@ -65,17 +65,22 @@ std::optional<double> estimate_period(const std::vector<double>& t, const std::v
   double mean = 0, var = 0;
   for (int i = i0; i < n; ++i) mean += a[i] / (n - i0);
   for (int i = i0; i < n; ++i) var += (a[i] - mean) * (a[i] - mean);
-  double best = INFINITY, bestT = 0;
-  const int NT = 300, NG = 40;
-  for (int it = 0; it < NT; ++it) {
-    const double T = span * (0.5 + 3.5 * it / (NT - 1));  // periods from span/2 to 4 span
-    for (int ig = 0; ig < NG; ++ig) {
-      const double rss = fit_rss(t, a, i0, 2 * M_PI / T, 6.0 / span * ig / (NG - 1));
-      if (rss < best) best = rss, bestT = T;
+  double best = INFINITY, bestT = 0, bestG = 0;
+  auto search = [&](double T0, double T1, double G0, double G1, int NT, int NG) {
+    for (int it = 0; it < NT; ++it) {
+      const double T = T0 + (T1 - T0) * it / (NT - 1);
+      for (int ig = 0; ig < NG; ++ig) {
+        const double g = std::max(0.0, G0 + (G1 - G0) * ig / (NG - 1));
+        const double rss = fit_rss(t, a, i0, 2 * M_PI / T, g);
+        if (rss < best) best = rss, bestT = T, bestG = g;
+      }
     }
-  }
+  };
+  search(0.5 * span, 4 * span, 0, 6 / span, 200, 30);  // periods from span/2 to 4 span
+  const double dT = 3.5 * span / 199, dG = 6 / span / 29;
+  search(bestT - 2 * dT, bestT + 2 * dT, bestG - 2 * dG, bestG + 2 * dG, 81, 41);
   // A period at the edge of the search or a poor fit is not a measured vibration.
-  if (!(best < 0.05 * var) || bestT <= span * 0.5 + 1e-12 || bestT >= 4 * span - 1e-12)
+  if (!(best < 0.05 * var) || bestT <= span * 0.5 + dT || bestT >= 4 * span - dT)
     return std::nullopt;
   return bestT;
 }

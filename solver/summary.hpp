@@ -15,7 +15,7 @@ std::optional<double> estimate_period(const std::vector<double>& t, const std::v
 
 // FNV-1a 64-bit over raw bytes: the state checksum, bit-exact.
 struct checksum {
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = 14695981039346656037ull;
   void add(const void* p, std::size_t bytes);
   std::string hex() const;
 };
