@@ -17,9 +17,15 @@ struct adi_coeffs {
 // z-lines), p the other one. Returns the first element; *stride is the step along the line.
 inline index_t line_start(const grid_shape& g, int axis, int o, int p, index_t* stride) {
   switch (axis) {
-    case 0: *stride = 1; return g.at(0, p, o);
-    case 1: *stride = g.sy; return g.at(p, 0, o);
-    default: *stride = g.sz; return g.at(p, o, 0);
+    case 0:
+      *stride = 1;
+      return g.at(0, p, o);
+    case 1:
+      *stride = g.sy;
+      return g.at(p, 0, o);
+    default:
+      *stride = g.sz;
+      return g.at(p, o, 0);
   }
 }
 
@@ -28,8 +34,8 @@ namespace ref {
 // Sweep along axis (0, 1, 2) for the lines with outer index o0 <= o < o1: z-planes k for the
 // x- and y-sweeps, rows j for the z-sweep. conv is u_axis^n. scratch holds 7n values.
 template <class T>
-void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u,
-               T* scratch, int o0 = 0, int o1 = -1) {
+void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, T* scratch,
+               int o0 = 0, int o1 = -1) {
   const grid_shape& g = u.g;
   const int n = g.n;
   if (o1 < 0) o1 = n;

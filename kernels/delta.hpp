@@ -60,6 +60,18 @@ void point_stencil(kernel_kind kind, T x, T y, T z, T h, int n, stencil<T>& st) 
   }
 }
 
+// Calls fn(w, q) for the 64 nodes q of the box with weight w = phi phi phi (39), skipping the
+// nodes outside lattice planes k0 <= k < k1.
+template <class T, class F>
+void for_box(const stencil<T>& st, const grid_shape& g, int k0, int k1, F&& fn) {
+  for (int c = 0; c < 4; ++c) {
+    if (st.k[c] < k0 || st.k[c] >= k1) continue;
+    for (int b = 0; b < 4; ++b)
+      for (int a = 0; a < 4; ++a)
+        fn(st.wx[a] * st.wy[b] * st.wz[c], g.at(st.i[a], st.j[b], st.k[c]));
+  }
+}
+
 // Plane index K of a point: it lies on or above plane K and below plane K+1.
 template <class T>
 int plane_index(T z, T h, int n) {

@@ -16,45 +16,31 @@ inline std::mutex& fftw_planner_mutex() {
 template <class T>
 struct fftw_api;
 
-template <>
-struct fftw_api<double> {
-  using plan = fftw_plan;
-  using cpx = fftw_complex;
-  // A 2D r2c (sign -1) or c2r (+1) transform of one n x n plane with real row stride sy.
-  static plan plan_plane(int n, int sy, double* r, std::complex<double>* c, bool forward,
-                         unsigned flags) {
-    int dims[2] = {n, n}, rem[2] = {n, sy}, cem[2] = {n, n / 2 + 1};
-    auto* cc = reinterpret_cast<cpx*>(c);
-    return forward ? fftw_plan_many_dft_r2c(2, dims, 1, r, rem, 1, 0, cc, cem, 1, 0, flags)
-                   : fftw_plan_many_dft_c2r(2, dims, 1, cc, cem, 1, 0, r, rem, 1, 0, flags);
-  }
-  static void r2c(plan p, double* r, std::complex<double>* c) {
-    fftw_execute_dft_r2c(p, r, reinterpret_cast<cpx*>(c));
-  }
-  static void c2r(plan p, std::complex<double>* c, double* r) {
-    fftw_execute_dft_c2r(p, reinterpret_cast<cpx*>(c), r);
-  }
-  static void destroy(plan p) { fftw_destroy_plan(p); }
-};
+// FFTW's double (fftw_) and float (fftwf_) APIs differ only in their prefix.
+#define FF_FFTW_API(T, P)                                                                     \
+  template <>                                                                                 \
+  struct fftw_api<T> {                                                                        \
+    using plan = P##_plan;                                                                    \
+    using cpx = P##_complex;                                                                  \
+    /* A 2D r2c (forward) or c2r transform of one n x n plane with real row stride sy. */     \
+    static plan plan_plane(int n, int sy, T* r, std::complex<T>* c, bool forward,             \
+                           unsigned flags) {                                                  \
+      int dims[2] = {n, n}, rem[2] = {n, sy}, cem[2] = {n, n / 2 + 1};                        \
+      auto* cc = reinterpret_cast<cpx*>(c);                                                   \
+      return forward ? P##_plan_many_dft_r2c(2, dims, 1, r, rem, 1, 0, cc, cem, 1, 0, flags)  \
+                     : P##_plan_many_dft_c2r(2, dims, 1, cc, cem, 1, 0, r, rem, 1, 0, flags); \
+    }                                                                                         \
+    static void r2c(plan p, T* r, std::complex<T>* c) {                                       \
+      P##_execute_dft_r2c(p, r, reinterpret_cast<cpx*>(c));                                   \
+    }                                                                                         \
+    static void c2r(plan p, std::complex<T>* c, T* r) {                                       \
+      P##_execute_dft_c2r(p, reinterpret_cast<cpx*>(c), r);                                   \
+    }                                                                                         \
+    static void destroy(plan p) { P##_destroy_plan(p); }                                      \
+  };
 
-template <>
-struct fftw_api<float> {
-  using plan = fftwf_plan;
-  using cpx = fftwf_complex;
-  static plan plan_plane(int n, int sy, float* r, std::complex<float>* c, bool forward,
-                         unsigned flags) {
-    int dims[2] = {n, n}, rem[2] = {n, sy}, cem[2] = {n, n / 2 + 1};
-    auto* cc = reinterpret_cast<cpx*>(c);
-    return forward ? fftwf_plan_many_dft_r2c(2, dims, 1, r, rem, 1, 0, cc, cem, 1, 0, flags)
-                   : fftwf_plan_many_dft_c2r(2, dims, 1, cc, cem, 1, 0, r, rem, 1, 0, flags);
-  }
-  static void r2c(plan p, float* r, std::complex<float>* c) {
-    fftwf_execute_dft_r2c(p, r, reinterpret_cast<cpx*>(c));
-  }
-  static void c2r(plan p, std::complex<float>* c, float* r) {
-    fftwf_execute_dft_c2r(p, reinterpret_cast<cpx*>(c), r);
-  }
-  static void destroy(plan p) { fftwf_destroy_plan(p); }
-};
+FF_FFTW_API(double, fftw)
+FF_FFTW_API(float, fftwf)
+#undef FF_FFTW_API
 
 }  // namespace ff

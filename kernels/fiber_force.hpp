@@ -21,7 +21,8 @@ void fiber_force(const tension_law<T>& law, T ds, const fiber_view<const T>& X,
       const vec3<T> p = point_of(X, k, fib);
       const vec3<T> next = point_of(X, (k + 1) % X.np, fib);
       const vec3<T> prev = point_of(X, (k + X.np - 1) % X.np, fib);
-      const vec3<T> fk = (T(1) / ds) * (link_force(law, next - p, ds) + link_force(law, prev - p, ds));
+      const vec3<T> fk =
+          (T(1) / ds) * (link_force(law, next - p, ds) + link_force(law, prev - p, ds));
       const index_t q = f.at(k, fib);
       f.x[q] = fk.x;
       f.y[q] = fk.y;

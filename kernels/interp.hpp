@@ -16,16 +16,9 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
   for (int p = 0; p < X.count; ++p) {
     point_stencil(kind, X.x[p], X.y[p], X.z[p], h, g.n, st);
     T acc[3] = {0, 0, 0};
-    for (int c = 0; c < 4; ++c) {
-      if (st.k[c] < k0 || st.k[c] >= k1) continue;
-      for (int b = 0; b < 4; ++b)
-        for (int a = 0; a < 4; ++a) {
-          // delta_h(x - X) h^3 = phi * phi * phi
-          const T w = st.wx[a] * st.wy[b] * st.wz[c];
-          const index_t q = g.at(st.i[a], st.j[b], st.k[c]);
-          for (int s = 0; s < 3; ++s) acc[s] += w * u.c[s][q];
-        }
-    }
+    for_box(st, g, k0, k1, [&](T w, index_t q) {  // delta_h(x - X) h^3 = w
+      for (int s = 0; s < 3; ++s) acc[s] += w * u.c[s][q];
+    });
     for (int s = 0; s < 3; ++s) U[s][p] += acc[s];
   }
 }

@@ -15,22 +15,34 @@ struct mat3 {
 };
 
 template <class T>
-vec3<T> operator+(vec3<T> p, vec3<T> q) { return {p.x + q.x, p.y + q.y, p.z + q.z}; }
+vec3<T> operator+(vec3<T> p, vec3<T> q) {
+  return {p.x + q.x, p.y + q.y, p.z + q.z};
+}
 template <class T>
-vec3<T> operator-(vec3<T> p, vec3<T> q) { return {p.x - q.x, p.y - q.y, p.z - q.z}; }
+vec3<T> operator-(vec3<T> p, vec3<T> q) {
+  return {p.x - q.x, p.y - q.y, p.z - q.z};
+}
 template <class T>
-vec3<T> operator*(T s, vec3<T> p) { return {s * p.x, s * p.y, s * p.z}; }
+vec3<T> operator*(T s, vec3<T> p) {
+  return {s * p.x, s * p.y, s * p.z};
+}
 template <class T>
-T dot(vec3<T> p, vec3<T> q) { return p.x * q.x + p.y * q.y + p.z * q.z; }
+T dot(vec3<T> p, vec3<T> q) {
+  return p.x * q.x + p.y * q.y + p.z * q.z;
+}
 template <class T>
 vec3<T> cross(vec3<T> p, vec3<T> q) {
   return {p.y * q.z - p.z * q.y, p.z * q.x - p.x * q.z, p.x * q.y - p.y * q.x};
 }
 template <class T>
-T norm(vec3<T> p) { return std::sqrt(dot(p, p)); }
+T norm(vec3<T> p) {
+  return std::sqrt(dot(p, p));
+}
 
 template <class T>
-mat3<T> identity3() { return {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}; }
+mat3<T> identity3() {
+  return {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+}
 
 template <class T>
 vec3<T> operator*(const mat3<T>& m, vec3<T> v) {

@@ -17,15 +17,9 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
   for (int p = 0; p < X.count; ++p) {
     point_stencil(kind, X.x[p], X.y[p], X.z[p], h, g.n, st);
     const T fp[3] = {c0 * f[0][p], c0 * f[1][p], c0 * f[2][p]};
-    for (int c = 0; c < 4; ++c) {
-      if (st.k[c] < k0 || st.k[c] >= k1) continue;
-      for (int b = 0; b < 4; ++b)
-        for (int a = 0; a < 4; ++a) {
-          const T w = st.wx[a] * st.wy[b] * st.wz[c];
-          const index_t q = g.at(st.i[a], st.j[b], st.k[c]);
-          for (int s = 0; s < 3; ++s) F.c[s][q] += w * fp[s];
-        }
-    }
+    for_box(st, g, k0, k1, [&](T w, index_t q) {
+      for (int s = 0; s < 3; ++s) F.c[s][q] += w * fp[s];
+    });
   }
 }
 

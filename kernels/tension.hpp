@@ -19,16 +19,22 @@ struct tension_law {
   T t0 = 0;
   T sigma(T t) const {
     switch (kind) {
-      case law_kind::linear: return k * t;
-      case law_kind::quadratic: return k * t * t;
-      default: return t > t0 ? k * (t - t0) * (t - t0) : T(0);
+      case law_kind::linear:
+        return k * t;
+      case law_kind::quadratic:
+        return k * t * t;
+      default:
+        return t > t0 ? k * (t - t0) * (t - t0) : T(0);
     }
   }
   T dsigma(T t) const {
     switch (kind) {
-      case law_kind::linear: return k;
-      case law_kind::quadratic: return T(2) * k * t;
-      default: return t > t0 ? T(2) * k * (t - t0) : T(0);
+      case law_kind::linear:
+        return k;
+      case law_kind::quadratic:
+        return T(2) * k * t;
+      default:
+        return t > t0 ? T(2) * k * (t - t0) : T(0);
     }
   }
 };
@@ -43,7 +49,8 @@ vec3<T> link_force(const tension_law<T>& law, vec3<T> r, T ds) {
   return (law.sigma(len / ds) / len) * r;
 }
 
-// (67): G_ij = (delta_ij - r_i r_j/|r|^2) sigma/|r| + (r_i r_j/|r|^2) sigma'/ds; G(0) = sigma'(0)/ds I
+// (67): G_ij = (delta_ij - r_i r_j/|r|^2) sigma/|r| + (r_i r_j/|r|^2) sigma'/ds; G(0) =
+// sigma'(0)/ds I
 template <class T>
 mat3<T> link_jacobian(const tension_law<T>& law, vec3<T> r, T ds) {
   const T len = norm(r);

@@ -23,9 +23,13 @@ struct aligned_allocator {
   }
   void deallocate(T* p, std::size_t) { std::free(p); }
   template <class U>
-  bool operator==(const aligned_allocator<U>&) const { return true; }
+  bool operator==(const aligned_allocator<U>&) const {
+    return true;
+  }
   template <class U>
-  bool operator!=(const aligned_allocator<U>&) const { return false; }
+  bool operator!=(const aligned_allocator<U>&) const {
+    return false;
+  }
 };
 
 template <class T>

@@ -39,19 +39,24 @@ double number(const std::string& s, const std::string& file, long line, const ch
   } catch (...) {
     used = 0;
   }
-  if (s.empty() || used != s.size()) bad(file, line, std::string("column ") + col + " is not a number: '" + s + "'");
+  if (s.empty() || used != s.size())
+    bad(file, line, std::string("column ") + col + " is not a number: '" + s + "'");
   if (!std::isfinite(v)) bad(file, line, std::string("column ") + col + " is not finite");
   return v;
 }
 
 void check_fiber(const raw_fiber& f, const std::string& file, long line) {
   const size_t n = f.x.size();
-  if (n < 3) bad(file, line, "fiber " + std::to_string(f.id) + " has " + std::to_string(n) + " points (a closed fiber needs >= 3)");
+  if (n < 3)
+    bad(file, line,
+        "fiber " + std::to_string(f.id) + " has " + std::to_string(n) +
+            " points (a closed fiber needs >= 3)");
   for (size_t k = 0; k < n; ++k) {
     const size_t k1 = (k + 1) % n;
     if (f.x[k] == f.x[k1] && f.y[k] == f.y[k1] && f.z[k] == f.z[k1])
-      bad(file, line, "fiber " + std::to_string(f.id) + " repeats point " + std::to_string(k1) +
-                          (k1 == 0 ? " (the closing segment is implicit: do not repeat the first point)" : ""));
+      bad(file, line,
+          "fiber " + std::to_string(f.id) + " repeats point " + std::to_string(k1) +
+              (k1 == 0 ? " (the closing segment is implicit: do not repeat the first point)" : ""));
   }
 }
 
@@ -71,7 +76,8 @@ std::vector<raw_fiber> parse(const std::string& file) {
     }
     if (s.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto cols = split(s);
-    if (cols.size() != 4) bad(file, line, "expected 4 columns, found " + std::to_string(cols.size()));
+    if (cols.size() != 4)
+      bad(file, line, "expected 4 columns, found " + std::to_string(cols.size()));
     std::size_t used = 0;
     long id = -1;
     try {
@@ -79,7 +85,8 @@ std::vector<raw_fiber> parse(const std::string& file) {
     } catch (...) {
       used = 0;
     }
-    if (cols[0].empty() || used != cols[0].size() || id < 0) bad(file, line, "fiber id must be an integer >= 0");
+    if (cols[0].empty() || used != cols[0].size() || id < 0)
+      bad(file, line, "fiber id must be an integer >= 0");
     const double p[3] = {number(cols[1], file, line, "x"), number(cols[2], file, line, "y"),
                          number(cols[3], file, line, "z")};
     for (double v : p)
@@ -90,7 +97,8 @@ std::vector<raw_fiber> parse(const std::string& file) {
       seen[id] = true;
       fibers.push_back({id, {}, {}, {}});
     }
-    fibers.back().x.push_back(p[0]), fibers.back().y.push_back(p[1]), fibers.back().z.push_back(p[2]);
+    fibers.back().x.push_back(p[0]), fibers.back().y.push_back(p[1]),
+        fibers.back().z.push_back(p[2]);
   }
   if (fibers.empty()) bad(file, line, "no fibers in the file");
   check_fiber(fibers.back(), file, line);

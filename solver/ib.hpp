@@ -40,8 +40,16 @@ class ib_solver {
 
  public:
   ib_solver(const step_config& cfg, const std::vector<group_init>& init)
-      : cfg_(cfg), h_(T(1) / cfg.n), dt_(T(cfg.dt)), g_(make_shape<T>(cfg.n)), u(g_), un_(g_),
-        rhs_(g_), p_(g_), poisson_(g_, h_), line_(7 * cfg.n) {
+      : cfg_(cfg),
+        h_(T(1) / cfg.n),
+        dt_(T(cfg.dt)),
+        g_(make_shape<T>(cfg.n)),
+        u(g_),
+        un_(g_),
+        rhs_(g_),
+        p_(g_),
+        poisson_(g_, h_),
+        line_(7 * cfg.n) {
     int total = 0;
     for (const auto& gi : init) {
       fiber_group<T> fg;
@@ -65,17 +73,17 @@ class ib_solver {
 
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
   int step() {
-    load_markers();                         // X^n and plane indices
-    interpolate();                          // (45): U^n = sum u^n delta_h(x - X^n) h^3
-    predict();                              // X0 = X^n + dt U^n
-    const int its = implicit_forces();      // (44)-(47), (55): f* by Newton
+    load_markers();                     // X^n and plane indices
+    interpolate();                      // (45): U^n = sum u^n delta_h(x - X^n) h^3
+    predict();                          // X0 = X^n + dt U^n
+    const int its = implicit_forces();  // (44)-(47), (55): f* by Newton
     if (its < 0) return its;
-    save_un();                              // u^n convects all three sweeps
-    spread_forces();                        // (48)-(49): u = u^n + dt/rho F*
-    for (int s = 0; s < 3; ++s) sweep(s);   // (50)
-    project();                              // (51)-(53)
-    interpolate();                          // (54): U = interp(u^{n+1}, X^n)
-    advance();                              // X^{n+1} = X^n + dt U
+    save_un();                             // u^n convects all three sweeps
+    spread_forces();                       // (48)-(49): u = u^n + dt/rho F*
+    for (int s = 0; s < 3; ++s) sweep(s);  // (50)
+    project();                             // (51)-(53)
+    interpolate();                         // (54): U = interp(u^{n+1}, X^n)
+    advance();                             // X^{n+1} = X^n + dt U
     return its;
   }
 
@@ -118,8 +126,7 @@ class ib_solver {
   void for_points(F&& fn) {
     for (auto& fg : groups)
       for (int k = 0; k < fg.X.np; ++k)
-        for (int l = 0; l < fg.X.nf; ++l)
-          fn(fg, fg.X.view().at(k, l), fg.offset + k * fg.X.nf + l);
+        for (int l = 0; l < fg.X.nf; ++l) fn(fg, fg.X.view().at(k, l), fg.offset + k * fg.X.nf + l);
   }
   void load_markers() {
     for_points([&](fiber_group<T>& fg, index_t q, int m) {

@@ -19,8 +19,8 @@ class progress {
     last_ = now;
     const double el = std::chrono::duration<double>(now - t0_).count();
     const double rate = step / (el > 0 ? el : 1e-9), eta = (total_ - step) / rate;
-    std::fprintf(stderr, "%sstep %d/%d  t=%.6f  %.1f steps/s  ETA %.0fs%s", tty_ ? "\r" : "",
-                 step, total_, step * dt_, rate, eta, tty_ ? "   " : "\n");
+    std::fprintf(stderr, "%sstep %d/%d  t=%.6f  %.1f steps/s  ETA %.0fs%s", tty_ ? "\r" : "", step,
+                 total_, step * dt_, rate, eta, tty_ ? "   " : "\n");
     std::fflush(stderr);
   }
   void finish() {

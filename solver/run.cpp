@@ -50,8 +50,10 @@ struct torus_probe {
 
 void write_row(std::ofstream& f, const diag_row& r) {
   auto num = [&](double v) {
-    if (std::isnan(v)) f << ",";
-    else f << "," << v;
+    if (std::isnan(v))
+      f << ",";
+    else
+      f << "," << v;
   };
   f << r.step;
   num(r.t), num(r.ke), num(r.div), num(r.vout), num(r.vin), num(r.vout - r.vin);
@@ -69,7 +71,8 @@ void check_memory(const scene& sc, std::size_t elem, std::size_t points) {
   const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
   if (need > 0.8 * have) {
     char buf[200];
-    std::snprintf(buf, sizeof buf, "grid %d needs about %.1f GiB, more than 80%% of this machine's %.1f GiB",
+    std::snprintf(buf, sizeof buf,
+                  "grid %d needs about %.1f GiB, more than 80%% of this machine's %.1f GiB",
                   sc.grid, need / (1 << 30), have / (1 << 30));
     throw input_error(buf);
   }
@@ -126,7 +129,8 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
     const int its = s.step();
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     if (its < 0) {
-      status = "unstable", message = "Newton did not converge for the fiber forces at step " + std::to_string(n);
+      status = "unstable",
+      message = "Newton did not converge for the fiber forces at step " + std::to_string(n);
       break;
     }
     its_max = std::max(its_max, its), done = n;
@@ -160,7 +164,8 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
     j["volume_change"] = {{"outer", rel_change(first.vout, last.vout)},
                           {"inner", rel_change(first.vin, last.vin)},
                           {"between", rel_change(first.vout - first.vin, last.vout - last.vin)}};
-    j["volumes_initial"] = {{"outer", first.vout}, {"inner", first.vin}, {"between", first.vout - first.vin}};
+    j["volumes_initial"] = {
+        {"outer", first.vout}, {"inner", first.vin}, {"between", first.vout - first.vin}};
     j["stiffness"] = sc.torus.stiffness, j["rest_length"] = sc.torus.rest_length;
   }
   double ke, umax;
@@ -171,12 +176,14 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
   const auto period = sc.kind == "torus" ? estimate_period(ts, bumps) : std::nullopt;
   j["period"] = period ? nlohmann::json(*period) : nlohmann::json(nullptr);
   j["state_checksum"] = state_checksum(s);
-  j["seconds_per_step"] = {{"median", median(times)},
-                           {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};
+  j["seconds_per_step"] = {
+      {"median", median(times)},
+      {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};
   j["peak_rss_mb"] = peak_rss_mb();
   std::ofstream(out / "summary.json") << j.dump(2) << "\n";
   if (status != "ok") {
-    std::cerr << "fiberflow: unstable: " << message << " (diagnostics so far in " << out.string() << ")\n";
+    std::cerr << "fiberflow: unstable: " << message << " (diagnostics so far in " << out.string()
+              << ")\n";
     return exit_unstable;
   }
   return exit_ok;
@@ -194,7 +201,8 @@ int run_command(const run_options& o) {
     scene sc = load_scene(o.scene, o.sets);
     if (out.empty()) out = fs::path("out") / sc.name;
     std::vector<group_init> init;
-    if (sc.kind == "torus") init = build_torus(sc.torus, sc.grid);
+    if (sc.kind == "torus")
+      init = build_torus(sc.torus, sc.grid);
     else
       for (const auto& f : sc.fibers)
         for (auto& g : read_fiber_file(f)) init.push_back(std::move(g));

@@ -29,16 +29,20 @@ const key_info schema[] = {
     {"kernel", ktype::string, "delta function: \"cosine\" (40) or \"peskin4\""},
     {"fluid.rho", ktype::real, "density (> 0), default 1"},
     {"fluid.mu", ktype::real, "viscosity (> 0), default 0.125"},
-    {"newton.tol", ktype::real, "Newton stop: max residual / h (> 0); default 1e-10 double, 1e-5 float"},
-    {"newton.max_iter", ktype::integer, "Newton iterations before the step fails (>= 1), default 30"},
+    {"newton.tol", ktype::real,
+     "Newton stop: max residual / h (> 0); default 1e-10 double, 1e-4 float"},
+    {"newton.max_iter", ktype::integer,
+     "Newton iterations before the step fails (>= 1), default 30"},
     {"torus.major_radius", ktype::real, "R, default 0.25"},
-    {"torus.minor_radius", ktype::real, "r of the outer layer; default sqrt(2) n R / m (equilibrium pitch)"},
+    {"torus.minor_radius", ktype::real,
+     "r of the outer layer; default sqrt(2) n R / m (equilibrium pitch)"},
     {"torus.m", ktype::integer, "short (poloidal) turns per fiber, default 3"},
     {"torus.n", ktype::integer, "long (toroidal) turns per fiber, default 1"},
     {"torus.wavenumber", ktype::integer, "bumps of the radius perturbation, default 3"},
     {"torus.amplitude", ktype::real, "relative perturbation eps of the tube radius, default 0.05"},
     {"torus.law", ktype::string, "tension law: \"linear\", \"quadratic\" or \"slack\" (default)"},
-    {"torus.stiffness", ktype::real, "k of the law (> 0), tension per unit transverse length; default 3400"},
+    {"torus.stiffness", ktype::real,
+     "k of the law (> 0), tension per unit transverse length; default 3400"},
     {"torus.rest_length", ktype::real, "slack law: rest stretch t0 (0 <= t0 < 2), default 0.93"},
     {"torus.layer_gap", ktype::real, "distance between the layers in h, default 0.5"},
     {"torus.spacing", ktype::real, "fiber and point spacing in h, default 0.5"},
@@ -93,7 +97,9 @@ void check_type(const std::string& path, const toml::node& v, ktype t) {
                   (t == ktype::real && (v.is_floating_point() || v.is_integer())) ||
                   (t == ktype::string && v.is_string());
   if (!ok) {
-    const char* want = t == ktype::integer ? "an integer" : t == ktype::real ? "a number" : "a string";
+    const char* want = t == ktype::integer ? "an integer"
+                       : t == ktype::real  ? "a number"
+                                           : "a string";
     throw input_error("key '" + display(path) + "' must be " + want);
   }
 }
@@ -130,7 +136,8 @@ void check_table(const toml::table& t, const std::string& prefix) {
 // --set a.b=value: the value is parsed as TOML (numbers, strings, booleans), else a string.
 void apply_override(toml::table& root, const std::string& kv) {
   const auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0) throw input_error("--set expects key=value, got '" + kv + "'");
+  if (eq == std::string::npos || eq == 0)
+    throw input_error("--set expects key=value, got '" + kv + "'");
   const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
   toml::table parsed;
   try {
@@ -176,8 +183,10 @@ template <class T>
 T get_or(const toml::table& t, const std::string& dotted, T def) {
   const toml::node_view<const toml::node> v = t.at_path(dotted);
   if (!v) return def;
-  if constexpr (std::is_same_v<T, std::string>) return *v.value<std::string>();
-  else return *v.value<T>();
+  if constexpr (std::is_same_v<T, std::string>)
+    return *v.value<std::string>();
+  else
+    return *v.value<T>();
 }
 
 void require(bool ok, const std::string& msg) {
@@ -244,7 +253,8 @@ void read_top(const toml::table& t, scene& sc) {
           sc.kind.empty() ? "missing key 'scene' (\"torus\" or \"fibers\")"
                           : "unknown scene '" + sc.kind + "' (torus, fibers)");
   sc.grid = int(get_or<int64_t>(t, "grid", sc.grid));
-  require(sc.grid >= 8 && sc.grid % 2 == 0, "grid must be even and >= 8, got " + std::to_string(sc.grid));
+  require(sc.grid >= 8 && sc.grid % 2 == 0,
+          "grid must be even and >= 8, got " + std::to_string(sc.grid));
   require(sc.grid <= 1024, "grid must be <= 1024, got " + std::to_string(sc.grid));
   sc.steps = int(get_or<int64_t>(t, "steps", sc.steps));
   require(sc.steps >= 1, "steps must be >= 1");
@@ -284,8 +294,10 @@ scene load_scene(const std::string& path, const std::vector<std::string>& overri
   sc.name = get_or<std::string>(t, "name", fs::path(path).stem().string());
   require(!sc.name.empty() && sc.name.find('/') == std::string::npos, "name must be a plain word");
   read_top(t, sc);
-  if (sc.kind == "torus") read_torus(t, sc.torus);
-  else read_fibers(t, fs::absolute(path).parent_path(), sc);
+  if (sc.kind == "torus")
+    read_torus(t, sc.torus);
+  else
+    read_fibers(t, fs::absolute(path).parent_path(), sc);
   if (sc.kind == "torus")
     require(!t.contains("fibers"), "a torus scene takes no [[fibers]] tables");
   else

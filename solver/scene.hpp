@@ -21,10 +21,10 @@ struct torus_spec {
   int wavenumber = 3;          // bumps of the perturbation r (1 - amplitude cos(wavenumber phi))
   double amplitude = 0.05;
   law_kind law = law_kind::slack;
-  double stiffness = 3400;     // calibrated: period 0.0625 at 64^3 (scenes/torus.toml)
-  double rest_length = 0.93;   // slack law: rest stretch t0
-  double layer_gap = 0.5;      // between the two layers, in mesh widths h
-  double spacing = 0.5;        // between fibers in a layer and points on a fiber, in h
+  double stiffness = 3400;    // calibrated: period 0.0625 at 64^3 (scenes/torus.toml)
+  double rest_length = 0.93;  // slack law: rest stretch t0
+  double layer_gap = 0.5;     // between the two layers, in mesh widths h
+  double spacing = 0.5;       // between fibers in a layer and points on a fiber, in h
 };
 
 struct fiber_file_spec {
@@ -43,7 +43,7 @@ struct scene {
   double beta = -1;  // < 0: the paper's scaling beta = dt
   double rho = 1, mu = 0.125;
   kernel_kind kernel = kernel_kind::cosine;
-  double newton_tol = 0;  // 0: by precision (1e-10 h in double, 1e-5 h in float)
+  double newton_tol = 0;  // 0: by precision (1e-10 h in double, 1e-4 h in float)
   int newton_max_iter = 30;
   torus_spec torus;
   std::vector<fiber_file_spec> fibers;

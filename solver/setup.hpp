@@ -25,8 +25,7 @@ std::vector<group_init> build_torus(const torus_spec& t, int N);
 std::vector<group_init> read_fiber_file(const fiber_file_spec& f);
 
 // Volume enclosed by a layer's (fiber x point) quad mesh (divergence theorem on its triangles).
-double layer_volume(const group_init& g, const double* x, const double* y, const double* z,
-                    int ld);
+double layer_volume(const group_init& g, const double* x, const double* y, const double* z, int ld);
 
 // Amplitude of the cos(w phi) mode of the tube radius of a layer about the torus centre line.
 double bump_amplitude(const torus_spec& t, const group_init& g, const double* x, const double* y,

@@ -67,7 +67,8 @@ group_init build_layer(const torus_spec& t, int N, double r, int sign, int layer
       const double rho = r * (1 - t.amplitude * std::cos(t.wavenumber * phi));
       const double w = t.major_radius + rho * std::cos(th);
       const size_t q = size_t(k) * g.nf + l;
-      g.x[q] = c + w * std::cos(phi), g.y[q] = c + w * std::sin(phi), g.z[q] = c + rho * std::sin(th);
+      g.x[q] = c + w * std::cos(phi), g.y[q] = c + w * std::sin(phi),
+      g.z[q] = c + rho * std::sin(th);
     }
   return g;
 }

@@ -34,7 +34,8 @@ double taylor_green_error(int n, int a, int b, double T) {
         field(steps * cfg.dt, i, j, l, ua, ub);
         const ff::index_t q = g.at(i, j, l);
         const int c = 3 - a - b;
-        err = std::max({err, std::abs(s.u[a][q] - ua), std::abs(s.u[b][q] - ub), std::abs(s.u[c][q])});
+        err = std::max(
+            {err, std::abs(s.u[a][q] - ua), std::abs(s.u[b][q] - ub), std::abs(s.u[c][q])});
       }
   return err;
 }

@@ -1,0 +1,138 @@
+// The fiberflow command: bad input exits 2 with one line, a blow-up exits 3 and says so.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct result {
+  int status;
+  std::string err;
+};
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / "ff_test_cli" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+result run(const std::string& args, const fs::path& dir) {
+  const std::string cmd = std::string(FF_BINARY) + " run " + args + " >" +
+                          (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
+  const int rc = std::system(cmd.c_str());
+  std::stringstream ss;
+  ss << std::ifstream(dir / "stderr").rdbuf();
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+const char* fibers_scene =
+    "scene = \"fibers\"\ngrid = 16\nsteps = 2\n[[fibers]]\nfile = \"ring.csv\"\n"
+    "law = \"linear\"\nstiffness = 1.0\nspacing = 0.03\n";
+
+std::string ring_csv(int np) {
+  std::ostringstream os;
+  os << "fiber,x,y,z\n";
+  for (int k = 0; k < np; ++k)
+    os << "0," << 0.5 + 0.2 * std::cos(2 * M_PI * k / np) << ","
+       << 0.5 + 0.2 * std::sin(2 * M_PI * k / np) << ",0.5\n";
+  return os.str();
+}
+
+// One line on stderr naming the problem, status 2, and DIR/error.txt holding that line.
+void expect_bad(const fs::path& dir, const std::string& args, const std::string& needle) {
+  const result r = run(args + " --out " + (dir / "out").string(), dir);
+  EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
+}
+
+TEST(Cli, UnknownKeyIsRefusedWithASuggestion) {
+  const fs::path d = scratch("unknown");
+  write(d / "s.toml", "scene = \"torus\"\ngrid = 32\nsteps = 2\n[fluid]\nmhu = 0.1\n");
+  expect_bad(d, (d / "s.toml").string(), "unknown key 'fluid.mhu' (did you mean 'fluid.mu'?)");
+  write(d / "t.toml", "grid = 32\nsteps = 2\nbogus_key = 1\nscene = \"torus\"\n");
+  expect_bad(d, (d / "t.toml").string(), "bogus_key");
+}
+
+TEST(Cli, BadGridsAndValues) {
+  const fs::path d = scratch("grid");
+  write(d / "s.toml", "scene = \"torus\"\ngrid = 32\nsteps = 2\n");
+  const std::string s = (d / "s.toml").string();
+  expect_bad(d, s + " --set grid=33", "grid must be even");
+  expect_bad(d, s + " --set grid=6", ">= 8");
+  expect_bad(d, s + " --set fluid.rho=-1", "fluid.rho");
+  expect_bad(d, s + " --set dt=0", "dt must be > 0");
+  expect_bad(d, s + " --set kernel=gauss", "unknown kernel");
+  expect_bad(d, s + " --set grid=\\\"big\\\"", "must be an integer");
+  expect_bad(d, s + " --set torus.law=hooke", "unknown law");
+  expect_bad(d, s + " --precision half", "--precision");
+}
+
+TEST(Cli, MissingFilesAreNamed) {
+  const fs::path d = scratch("missing");
+  expect_bad(d, (d / "nope.toml").string(), "not found");
+  write(d / "s.toml", fibers_scene);
+  expect_bad(d, (d / "s.toml").string(), "ring.csv' not found");
+}
+
+TEST(Cli, MalformedCsvNamesItsLine) {
+  const fs::path d = scratch("csv");
+  write(d / "s.toml", fibers_scene);
+  const std::string s = (d / "s.toml").string();
+  const std::string good = ring_csv(24);
+  write(d / "ring.csv", "fiber,x,y\n0,0.5,0.5\n");
+  expect_bad(d, s, "ring.csv:1: header");
+  write(d / "ring.csv", good + "0,0.5,abc,0.5\n");
+  expect_bad(d, s, "ring.csv:26: column y is not a number");
+  write(d / "ring.csv", good + "0,0.5,nan,0.5\n");
+  expect_bad(d, s, "ring.csv:26: column y is not finite");
+  write(d / "ring.csv", good + "0,0.5,1.5,0.5\n");
+  expect_bad(d, s, "ring.csv:26: point outside the unit box");
+  write(d / "ring.csv", "fiber,x,y,z\n0,0.5,0.5,0.5\n0,0.6,0.5,0.5\n");
+  expect_bad(d, s, "needs >= 3");
+  write(d / "ring.csv", good + "1,0.5,0.5\n");
+  expect_bad(d, s, "ring.csv:26: expected 4 columns");
+}
+
+TEST(Cli, AGoodFibersSceneRuns) {
+  const fs::path d = scratch("good");
+  write(d / "s.toml", fibers_scene);
+  write(d / "ring.csv", ring_csv(60));
+  const result r = run((d / "s.toml").string() + " --quiet --out " + (d / "out").string(), d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(std::ifstream(d / "out" / "summary.json"));
+  EXPECT_EQ(j["fibers"], 1);
+  EXPECT_EQ(j["fiber_points"], 60);
+  EXPECT_EQ(j["status"], "ok");
+}
+
+// A torus far too stiff for beta = dt at 32^3 blows up: status 3, "unstable", rows so far kept.
+TEST(Cli, BlowUpExitsThreeAndKeepsTheDiagnostics) {
+  const fs::path d = scratch("blowup");
+  const std::string scene = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
+  const result r =
+      run(scene + " --set grid=32 --set torus.stiffness=40000 --steps 60 --quiet --out " +
+              (d / "out").string(),
+          d);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("unstable"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(std::ifstream(d / "out" / "summary.json"));
+  EXPECT_EQ(j["status"], "unstable");
+  const int done = j["steps_completed"];
+  EXPECT_LT(done, 60);
+  std::ifstream csv(d / "out" / "diagnostics.csv");
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_GE(rows, 1 + done);  // header, step 0 .. the last good step
+}
+
+}  // namespace

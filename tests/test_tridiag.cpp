@@ -1,0 +1,146 @@
+// Periodic tridiagonal systems a_j x_{j-1} + b_j x_j + c_j x_{j+1} = d_j (j mod n) against a
+// dense Gaussian elimination, and the singular periodic Laplacian.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "kernels/tridiag.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+using namespace ff;
+using test::ld;
+using test::rel_tol;
+
+template <class T>
+struct periodic_system {
+  int n;
+  std::vector<T> a, b, c, work;
+  explicit periodic_system(int nn) : n(nn), a(nn), b(nn), c(nn), work(3 * nn) {}
+  test::dense matrix() const {
+    test::dense m(n);
+    for (int j = 0; j < n; ++j) {
+      m(j, test::pmod(j - 1, n)) += a[j];
+      m(j, j) += b[j];
+      m(j, test::pmod(j + 1, n)) += c[j];
+    }
+    return m;
+  }
+  void factor(bool singular = false) {
+    ref::periodic_tridiag_factor(n, a.data(), b.data(), c.data(), work.data(), singular);
+  }
+  std::vector<T> solve(std::vector<T> d) const {
+    ref::periodic_tridiag_solve(n, a.data(), c.data(), work.data(), d.data());
+    return d;
+  }
+};
+
+// Strictly diagonally dominant with margin in [0.5, 1.5], either sign on the diagonal.
+template <class T>
+periodic_system<T> random_dominant(int n, test::rng& g) {
+  periodic_system<T> s(n);
+  for (int j = 0; j < n; ++j) {
+    s.a[j] = T(test::uniform(g, -1, 1));
+    s.c[j] = T(test::uniform(g, -1, 1));
+    const double sign = test::uniform(g, 0, 1) < 0.3 ? -1 : 1;
+    s.b[j] = T(sign * (std::abs(s.a[j]) + std::abs(s.c[j]) + test::uniform(g, 0.5, 1.5)));
+  }
+  return s;
+}
+
+// The ADI line (50): a = -nu - gamma w, b = 1 + 2 nu, c = -nu + gamma w, |gamma w| < nu.
+template <class T>
+periodic_system<T> adi_line(int n, double nu, test::rng& g) {
+  periodic_system<T> s(n);
+  for (int j = 0; j < n; ++j) {
+    const double gw = test::uniform(g, -0.9, 0.9) * nu;
+    s.a[j] = T(-nu - gw), s.b[j] = T(1 + 2 * nu), s.c[j] = T(-nu + gw);
+  }
+  return s;
+}
+
+template <class T>
+std::vector<T> random_vector(int n, test::rng& g) {
+  std::vector<T> d(n);
+  for (auto& v : d) v = T(test::uniform(g, -1, 1));
+  return d;
+}
+
+template <class T>
+void expect_matches_dense(const periodic_system<T>& s, test::rng& g, double tol) {
+  const test::dense m = s.matrix();
+  for (int rhs = 0; rhs < 4; ++rhs) {  // one factorization, several right-hand sides
+    const std::vector<T> d = random_vector<T>(s.n, g);
+    const std::vector<T> x = s.solve(d);
+    const std::vector<ld> want = test::dense_solve(m, std::vector<ld>(d.begin(), d.end()));
+    EXPECT_LT(test::max_diff(x, want) / test::max_abs(want), tol) << "n = " << s.n << " rhs " << rhs;
+  }
+}
+
+template <class T>
+class TridiagTest : public ::testing::Test {};
+using real_types = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(TridiagTest, real_types);
+
+TYPED_TEST(TridiagTest, DiagonallyDominantMatchesDenseSolve) {
+  using T = TypeParam;
+  test::rng g(1);
+  for (int n : {3, 4, 5, 17, 64}) {
+    periodic_system<T> s = random_dominant<T>(n, g);
+    s.factor();
+    expect_matches_dense(s, g, rel_tol<T>());
+  }
+}
+
+// Well conditioned: the symmetric part is at least I, the norm at most 1 + 4 nu.
+TYPED_TEST(TridiagTest, AdiLinesMatchDenseSolve) {
+  using T = TypeParam;
+  test::rng g(2);
+  for (int n : {3, 4, 5, 17, 64})
+    for (double nu : {0.1, 2.0}) {
+      periodic_system<T> s = adi_line<T>(n, nu, g);
+      s.factor();
+      expect_matches_dense(s, g, rel_tol<T>());
+    }
+}
+
+// a = c = 1, b = -2 (the periodic 1D Laplacian, null space = constants), zero-sum data: the
+// result satisfies every equation, and up to a constant it is the zero-mean dense solution.
+TYPED_TEST(TridiagTest, SingularPeriodicLaplacian) {
+  using T = TypeParam;
+  test::rng g(3);
+  for (int n : {3, 4, 5, 17, 64}) {
+    periodic_system<T> s(n);
+    std::fill(s.a.begin(), s.a.end(), T(1));
+    std::fill(s.b.begin(), s.b.end(), T(-2));
+    std::fill(s.c.begin(), s.c.end(), T(1));
+    s.factor(true);
+    for (int rhs = 0; rhs < 3; ++rhs) {
+      std::vector<T> d = random_vector<T>(n, g);
+      ld mean = 0;
+      for (T v : d) mean += v;
+      for (T& v : d) v = T(v - mean / n);
+      const std::vector<T> x = s.solve(d);
+      const std::vector<ld> r = test::dense_matvec(s.matrix(), std::vector<ld>(x.begin(), x.end()));
+      const double scale = 4 * test::max_abs(x) + test::max_abs(d);
+      EXPECT_LT(test::max_diff(r, d) / scale, rel_tol<T>()) << "n = " << n;
+      // zero-mean reference: rows 1..n-1 of the Laplacian and the row sum_j x_j = 0
+      test::dense m = s.matrix();
+      std::vector<ld> b(d.begin(), d.end());
+      for (int j = 0; j < n; ++j) m(0, j) = 1;
+      b[0] = 0;
+      const std::vector<ld> want = test::dense_solve(m, b);
+      ld xm = 0;
+      for (T v : x) xm += v;
+      std::vector<ld> xc(x.begin(), x.end());
+      for (ld& v : xc) v -= xm / n;
+      // forward error <= cond * backward error; cond = 1 / sin^2(pi/n) on the zero-mean space
+      const double cond = 1 / std::pow(std::sin(M_PI / n), 2);
+      EXPECT_LT(test::max_diff(xc, want) / test::max_abs(want), 64 * test::eps<T>() * cond)
+          << "n = " << n;
+    }
+  }
+}
+
+}  // namespace
