@@ -97,7 +97,8 @@ double solve_error(const block_system<T>& s, test::rng& g) {
   ref::periodic_block_tridiag(s.np, s.A.data(), s.B.data(), s.C.data(), R.data(), Z.data(), w);
   const std::vector<ld> want = test::dense_solve(s.matrix(), r);
   std::vector<ld> got(3 * s.np);
-  for (int k = 0; k < s.np; ++k) got[3 * k] = Z[k].x, got[3 * k + 1] = Z[k].y, got[3 * k + 2] = Z[k].z;
+  for (int k = 0; k < s.np; ++k)
+    got[3 * k] = Z[k].x, got[3 * k + 1] = Z[k].y, got[3 * k + 2] = Z[k].z;
   return test::max_diff(got, want) / test::max_abs(want);
 }
 

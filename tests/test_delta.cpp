@@ -92,7 +92,9 @@ TYPED_TEST(DeltaTest, SupportSymmetryAndValues) {
     }
     for (T r : shifts<T>()) {
       EXPECT_EQ(ref::phi(kind, r), ref::phi(kind, -r)) << r;
-      if (std::abs(r) < T(1.999)) EXPECT_GT(ref::phi(kind, r), T(0)) << r;
+      if (std::abs(r) < T(1.999)) {
+        EXPECT_GT(ref::phi(kind, r), T(0)) << r;
+      }
     }
     EXPECT_NEAR(ref::phi(kind, T(0)), 0.5, rel_tol<T>());
     EXPECT_NEAR(ref::phi(kind, T(1)), 0.25, rel_tol<T>());
@@ -112,8 +114,7 @@ TYPED_TEST(DeltaTest, AxisWeightsAreTheKernelAtTheFourNodes) {
       const int i0 = ref::axis_weights(kind, x, w);
       ASSERT_EQ(i0, int(std::floor(double(x))) - 1) << x;
       const double xd = double(x);
-      for (int j = 0; j < 4; ++j)
-        EXPECT_NEAR(w[j], ref::phi(kind, xd - (i0 + j)), rel_tol<T>());
+      for (int j = 0; j < 4; ++j) EXPECT_NEAR(w[j], ref::phi(kind, xd - (i0 + j)), rel_tol<T>());
       // the nodes just outside the four carry no weight
       EXPECT_EQ(ref::phi(kind, xd - (i0 - 1)), 0.0) << x;
       EXPECT_EQ(ref::phi(kind, xd - (i0 + 4)), 0.0) << x;
@@ -142,12 +143,13 @@ TYPED_TEST(DeltaTest, PointStencilWrapsPeriodically) {
   using T = TypeParam;
   const int n = 16;
   const T h = T(1) / T(n);
-  const std::vector<T> coords = {T(0),     T(1e-4),  h / 2,    h,     T(2) * h, T(1) - T(1e-4),
-                                 T(1) - h, T(-0.01), -T(1.5) * h, T(1), T(1.02),  T(2.3),
-                                 T(-1.3),  T(0.5)};
+  const std::vector<T> coords = {T(0),           T(1e-4),  h / 2,    h,           T(2) * h,
+                                 T(1) - T(1e-4), T(1) - h, T(-0.01), -T(1.5) * h, T(1),
+                                 T(1.02),        T(2.3),   T(-1.3),  T(0.5)};
   for (auto kind : kinds)
     for (std::size_t p = 0; p < coords.size(); ++p) {
-      const T x = coords[p], y = coords[(p + 3) % coords.size()], z = coords[(p + 7) % coords.size()];
+      const T x = coords[p], y = coords[(p + 3) % coords.size()],
+              z = coords[(p + 7) % coords.size()];
       ref::stencil<T> st;
       ref::point_stencil(kind, x, y, z, h, n, st);
       expect_periodic_axis(kind, x, h, n, st.i, st.wx);

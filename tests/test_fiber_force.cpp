@@ -89,7 +89,8 @@ TEST(FiberForce, LinkJacobianMatchesFiniteDifferences) {
       for (int j = 0; j < 3; ++j) {
         vec3<double> rp = r, rm = r;
         (&rp.x)[j] += d, (&rm.x)[j] -= d;
-        const vec3<double> col = (1 / (2 * d)) * (ref::link_force(law, rp, ds) - ref::link_force(law, rm, ds));
+        const vec3<double> col =
+            (1 / (2 * d)) * (ref::link_force(law, rp, ds) - ref::link_force(law, rm, ds));
         for (int i = 0; i < 3; ++i) {
           err = std::max(err, std::abs(G.a[i][j] - (&col.x)[i]));
           size = std::max(size, std::abs(G.a[i][j]));
@@ -112,7 +113,8 @@ TEST(FiberForce, LinkJacobianEigenstructure) {
     for (const auto& r : sample_links(ds, g)) {
       const mat3<double> G = ref::link_jacobian(law, r, ds);
       const double len = norm(r), t = len / ds;
-      const double along = double(test::dsigma_of(law, t) / ds), across = double(test::sigma_of(law, t) / len);
+      const double along = double(test::dsigma_of(law, t) / ds),
+                   across = double(test::sigma_of(law, t) / len);
       const double scale = std::max(along, across) + 1e-300;
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) EXPECT_NEAR(G.a[i][j], G.a[j][i], 1e-15 * scale);
@@ -155,11 +157,12 @@ TEST(FiberForce, RegularPolygonClosedForm) {
         for (int k = 0; k < np; ++k) test::set_point(X, k, test::circle_point(c, a, k, np));
         for (const auto& law : test::all_laws(5.0)) {
           const fiber_block<double> f = forces_of(law, ds, X);
-          const double mag = double(2 * test::sigma_of(law, ld(L) / ds) * std::sin(M_PI / np) / ds);
+          const double sig = double(test::sigma_of(law, ld(L) / ds));
+          const double mag = 2 * sig * std::sin(M_PI / np) / ds;
+          const double tol = test::polygon_tolerance(law, L / ds, L, norm(c) + a, np);
           for (int k = 0; k < np; ++k) {
-            const vec3<double> inward = (-1 / a) * (test::get_point(X, k) - c);
-            const vec3<double> want = mag * inward;
-            EXPECT_LT(norm(test::get_point(f, k) - want), 1e-12 * (mag + 1e-300) + 1e-300)
+            const vec3<double> want = (-mag / a) * (test::get_point(X, k) - c);
+            EXPECT_LE(norm(test::get_point(f, k) - want), tol * mag)
                 << "np " << np << " law " << int(law.kind) << " stretch " << stretch;
           }
         }

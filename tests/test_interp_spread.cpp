@@ -92,7 +92,8 @@ class InterpSpreadTest : public ::testing::Test {};
 using real_types = ::testing::Types<float, double>;
 TYPED_TEST_SUITE(InterpSpreadTest, real_types);
 
-// sum_p f_p . U_p == sum_x u(x) . F(x) h^3, relative to sum_p |f_p|_1 max|u| (a bound of each side).
+// sum_p f_p . U_p == sum_x u(x) . F(x) h^3, relative to sum_p |f_p|_1 max|u| (a bound of each
+// side).
 TYPED_TEST(InterpSpreadTest, PowerIdentity) {
   using T = TypeParam;
   for (int n : {8, 12})
@@ -198,7 +199,8 @@ TYPED_TEST(InterpSpreadTest, InterpPlaneRangesAddUp) {
     cloud<T> part = full;
     for (const auto& cuts : std::vector<std::vector<int>>{{0, 1, n}, {0, 5, n}, {0, 2, 5, 7, n}}) {
       part.clear_U();
-      for (std::size_t r = 0; r + 1 < cuts.size(); ++r) run_interp(kind, u, part, cuts[r], cuts[r + 1]);
+      for (std::size_t r = 0; r + 1 < cuts.size(); ++r)
+        run_interp(kind, u, part, cuts[r], cuts[r + 1]);
       for (int s = 0; s < 3; ++s)
         EXPECT_LT(test::max_diff(part.U[s], full.U[s]), rel_tol<T>() * max_abs_field(u));
     }
@@ -224,6 +226,36 @@ TYPED_TEST(InterpSpreadTest, SpreadPlaneRangesAddUp) {
       EXPECT_LT(lattice_diff(part, full), rel_tol<T>() * max_abs_field(full)) << cut;
     }
   }
+}
+
+// One point's spread field is the tensor product of the periodized 1D kernels:
+// F(i,j,k) h^3 = f Phi(x/h - i) Phi(y/h - j) Phi(z/h - k), Phi(r) = sum_m phi(r - m n).
+TYPED_TEST(InterpSpreadTest, SpreadIsTensorProductOfPeriodicKernels) {
+  using T = TypeParam;
+  const int n = 8;
+  auto Phi = [&](kernel_kind kind, double r) {
+    double s = 0;
+    for (int m = -3; m <= 3; ++m) s += ref::phi(kind, r - m * n);
+    return s;
+  };
+  test::rng g(40);
+  cloud<T> all = make_cloud<T>(n, g);
+  for (auto kind : kinds)
+    for (std::size_t p = 60; p < all.x.size(); p += 5) {  // the points near faces and on nodes
+      cloud<T> one;
+      one.add(all.x[p], all.y[p], all.z[p], g);
+      vec_field<T> F(make_shape<T>(n));
+      run_spread(kind, one, F);
+      for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            const double w = Phi(kind, n * double(one.x[0]) - i) *
+                             Phi(kind, n * double(one.y[0]) - j) *
+                             Phi(kind, n * double(one.z[0]) - k);
+            for (int s = 0; s < 3; ++s)
+              EXPECT_NEAR(F[s][F.g.at(i, j, k)] / (n * n * n), one.f[s][0] * w, rel_tol<T>());
+          }
+    }
 }
 
 // The same lattice values in a padded and an unpadded layout give the same results, and spreading

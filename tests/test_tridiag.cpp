@@ -74,7 +74,8 @@ void expect_matches_dense(const periodic_system<T>& s, test::rng& g, double tol)
     const std::vector<T> d = random_vector<T>(s.n, g);
     const std::vector<T> x = s.solve(d);
     const std::vector<ld> want = test::dense_solve(m, std::vector<ld>(d.begin(), d.end()));
-    EXPECT_LT(test::max_diff(x, want) / test::max_abs(want), tol) << "n = " << s.n << " rhs " << rhs;
+    EXPECT_LT(test::max_diff(x, want) / test::max_abs(want), tol)
+        << "n = " << s.n << " rhs " << rhs;
   }
 }
 

@@ -112,17 +112,23 @@ void fill_random(scalar_field<T>& p, rng& g) {
 
 inline ld sigma_of(const tension_law<double>& law, ld t) {
   switch (law.kind) {
-    case law_kind::linear: return law.k * t;
-    case law_kind::quadratic: return law.k * t * t;
-    default: return t > law.t0 ? law.k * (t - law.t0) * (t - law.t0) : 0;
+    case law_kind::linear:
+      return law.k * t;
+    case law_kind::quadratic:
+      return law.k * t * t;
+    default:
+      return t > law.t0 ? law.k * (t - law.t0) * (t - law.t0) : 0;
   }
 }
 
 inline ld dsigma_of(const tension_law<double>& law, ld t) {
   switch (law.kind) {
-    case law_kind::linear: return law.k;
-    case law_kind::quadratic: return 2 * law.k * t;
-    default: return t > law.t0 ? 2 * law.k * (t - law.t0) : 0;
+    case law_kind::linear:
+      return law.k;
+    case law_kind::quadratic:
+      return 2 * law.k * t;
+    default:
+      return t > law.t0 ? 2 * law.k * (t - law.t0) : 0;
   }
 }
 
@@ -157,8 +163,10 @@ inline fiber_block<double> random_closed_fiber(int np, rng& g) {
   const double tilt = uniform(g, 0.2, 0.8);
   for (int k = 0; k < np; ++k) {
     const double th = 2 * M_PI * k / np;
-    const vec3<double> ring{std::cos(th), std::sin(th) * std::cos(tilt), std::sin(th) * std::sin(tilt)};
-    const vec3<double> noise{uniform(g, -2e-3, 2e-3), uniform(g, -2e-3, 2e-3), uniform(g, -2e-3, 2e-3)};
+    const vec3<double> ring{std::cos(th), std::sin(th) * std::cos(tilt),
+                            std::sin(th) * std::sin(tilt)};
+    const vec3<double> noise{uniform(g, -2e-3, 2e-3), uniform(g, -2e-3, 2e-3),
+                             uniform(g, -2e-3, 2e-3)};
     set_point(b, k,
               vec3<double>{0.5, 0.5, 0.5} + 0.1 * ring + std::cos(2 * th) * m[0] +
                   std::sin(2 * th) * m[1] + std::cos(3 * th) * m[2] + std::sin(3 * th) * m[3] +
@@ -173,6 +181,17 @@ inline double mean_link(const fiber_block<double>& b) {
   double s = 0;
   for (int k = 0; k < b.np; ++k) s += norm(get_point(b, (k + 1) % b.np) - get_point(b, k));
   return s / b.np;
+}
+
+// Relative round-off of the force on a regular polygon of np points, |X| <= xmax, link length L.
+// Round-off: the points carry errors ~eps |X|, a relative error eps |X|/L of each link, amplified
+// by (1 + t sigma'/sigma) in |g| and by 1/(2 sin(pi/np)) in the cancellation of g+ and g-.
+inline double polygon_tolerance(const tension_law<double>& law, double t, double L, double xmax,
+                                int np) {
+  const double sig = double(sigma_of(law, t));
+  if (sig == 0) return 0;  // slack links: exactly no force
+  const double amp = (1 + t * double(dsigma_of(law, t)) / sig) / (2 * std::sin(M_PI / np));
+  return 8 * eps<double>() * (xmax / L) * amp;
 }
 
 }  // namespace ff::test
