@@ -3,23 +3,34 @@
 
 #include "bench/bench_util.hpp"
 
-template <class T>
-static void BM_Adi_Ref(benchmark::State& st) {
+// One sweep along `axis` of an N^3 lattice; bytes = conv read + 3 components read and written.
+template <class T, bool Simd>
+static void adi_bench(benchmark::State& st, bool padded) {
   const int n = int(st.range(0)), axis = int(st.range(1));
-  ff::vec_field<T> u(ff::make_shape<T>(n)), un(ff::make_shape<T>(n));
+  ff::vec_field<T> u(ff::make_shape<T>(n, padded)), un(ff::make_shape<T>(n, padded));
   ffb::fill_random(u), ffb::fill_random(un, 7);
-  std::vector<T> scratch(7 * n);
+  std::vector<T, ff::aligned_allocator<T>> scratch(ff::adi_scratch_size<T>(n));
   const ff::adi_coeffs<T> cf{T(0.3), T(0.01)};
   for (auto _ : st) {
-    ff::ref::adi_sweep(axis, cf, un[axis], ff::view(u), scratch.data());
+    if (Simd) ff::simd::adi_sweep(axis, cf, un[axis], ff::view(u), scratch.data());
+    else ff::ref::adi_sweep(axis, cf, un[axis], ff::view(u), scratch.data());
     benchmark::ClobberMemory();
   }
   st.SetItemsProcessed(st.iterations() * n * n * n);
+  st.SetBytesProcessed(st.iterations() * n * n * n * 7 * sizeof(T));
 }
-BENCHMARK_TEMPLATE(BM_Adi_Ref, double)
-    ->ArgsProduct({{32, 64}, {0, 1, 2}})
-    ->ArgNames({"n", "axis"})
-    ->Unit(benchmark::kMillisecond);
+template <class T>
+static void BM_Adi_Ref(benchmark::State& st) { adi_bench<T, false>(st, true); }
+template <class T>
+static void BM_Adi_Simd(benchmark::State& st) { adi_bench<T, true>(st, true); }
+// The paper's odd-stride point on today's caches: the same sweep with power-of-two strides.
+template <class T>
+static void BM_Adi_SimdUnpadded(benchmark::State& st) { adi_bench<T, true>(st, false); }
+#define FF_ADI_ARGS ArgsProduct({{64, 128}, {0, 1, 2}})->ArgNames({"n", "axis"})->Unit(benchmark::kMillisecond)
+BENCHMARK_TEMPLATE(BM_Adi_Ref, double)->FF_ADI_ARGS;
+BENCHMARK_TEMPLATE(BM_Adi_Simd, double)->FF_ADI_ARGS;
+BENCHMARK_TEMPLATE(BM_Adi_SimdUnpadded, double)->FF_ADI_ARGS;
+BENCHMARK_TEMPLATE(BM_Adi_Simd, float)->FF_ADI_ARGS;
 
 template <class T>
 static void BM_Divergence_Ref(benchmark::State& st) {

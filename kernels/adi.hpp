@@ -2,10 +2,21 @@
 // Each lattice line parallel to e_s is a periodic tridiagonal system; the three velocity
 // components on a line share its coefficients.
 #pragma once
+#include <algorithm>
+#include <tuple>
+
+#include "kernels/simd.hpp"
 #include "kernels/tridiag.hpp"
 #include "layout/grid.hpp"
 
 namespace ff {
+
+// Scratch of either sweep (elements of T): three factor rows and four transposed planes.
+template <class T>
+index_t adi_scratch_size(int n) {
+  const index_t nl = (n + simd::width<T> - 1) / simd::width<T> * simd::width<T>;
+  return 7 * index_t(n) * nl;
+}
 
 // nu = mu dt / (rho h^2) (viscosity), gamma = dt / (2h) (convection by u_s^n).
 template <class T>
@@ -31,33 +42,115 @@ inline index_t line_start(const grid_shape& g, int axis, int o, int p, index_t* 
 
 namespace ref {
 
-// Sweep along axis (0, 1, 2) for the lines with outer index o0 <= o < o1: z-planes k for the
-// x- and y-sweeps, rows j for the z-sweep. conv is u_axis^n. scratch holds 7n values.
+// One line (o, p) along axis, as a periodic tridiagonal system; scratch holds 7n values.
 template <class T>
-void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, T* scratch,
-               int o0 = 0, int o1 = -1) {
-  const grid_shape& g = u.g;
-  const int n = g.n;
-  if (o1 < 0) o1 = n;
+void adi_line(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, int o, int p,
+              T* scratch) {
+  const int n = u.g.n;
   T *a = scratch, *b = a + n, *c = b + n, *d = c + n, *work = d + n;
+  index_t st;
+  const index_t q0 = line_start(u.g, axis, o, p, &st);
+  for (int m = 0; m < n; ++m) {
+    const T w = conv[q0 + m * st];
+    a[m] = -cf.nu - cf.gamma * w;
+    b[m] = T(1) + T(2) * cf.nu;
+    c[m] = -cf.nu + cf.gamma * w;
+  }
+  periodic_tridiag_factor(n, a, b, c, work);
+  for (int s = 0; s < 3; ++s) {
+    for (int m = 0; m < n; ++m) d[m] = u.c[s][q0 + m * st];
+    periodic_tridiag_solve(n, a, c, work, d);
+    for (int m = 0; m < n; ++m) u.c[s][q0 + m * st] = d[m];
+  }
+}
+
+// Sweep along axis (0, 1, 2) for the lines with outer index o0 <= o < o1: z-planes k for the
+// x- and y-sweeps, rows j for the z-sweep. conv is u_axis^n. scratch: adi_scratch_size<T>(n).
+template <class T>
+void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u,
+               T* scratch, int o0 = 0, int o1 = -1) {
+  if (o1 < 0) o1 = u.g.n;
   for (int o = o0; o < o1; ++o)
-    for (int p = 0; p < n; ++p) {
-      index_t st;
-      const index_t q0 = line_start(g, axis, o, p, &st);
-      for (int m = 0; m < n; ++m) {
-        const T w = conv[q0 + m * st];
-        a[m] = -cf.nu - cf.gamma * w;
-        b[m] = T(1) + T(2) * cf.nu;
-        c[m] = -cf.nu + cf.gamma * w;
-      }
-      periodic_tridiag_factor(n, a, b, c, work);
-      for (int s = 0; s < 3; ++s) {
-        for (int m = 0; m < n; ++m) d[m] = u.c[s][q0 + m * st];
-        periodic_tridiag_solve(n, a, c, work, d);
-        for (int m = 0; m < n; ++m) u.c[s][q0 + m * st] = d[m];
-      }
-    }
+    for (int p = 0; p < u.g.n; ++p) adi_line(axis, cf, conv, u, o, p, scratch);
 }
 
 }  // namespace ref
+namespace simd {
+
+// The coefficients of (50) on lanes: a = -nu - gamma w, b = 1 + 2 nu, c = -nu + gamma w.
+template <class T>
+struct adi_lane_coef {
+  const T* conv;
+  index_t cs;
+  vec<T> nu, gamma, b;
+  std::tuple<vec<T>, vec<T>, vec<T>> operator()(int m, int l) const {
+    const vec<T> w = load(conv + m * cs + l);
+    return {-nu - gamma * w, b, -nu + gamma * w};
+  }
+};
+
+// nl lanes starting at conv / d[s], recurrence stride st (both conv and u).
+template <class T>
+void adi_lanes(int n, int nl, const adi_coeffs<T>& cf, const T* conv, T* const* d, index_t st,
+               T* work) {
+  const index_t ws = nl;
+  T *minv = work, *cp = minv + n * ws, *z = cp + n * ws;
+  const adi_lane_coef<T> co{conv, st, vec<T>(cf.nu), vec<T>(cf.gamma), vec<T>(T(1) + T(2) * cf.nu)};
+  lanes_factor(n, nl, co, minv, cp, z, ws);
+  lanes_solve(n, nl, co, minv, cp, z, ws, d, 3, st);
+}
+
+// x-lines are contiguous: copy the plane transposed (lanes = rows j, gathered with stride sy),
+// solve it as lanes, scatter back.
+template <class T>
+void adi_plane_x(const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, int k, T* scratch) {
+  const grid_shape& g = u.g;
+  constexpr int W = width<T>;
+  const int n = g.n, nl = (n + W - 1) / W * W, full = n / W * W;
+  alignas(64) typename ivec<T>::value_type r[W];
+  for (int l = 0; l < W; ++l) r[l] = l * g.sy;
+  const ivec<T> rows = xsimd::load_aligned(r);
+  const T* src[4] = {conv, u.c[0], u.c[1], u.c[2]};
+  T* tr[4];
+  for (int s = 0; s < 4; ++s) tr[s] = scratch + (3 + s) * index_t(n) * nl;
+  for (int s = 0; s < 4; ++s)
+    for (int i = 0; i < n; ++i) {
+      T* row = tr[s] + index_t(i) * nl;
+      for (int j = 0; j < full; j += W) store_a(row + j, vec<T>::gather(src[s] + g.at(i, j, k), rows));
+      for (int j = full; j < n; ++j) row[j] = src[s][g.at(i, j, k)];
+      for (int j = n; j < nl; ++j) row[j] = T(0);
+    }
+  adi_lanes(n, nl, cf, tr[0], tr + 1, nl, scratch);
+  for (int s = 0; s < 3; ++s)
+    for (int i = 0; i < n; ++i) {
+      const T* row = tr[s + 1] + index_t(i) * nl;
+      for (int j = 0; j < full; j += W) load_a(row + j).scatter(u.c[s] + g.at(i, j, k), rows);
+      for (int j = full; j < n; ++j) u.c[s][g.at(i, j, k)] = row[j];
+    }
+}
+
+// Same contract as ref::adi_sweep. Lanes run over contiguous x for the y- and z-sweeps (over
+// rows of a transposed plane for the x-sweep); with an unpadded row shorter than the lanes the
+// last n mod width lines go through ref::adi_line.
+template <class T>
+void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u,
+               T* scratch, int o0 = 0, int o1 = -1) {
+  const grid_shape& g = u.g;
+  const int n = g.n;
+  if (o1 < 0) o1 = n;
+  constexpr int W = width<T>;
+  const int round = (n + W - 1) / W * W, nl = round <= g.sy ? round : n / W * W;
+  for (int o = o0; o < o1; ++o) {
+    if (axis == 0) {
+      adi_plane_x(cf, conv, u, o, scratch);
+      continue;
+    }
+    const index_t base = axis == 1 ? g.at(0, 0, o) : g.at(0, o, 0), st = axis == 1 ? g.sy : g.sz;
+    T* d[3] = {u.c[0] + base, u.c[1] + base, u.c[2] + base};
+    if (nl > 0) adi_lanes(n, nl, cf, conv + base, d, st, scratch);
+    for (int p = nl; p < n; ++p) ref::adi_line(axis, cf, conv, u, o, p, scratch);
+  }
+}
+
+}  // namespace simd
 }  // namespace ff

@@ -45,3 +45,80 @@ void periodic_tridiag_solve(int n, const T* a, const T* c, const T* work, T* d) 
 }
 
 }  // namespace ff::ref
+
+#include "kernels/simd.hpp"
+#include "layout/grid.hpp"
+
+namespace ff::simd {
+
+// Many periodic tridiagonal systems at once, the paper's vector loop: the recurrence index m
+// outermost, the lanes l (independent lines, contiguous in memory) innermost. Element m of lane
+// l sits at [m * stride + l]; nl is a multiple of width<T>. cf(m, l) returns the coefficients
+// (a, b, c) of lanes l .. l + width - 1 at m. Factor rows: minv, cp, z at [m * ws + l];
+// z row 0 holds the inverse pivot of the x_0 equation (set it to 0 for a singular lane).
+template <class T, class Coef>
+void lanes_factor(int n, int nl, const Coef& cf, T* minv, T* cp, T* z, index_t ws) {
+  constexpr int W = width<T>;
+  for (int l = 0; l < nl; l += W) {
+    const auto [a, b, c] = cf(1, l);
+    const vec<T> mi = vec<T>(T(1)) / b;
+    store_a(minv + ws + l, mi), store_a(cp + ws + l, c * mi), store_a(z + ws + l, -a * mi);
+  }
+  for (int m = 2; m < n; ++m)
+    for (int l = 0; l < nl; l += W) {
+      const auto [a, b, c] = cf(m, l);
+      const index_t q = m * ws + l, p = q - ws;
+      const vec<T> mi = vec<T>(T(1)) / (b - a * load_a(cp + p));
+      const vec<T> zin = m == n - 1 ? -c : vec<T>(T(0));
+      store_a(minv + q, mi), store_a(cp + q, c * mi);
+      store_a(z + q, (zin - a * load_a(z + p)) * mi);
+    }
+  for (int m = n - 2; m >= 1; --m)
+    for (int l = 0; l < nl; l += W) {
+      const index_t q = m * ws + l;
+      store_a(z + q, load_a(z + q) - load_a(cp + q) * load_a(z + q + ws));
+    }
+  for (int l = 0; l < nl; l += W) {
+    const auto [a, b, c] = cf(0, l);
+    const vec<T> den = b + a * load_a(z + (n - 1) * ws + l) + c * load_a(z + ws + l);
+    store_a(z + l, vec<T>(T(1)) / den);
+  }
+}
+
+// Solves nd right-hand sides d[s] (element m of lane l at d[s][m * ds + l]) in place.
+template <class T, class Coef>
+void lanes_solve(int n, int nl, const Coef& cf, const T* minv, const T* cp, const T* z,
+                 index_t ws, T* const* d, int nd, index_t ds) {
+  constexpr int W = width<T>;
+  for (int l = 0; l < nl; l += W)
+    for (int s = 0; s < nd; ++s) store(d[s] + ds + l, load(d[s] + ds + l) * load_a(minv + ws + l));
+  for (int m = 2; m < n; ++m)
+    for (int l = 0; l < nl; l += W) {
+      const vec<T> a = std::get<0>(cf(m, l)), mi = load_a(minv + m * ws + l);
+      for (int s = 0; s < nd; ++s) {
+        T* q = d[s] + m * ds + l;
+        store(q, (load(q) - a * load(q - ds)) * mi);
+      }
+    }
+  for (int m = n - 2; m >= 1; --m)
+    for (int l = 0; l < nl; l += W) {
+      const vec<T> c = load_a(cp + m * ws + l);
+      for (int s = 0; s < nd; ++s) {
+        T* q = d[s] + m * ds + l;
+        store(q, load(q) - c * load(q + ds));
+      }
+    }
+  for (int l = 0; l < nl; l += W) {
+    const auto [a, b, c] = cf(0, l);
+    (void)b;
+    const vec<T> zi = load_a(z + l);
+    for (int s = 0; s < nd; ++s) {
+      T* q = d[s] + l;
+      const vec<T> x0 = (load(q) - a * load(q + (n - 1) * ds) - c * load(q + ds)) * zi;
+      store(q, x0);
+      for (int m = 1; m < n; ++m) store(q + m * ds, load(q + m * ds) + x0 * load_a(z + m * ws + l));
+    }
+  }
+}
+
+}  // namespace ff::simd
