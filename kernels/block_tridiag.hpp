@@ -1,5 +1,5 @@
 // Periodic block-tridiagonal 3x3 solve (76), reduced by (80)-(85) to four non-periodic solves
-// with shared coefficients and one 3x3 system.
+// with shared coefficients and one 3x3 system. T may be a SIMD batch: lanes = fibers.
 #pragma once
 #include <vector>
 
@@ -24,7 +24,7 @@ void periodic_block_tridiag(int np, const mat3<T>* A, const mat3<T>* B, const ma
                             const vec3<T>* R, vec3<T>* Z, block_work<T>& w) {
   // (80): -A_k M_{k-1} + B_k M_k - C_k M_{k+1} = (0|0|0|R_k), k = 1..np-1, M_0 = M_np = (I|0).
   // Block LU forward sweep: M_k = g_k + E_k M_{k+1}, with g_0 = M_0 and E_0 = 0.
-  mat3<T> E_prev{}, gQ_prev = identity3<T>();
+  mat3<T> E_prev = T(0) * identity3<T>(), gQ_prev = identity3<T>();
   vec3<T> gY_prev{0, 0, 0};
   for (int k = 1; k < np; ++k) {
     const mat3<T> Binv = inverse(B[k] - A[k] * E_prev);

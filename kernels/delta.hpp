@@ -1,7 +1,10 @@
 // Regularized delta functions (39)-(40) and the 4x4x4 stencil of a fiber point.
 #pragma once
+#include <algorithm>
 #include <cmath>
 
+#include "kernels/simd.hpp"
+#include "layout/fibers.hpp"
 #include "layout/grid.hpp"
 
 namespace ff {
@@ -80,3 +83,77 @@ int plane_index(T z, T h, int n) {
 
 }  // namespace ref
 }  // namespace ff
+
+namespace ff::simd {
+
+// The 1D weights and wrapped base nodes of a batch of 64 points (the paper's DELTA(M, NPT) in
+// separable form): per axis wx[a][p] = phi(s_p - (i0_p + a)); wq[p] holds point p's x-weights
+// contiguous, for the 4-wide x-run.
+template <class T>
+struct delta_batch {
+  alignas(64) T wx[4][batch_size], wy[4][batch_size], wz[4][batch_size];
+  alignas(64) T wq[batch_size][4];
+  alignas(64) int i0[batch_size], j0[batch_size], k0[batch_size];
+  int count;
+};
+
+// Weights of one axis for W points at once: one sin/cos pair (cosine) or one sqrt (Peskin) per
+// point instead of four kernel evaluations. Stores the wrapped base node as T.
+template <class T>
+void axis_weights(kernel_kind kind, const vec<T>& s, T n, T (*w)[batch_size], T* base, int p) {
+  const vec<T> fl = xsimd::floor(s), f = s - fl;
+  vec<T> w0, w1, w2, w3;
+  if (kind == kernel_kind::cosine) {  // (40) at f+1, f, f-1, f-2: (1 -+ sin, 1 +- cos) / 4
+    const auto sc = xsimd::sincos(vec<T>(T(M_PI / 2)) * f);
+    const vec<T> q(T(0.25));
+    w0 = q - q * sc.first, w1 = q + q * sc.second, w2 = q + q * sc.first, w3 = q - q * sc.second;
+  } else {
+    const vec<T> r = xsimd::sqrt(vec<T>(T(1)) + vec<T>(T(4)) * f * (vec<T>(T(1)) - f));
+    const vec<T> e(T(0.125)), a = (vec<T>(T(3)) - f - f) * e, b = (vec<T>(T(1)) + f + f) * e;
+    w0 = a - r * e, w1 = a + r * e, w2 = b + r * e, w3 = b - r * e;
+  }
+  store_a(w[0] + p, w0), store_a(w[1] + p, w1), store_a(w[2] + p, w2), store_a(w[3] + p, w3);
+  const vec<T> b0 = fl - vec<T>(T(1));
+  store_a(base + p, b0 - vec<T>(n) * xsimd::floor(b0 / vec<T>(n)));  // wrapped to [0, n)
+}
+
+// Points first .. first + min(64, X.count - first) - 1; lanes past the end get the last point.
+template <class T>
+void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h, int n,
+                        delta_batch<T>& d) {
+  constexpr int W = width<T>;
+  d.count = std::min(batch_size, X.count - first);
+  alignas(64) T px[batch_size], py[batch_size], pz[batch_size], bx[batch_size], by[batch_size],
+      bz[batch_size];
+  for (int p = 0; p < batch_size; ++p) {
+    const int q = first + std::min(p, d.count - 1);
+    px[p] = X.x[q] / h, py[p] = X.y[q] / h, pz[p] = X.z[q] / h;
+  }
+  for (int p = 0; p < batch_size; p += W) {
+    axis_weights(kind, load_a(px + p), T(n), d.wx, bx, p);
+    axis_weights(kind, load_a(py + p), T(n), d.wy, by, p);
+    axis_weights(kind, load_a(pz + p), T(n), d.wz, bz, p);
+  }
+  for (int p = 0; p < batch_size; ++p) {
+    d.i0[p] = int(bx[p]), d.j0[p] = int(by[p]), d.k0[p] = int(bz[p]);
+    for (int a = 0; a < 4; ++a) d.wq[p][a] = d.wx[a][p];
+  }
+}
+
+// fn(b, c, w_bc, q): the 16 rows (b, c) of point p's box inside planes [k0, k1): q is the node
+// of the row's first x (unwrapped along x), w_bc = wy[b] wz[c].
+template <class T, class F>
+void for_rows_of(const delta_batch<T>& d, int p, const grid_shape& g, int k0, int k1, F&& fn) {
+  for (int c = 0; c < 4; ++c) {
+    int kk = d.k0[p] + c;
+    if (kk >= g.n) kk -= g.n;
+    if (kk < k0 || kk >= k1) continue;
+    for (int b = 0; b < 4; ++b) {
+      int jj = d.j0[p] + b;
+      if (jj >= g.n) jj -= g.n;
+      fn(b, c, d.wy[b][p] * d.wz[c][p], g.at(d.i0[p], jj, kk));
+    }
+  }
+}
+
+}  // namespace ff::simd

@@ -31,3 +31,35 @@ void fiber_force(const tension_law<T>& law, T ds, const fiber_view<const T>& X,
 }
 
 }  // namespace ff::ref
+
+namespace ff::simd {
+
+template <class T>
+vec3<vec<T>> load_point(const fiber_view<const T>& X, int k, int l) {
+  const index_t q = X.at(k, l);
+  return {load_a(X.x + q), load_a(X.y + q), load_a(X.z + q)};
+}
+
+// Same contract as ref::fiber_force; lanes run over fibers (every lane of the group, padding
+// included, is computed). Each link g_{k+1/2} is evaluated once: g(X_{k-1} - X_k) = -g_{k-1/2} exactly.
+template <class T>
+void fiber_force(const tension_law<T>& law, T ds, const fiber_view<const T>& X,
+                 const fiber_view<T>& f, int l = -1) {
+  if (l >= 0) return ref::fiber_force(law, ds, X, f, l);
+  const vec<T> inv(T(1) / ds);
+  for (int l0 = 0; l0 < X.ld; l0 += width<T>) {
+    vec3<vec<T>> p = load_point(X, 0, l0);
+    vec3<vec<T>> gprev = link_force(law, p - load_point(X, X.np - 1, l0), ds);
+    for (int k = 0; k < X.np; ++k) {
+      const vec3<vec<T>> next = load_point(X, (k + 1) % X.np, l0);
+      const vec3<vec<T>> g = link_force(law, next - p, ds);
+      const vec3<vec<T>> fk = inv * (g - gprev);
+      const index_t q = f.at(k, l0);
+      store_a(f.x + q, fk.x), store_a(f.y + q, fk.y), store_a(f.z + q, fk.z);
+      gprev = g, p = next;
+    }
+  }
+}
+
+}  // namespace ff::simd
+

@@ -24,3 +24,94 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
 }
 
 }  // namespace ff::ref
+
+namespace ff::simd {
+
+// Same contract as ref::interp. Per point, separable (FINUFFT's way): the x-weights as one 4-wide
+// vector, broadcast w_y w_z and FMA along the contiguous x-run of 4; a box that wraps in x takes
+// the scalar path.
+template <class T>
+void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<T>& X,
+            T* const U[3], int k0 = 0, int k1 = -1) {
+  const grid_shape& g = u.g;
+  if (k1 < 0) k1 = g.n;
+  delta_batch<T> d;
+  for (int first = 0; first < X.count; first += batch_size) {
+    delta_coefficients(kind, X, first, h, g.n, d);
+    for (int p = 0; p < d.count; ++p) {
+      T acc[3] = {0, 0, 0};
+      if (d.i0[p] + 3 < g.n) {
+        const quad<T> wq = qload_a(d.wq[p]);
+        const T *u0 = u.c[0], *u1 = u.c[1], *u2 = u.c[2];
+        quad<T> a0(T(0)), a1(T(0)), a2(T(0));
+        for (int c = 0; c < 4; ++c) {
+          int kk = d.k0[p] + c;
+          if (kk >= g.n) kk -= g.n;
+          if (kk < k0 || kk >= k1) continue;
+          quad<T> c0(T(0)), c1(T(0)), c2(T(0));  // per plane: FMA chains of 4
+          for (int b = 0; b < 4; ++b) {
+            int jj = d.j0[p] + b;
+            if (jj >= g.n) jj -= g.n;
+            const index_t q = g.at(d.i0[p], jj, kk);
+            const quad<T> wv = wq * quad<T>(d.wy[b][p] * d.wz[c][p]);
+            c0 = xsimd::fma(wv, qload(u0 + q), c0);
+            c1 = xsimd::fma(wv, qload(u1 + q), c1);
+            c2 = xsimd::fma(wv, qload(u2 + q), c2);
+          }
+          a0 += c0, a1 += c1, a2 += c2;
+        }
+        acc[0] = xsimd::hadd(a0), acc[1] = xsimd::hadd(a1), acc[2] = xsimd::hadd(a2);
+      } else {
+        for_rows_of(d, p, g, k0, k1, [&](int, int, T w, index_t q) {
+          const index_t row = q - d.i0[p];
+          for (int a = 0; a < 4; ++a) {
+            const index_t qa = row + wrap(d.i0[p] + a, g.n);
+            for (int s = 0; s < 3; ++s) acc[s] += w * d.wq[p][a] * u.c[s][qa];
+          }
+        });
+      }
+      for (int s = 0; s < 3; ++s) U[s][first + p] += acc[s];
+    }
+  }
+}
+
+// The paper's form, kept for the benchmark: the 64 coefficients DELTA(M, NPT) and node indices
+// INDEX(M, NPT) of a batch, then for each M a vector GATHER over the points of the batch.
+template <class T>
+void interp_gather(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<T>& X,
+                   T* const U[3]) {
+  using idx = typename ivec<T>::value_type;
+  constexpr int W = width<T>;
+  const grid_shape& g = u.g;
+  delta_batch<T> d;
+  alignas(64) T delta[64][batch_size];
+  alignas(64) idx index[64][batch_size];
+  for (int first = 0; first < X.count; first += batch_size) {
+    delta_coefficients(kind, X, first, h, g.n, d);
+    for (int c = 0; c < 4; ++c)
+      for (int b = 0; b < 4; ++b)
+        for (int a = 0; a < 4; ++a) {
+          const int M = 16 * c + 4 * b + a;
+          for (int p = 0; p < batch_size; ++p) {  // the paper's DO 10 loop, NPT innermost
+            delta[M][p] = d.wx[a][p] * d.wy[b][p] * d.wz[c][p];
+            index[M][p] = idx(g.at(wrap(d.i0[p] + a, g.n), wrap(d.j0[p] + b, g.n), wrap(d.k0[p] + c, g.n)));
+          }
+        }
+    for (int p = 0; p < batch_size; p += W) {
+      vec<T> acc[3] = {vec<T>(T(0)), vec<T>(T(0)), vec<T>(T(0))};
+      for (int M = 0; M < 64; ++M) {
+        const ivec<T> ix = xsimd::load_aligned(index[M] + p);
+        const vec<T> w = load_a(delta[M] + p);
+        for (int s = 0; s < 3; ++s) acc[s] = xsimd::fma(w, vec<T>::gather(u.c[s], ix), acc[s]);
+      }
+      alignas(64) T out[W];
+      for (int s = 0; s < 3; ++s) {
+        store_a(out, acc[s]);
+        for (int l = 0; l < W && p + l < d.count; ++l) U[s][first + p + l] += out[l];
+      }
+    }
+  }
+}
+
+}  // namespace ff::simd
+

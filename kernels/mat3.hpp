@@ -36,7 +36,8 @@ vec3<T> cross(vec3<T> p, vec3<T> q) {
 }
 template <class T>
 T norm(vec3<T> p) {
-  return std::sqrt(dot(p, p));
+  using std::sqrt;  // xsimd::sqrt for batches, by argument-dependent lookup
+  return sqrt(dot(p, p));
 }
 
 template <class T>

@@ -105,3 +105,109 @@ int implicit_force(const tension_law<T>& law, T ds, const newton_params<T>& prm,
 
 }  // namespace ref
 }  // namespace ff
+
+namespace ff::simd {
+
+// One lane-batch of width<T> fibers in lockstep.
+template <class T>
+struct newton_work {
+  using V = vec<T>;
+  std::vector<V> x, y, z, fx, fy, fz;
+  std::vector<vec3<V>> R, Z;
+  std::vector<mat3<V>> S, A, B, C;
+  ref::block_work<V> bw;
+  void resize(int np) {
+    for (auto* v : {&x, &y, &z, &fx, &fy, &fz}) v->assign(np, V(T(0)));
+    R.resize(np), Z.resize(np);
+    for (auto* v : {&S, &A, &B, &C}) v->resize(np);
+    bw.resize(np);
+  }
+};
+
+// (73) for the lanes: R = X0 + lam f(X) - X; returns max_k |R_k| per lane.
+template <class T>
+vec<T> newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<const T>& X0,
+                       int l0, newton_work<T>& w) {
+  using V = vec<T>;
+  const int np = X0.np;
+  const V inv(T(1) / ds), lv(lam);
+  auto X = [&](int k) { return vec3<V>{w.x[k], w.y[k], w.z[k]}; };
+  vec3<V> gprev = link_force(law, X(0) - X(np - 1), ds);
+  V res(T(0));
+  for (int k = 0; k < np; ++k) {
+    const vec3<V> g = link_force(law, X((k + 1) % np) - X(k), ds);
+    const vec3<V> fk = inv * (g - gprev);
+    w.fx[k] = fk.x, w.fy[k] = fk.y, w.fz[k] = fk.z;
+    w.R[k] = load_point(X0, k, l0) + lv * fk - X(k);
+    res = xsimd::max(res, norm(w.R[k]));
+    gprev = g;
+  }
+  return res;
+}
+
+template <class T>
+void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) {
+  using V = vec<T>;
+  const int np = int(w.x.size());
+  const V c(lam / ds);
+  for (int k = 0; k < np; ++k) {
+    const int k1 = (k + 1) % np;
+    w.S[k] = c * link_jacobian(law, vec3<V>{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]}, ds);
+  }
+  for (int k = 0; k < np; ++k) {
+    w.A[k] = w.S[(k + np - 1) % np];
+    w.C[k] = w.S[k];
+    w.B[k] = identity3<V>() + w.A[k] + w.C[k];
+  }
+}
+
+// Newton on the fibers l0 .. l0 + width - 1 in lockstep, until every lane meets tol; converged
+// lanes are masked (their X, hence f, no longer change). Returns the max solves of a lane, or
+// -1 if a lane is still above tol after max_iter.
+template <class T>
+int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
+                 const fiber_view<const T>& X0, const fiber_view<T>& f, int l0, newton_work<T>& w) {
+  using V = vec<T>;
+  const int np = X0.np;
+  for (int k = 0; k < np; ++k) {
+    const vec3<V> p = load_point(X0, k, l0);
+    w.x[k] = p.x, w.y[k] = p.y, w.z[k] = p.z;
+  }
+  int it = 0;
+  for (;;) {
+    const auto active = newton_residual(law, ds, prm.lam, X0, l0, w) > V(prm.tol);
+    if (!xsimd::any(active)) break;
+    if (it == prm.max_iter) return -1;
+    newton_matrices(law, ds, prm.lam, w);
+    ref::periodic_block_tridiag(np, w.A.data(), w.B.data(), w.C.data(), w.R.data(), w.Z.data(), w.bw);
+    for (int k = 0; k < np; ++k) {
+      w.x[k] = xsimd::select(active, w.x[k] + w.Z[k].x, w.x[k]);
+      w.y[k] = xsimd::select(active, w.y[k] + w.Z[k].y, w.y[k]);
+      w.z[k] = xsimd::select(active, w.z[k] + w.Z[k].z, w.z[k]);
+    }
+    ++it;
+  }
+  for (int k = 0; k < np; ++k) {
+    const index_t q = f.at(k, l0);
+    store_a(f.x + q, w.fx[k]), store_a(f.y + q, w.fy[k]), store_a(f.z + q, w.fz[k]);
+  }
+  return it;
+}
+
+// Same contract as ref::implicit_force, with simd::newton_work. Lane batches that hold only
+// padding fibers are skipped; the padding lanes of a mixed batch run along (copies of a real
+// fiber) and their f is never used.
+template <class T>
+int implicit_force(const tension_law<T>& law, T ds, const newton_params<T>& prm,
+                   const fiber_view<const T>& X0, const fiber_view<T>& f, newton_work<T>& w) {
+  int worst = 0;
+  for (int l0 = 0; l0 < X0.nf; l0 += width<T>) {
+    const int it = newton_lanes(law, ds, prm, X0, f, l0, w);
+    if (it < 0) return -1;
+    worst = std::max(worst, it);
+  }
+  return worst;
+}
+
+}  // namespace ff::simd
+

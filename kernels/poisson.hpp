@@ -2,11 +2,13 @@
 // every z-plane, then for each Fourier mode (kx, ky) a z-problem coupling z and z +- 2h that
 // splits into two periodic tridiagonal systems (even and odd planes), then the inverse FFT.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <vector>
 
 #include "kernels/fftw.hpp"
+#include "kernels/simd.hpp"
 #include "kernels/tridiag.hpp"
 #include "layout/grid.hpp"
 
@@ -75,13 +77,64 @@ void zsolve(spectrum<T>& sp, T h, T* scratch, int ky0 = 0, int ky1 = -1) {
 
 }  // namespace ref
 
+namespace simd {
+
+// Reals of one spectrum row: 2 (n/2 + 1) lanes, re and im of mode kx sharing b(kx, ky).
+template <class T>
+index_t zsolve_scratch_size(int n) {
+  const index_t lanes = (2 * (n / 2 + 1) + width<T> - 1) / width<T> * width<T>;
+  return (3 * index_t(n / 2) + 1) * lanes + 4 * index_t(n);  // + the tail's ref::zsolve_mode
+}
+
+// Same contract as ref::zsolve. Lanes run over the reals of a row ky (all kx at once); the
+// recurrence runs over the planes of a sub-lattice. Lanes past the last full vector (the
+// Nyquist column for n = 64) go through ref::zsolve_mode. scratch: zsolve_scratch_size<T>(n),
+// aligned to 64 bytes.
+template <class T>
+void zsolve(spectrum<T>& sp, T h, T* scratch, int ky0 = 0, int ky1 = -1) {
+  constexpr int W = width<T>;
+  const int n = sp.n, M = n / 2, L = 2 * sp.nxc, full = L / W * W;
+  if (ky1 < 0) ky1 = n;
+  const index_t ws = (L + W - 1) / W * W, ds = 4 * sp.cplane;  // two planes of reals
+  T *minv = scratch, *cp = minv + M * ws, *z = cp + M * ws, *b = z + M * ws;
+  const T scale = T(4) * h * h / (T(n) * T(n));
+  auto cf = [&](int, int l) { return std::make_tuple(vec<T>(T(1)), load_a(b + l), vec<T>(T(1))); };
+  for (int ky = ky0; ky < ky1; ++ky) {
+    for (int l = 0; l < full; ++l) b[l] = -(T(2) + T(4) * xy_symbol<T>(l / 2, ky, n));
+    lanes_factor(M, full, cf, minv, cp, z, ws);
+    // On rows ky = 0, n/2 the columns kx = 0, n/2 are null modes: x_0 := 0, then zero mean.
+    const bool null_row = ky == 0 || 2 * ky == n;
+    const int null_lanes[4] = {0, 1, n, n + 1};
+    for (int q = 0; null_row && q < 4; ++q)
+      if (null_lanes[q] < full) z[null_lanes[q]] = T(0);
+    for (int parity = 0; parity < 2; ++parity) {
+      T* d = reinterpret_cast<T*>(sp.plane(parity)) + 2 * index_t(ky) * sp.nxc;
+      for (int m = 0; m < M; ++m)
+        for (int l = 0; l < full; l += W) store(d + m * ds + l, load(d + m * ds + l) * vec<T>(scale));
+      lanes_solve(M, full, cf, minv, cp, z, ws, &d, 1, ds);
+      for (int q = 0; null_row && q < 4; ++q) {  // gauge: zero mean on the sub-lattice
+        const int l = null_lanes[q];
+        if (l >= full) continue;
+        T mean = 0;
+        for (int m = 0; m < M; ++m) mean += d[m * ds + l] / T(M);
+        for (int m = 0; m < M; ++m) d[m * ds + l] -= mean;
+      }
+      for (int kx = full / 2; kx < sp.nxc; ++kx) ref::zsolve_mode(sp, kx, ky, parity, h, scratch + 3 * M * ws + ws);
+    }
+  }
+}
+
+}  // namespace simd
+
 // Owns the FFTW plans (made once) and the spectrum. solve() leaves p with zero mean on each of
 // the 8 parity sub-lattices (the null space of D.G).
 template <class T>
 class fourier_toeplitz {
  public:
   using api = fftw_api<T>;
-  fourier_toeplitz(const grid_shape& g, T h) : g_(g), h_(h), sp_(g.n), scratch_(4 * g.n) {
+  // simd: the z-solves by simd::zsolve (lanes over Fourier modes), else ref::zsolve.
+  fourier_toeplitz(const grid_shape& g, T h, bool simd = false)
+      : g_(g), h_(h), simd_(simd), sp_(g.n), scratch_(simd::zsolve_scratch_size<T>(g.n)) {
     aligned_vector<T> plane(g.sz);
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
     fwd_ = api::plan_plane(g.n, int(g.sy), plane.data(), sp_.plane(0), true, FFTW_MEASURE);
@@ -99,7 +152,10 @@ class fourier_toeplitz {
   void forward(const T* rhs, int k0, int k1) {
     for (int k = k0; k < k1; ++k) api::r2c(fwd_, const_cast<T*>(rhs) + k * g_.sz, sp_.plane(k));
   }
-  void zsolve(int ky0, int ky1) { ref::zsolve(sp_, h_, scratch_.data(), ky0, ky1); }
+  void zsolve(int ky0, int ky1) {
+    if (simd_) simd::zsolve(sp_, h_, scratch_.data(), ky0, ky1);
+    else ref::zsolve(sp_, h_, scratch_.data(), ky0, ky1);
+  }
   // 2D c2r of planes k0 <= k < k1 into p (destroys those planes of the spectrum).
   void inverse(T* p, int k0, int k1) {
     for (int k = k0; k < k1; ++k) api::c2r(inv_, sp_.plane(k), p + k * g_.sz);
@@ -114,8 +170,9 @@ class fourier_toeplitz {
  private:
   grid_shape g_;
   T h_;
+  bool simd_;
   spectrum<T> sp_;
-  std::vector<T> scratch_;
+  aligned_vector<T> scratch_;
   typename api::plan fwd_, inv_;
 };
 

@@ -28,6 +28,10 @@ vec<T> load(const T* p) { return xsimd::load_unaligned(p); }
 template <class T>
 vec<T> load_a(const T* p) { return xsimd::load_aligned(p); }
 template <class T>
+quad<T> qload(const T* p) { return quad<T>::load_unaligned(p); }
+template <class T>
+quad<T> qload_a(const T* p) { return quad<T>::load_aligned(p); }
+template <class T>
 void store(T* p, const vec<T>& v) { v.store_unaligned(p); }
 template <class T>
 void store_a(T* p, const vec<T>& v) { v.store_aligned(p); }

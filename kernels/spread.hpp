@@ -24,3 +24,72 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
 }
 
 }  // namespace ff::ref
+
+namespace ff::simd {
+
+// Same contract as ref::spread. Per point, separable: F += (w_x as a 4-vector) (w_y w_z) f along
+// the contiguous x-run of each of the 16 rows. Points are added one after another, so points
+// sharing nodes (a scatter collision) are summed correctly.
+template <class T>
+void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, T scale,
+            const vec_view<T>& F, int k0 = 0, int k1 = -1) {
+  const grid_shape& g = F.g;
+  if (k1 < 0) k1 = g.n;
+  const T c0 = scale / (h * h * h);
+  delta_batch<T> d;
+  for (int first = 0; first < X.count; first += batch_size) {
+    delta_coefficients(kind, X, first, h, g.n, d);
+    for (int o = 0; o < batch_size; ++o) {
+      // Visit the batch in 4 interleaved streams (0, 16, 32, 48, 1, 17, ...): successive points
+      // are far apart, so a point's loads never wait on the previous point's overlapping stores.
+      const int p = (o % 4) * (batch_size / 4) + o / 4;
+      if (p >= d.count) continue;
+      const T fp[3] = {c0 * f[0][first + p], c0 * f[1][first + p], c0 * f[2][first + p]};
+      if (d.i0[p] + 3 < g.n) {
+        const quad<T> wq = qload_a(d.wq[p]);
+        for_rows_of(d, p, g, k0, k1, [&](int, int, T w, index_t q) {
+          const quad<T> wv = wq * quad<T>(w);
+          for (int s = 0; s < 3; ++s)
+            xsimd::fma(wv, quad<T>(fp[s]), qload(F.c[s] + q)).store_unaligned(F.c[s] + q);
+        });
+      } else {
+        for_rows_of(d, p, g, k0, k1, [&](int, int, T w, index_t q) {
+          const index_t row = q - d.i0[p];
+          for (int a = 0; a < 4; ++a) {
+            const index_t qa = row + wrap(d.i0[p] + a, g.n);
+            for (int s = 0; s < 3; ++s) F.c[s][qa] += w * d.wq[p][a] * fp[s];
+          }
+        });
+      }
+    }
+  }
+}
+
+// The paper's form, kept for the benchmark: DELTA(M, NPT) times the force, vectorized over the
+// points of a batch, then a SCATTER that adds point by point (no fetch-and-add in hardware).
+template <class T>
+void spread_scatter(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, T scale,
+                    const vec_view<T>& F) {
+  const grid_shape& g = F.g;
+  const T c0 = scale / (h * h * h);
+  delta_batch<T> d;
+  alignas(64) T contrib[3][batch_size];
+  for (int first = 0; first < X.count; first += batch_size) {
+    delta_coefficients(kind, X, first, h, g.n, d);
+    for (int c = 0; c < 4; ++c)
+      for (int b = 0; b < 4; ++b)
+        for (int a = 0; a < 4; ++a) {
+          for (int p = 0; p < d.count; ++p) {
+            const T w = c0 * d.wx[a][p] * d.wy[b][p] * d.wz[c][p];
+            for (int s = 0; s < 3; ++s) contrib[s][p] = w * f[s][first + p];
+          }
+          for (int p = 0; p < d.count; ++p) {
+            const index_t q = g.at(wrap(d.i0[p] + a, g.n), wrap(d.j0[p] + b, g.n), wrap(d.k0[p] + c, g.n));
+            for (int s = 0; s < 3; ++s) F.c[s][q] += contrib[s][p];
+          }
+        }
+  }
+}
+
+}  // namespace ff::simd
+

@@ -1,5 +1,6 @@
 // Central differences (29), (32)-(33): the divergence D.u and the gradient G p of the projection.
 #pragma once
+#include "kernels/simd.hpp"
 #include "layout/grid.hpp"
 
 namespace ff::ref {
@@ -42,3 +43,67 @@ void grad_correct(const T* p, T h, T scale, const vec_view<T>& u, int k0 = 0, in
 }
 
 }  // namespace ff::ref
+
+namespace ff::simd {
+
+// Rows of a plane range: fn(j, k, jm, jp, km, kp) with the wrapped neighbour rows and planes.
+template <class F>
+void for_rows(const grid_shape& g, int k0, int k1, F&& fn) {
+  if (k1 < 0) k1 = g.n;
+  for (int k = k0; k < k1; ++k)
+    for (int j = 0; j < g.n; ++j)
+      fn(g.at(0, j, k), g.at(0, wrap(j - 1, g.n), k), g.at(0, wrap(j + 1, g.n), k),
+         g.at(0, j, wrap(k - 1, g.n)), g.at(0, j, wrap(k + 1, g.n)));
+}
+
+// Interior of a row vectorized along x: i = 1 .. 1 + W floor((n-2)/W); the ends use the wrap.
+inline int simd_end(int n, int W) { return 1 + (n - 2) / W * W; }
+
+// Same contract as ref::divergence.
+template <class T>
+void divergence(const vec_view<const T>& u, T h, T scale, T* out, int k0 = 0, int k1 = -1) {
+  const grid_shape& g = u.g;
+  const int n = g.n, W = width<T>, e = simd_end(n, W);
+  const T c = scale / (T(2) * h);
+  for_rows(g, k0, k1, [&](index_t r, index_t jm, index_t jp, index_t km, index_t kp) {
+    const T *ux = u.c[0] + r, *uy = u.c[1], *uz = u.c[2];
+    auto node = [&](int i) {
+      const T dx = ux[wrap(i + 1, n)] - ux[wrap(i - 1, n)];
+      out[r + i] = c * (dx + (uy[jp + i] - uy[jm + i]) + (uz[kp + i] - uz[km + i]));
+    };
+    node(0);
+    for (int i = 1; i < e; i += W) {
+      const vec<T> d = (load(ux + i + 1) - load(ux + i - 1)) + (load(uy + jp + i) - load(uy + jm + i)) +
+                       (load(uz + kp + i) - load(uz + km + i));
+      store(out + r + i, vec<T>(c) * d);
+    }
+    for (int i = e; i < n; ++i) node(i);
+  });
+}
+
+// Same contract as ref::grad_correct.
+template <class T>
+void grad_correct(const T* p, T h, T scale, const vec_view<T>& u, int k0 = 0, int k1 = -1) {
+  const grid_shape& g = u.g;
+  const int n = g.n, W = width<T>, e = simd_end(n, W);
+  const T c = scale / (T(2) * h);
+  for_rows(g, k0, k1, [&](index_t r, index_t jm, index_t jp, index_t km, index_t kp) {
+    T *ux = u.c[0] + r, *uy = u.c[1] + r, *uz = u.c[2] + r;
+    const T* pr = p + r;
+    auto node = [&](int i) {
+      ux[i] -= c * (pr[wrap(i + 1, n)] - pr[wrap(i - 1, n)]);
+      uy[i] -= c * (p[jp + i] - p[jm + i]);
+      uz[i] -= c * (p[kp + i] - p[km + i]);
+    };
+    node(0);
+    const vec<T> cv(c);
+    for (int i = 1; i < e; i += W) {
+      store(ux + i, load(ux + i) - cv * (load(pr + i + 1) - load(pr + i - 1)));
+      store(uy + i, load(uy + i) - cv * (load(p + jp + i) - load(p + jm + i)));
+      store(uz + i, load(uz + i) - cv * (load(p + kp + i) - load(p + km + i)));
+    }
+    for (int i = e; i < n; ++i) node(i);
+  });
+}
+
+}  // namespace ff::simd

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "kernels/mat3.hpp"
+#include "kernels/simd.hpp"
 
 namespace ff {
 
@@ -67,3 +68,58 @@ mat3<T> link_jacobian(const tension_law<T>& law, vec3<T> r, T ds) {
 
 }  // namespace ref
 }  // namespace ff
+
+namespace ff::simd {
+
+// sigma and sigma' of a law on lanes of stretches t.
+template <class T>
+vec<T> sigma(const tension_law<T>& law, const vec<T>& t) {
+  const vec<T> k(law.k);
+  switch (law.kind) {
+    case law_kind::linear: return k * t;
+    case law_kind::quadratic: return k * t * t;
+    default: {
+      const vec<T> d = t - vec<T>(law.t0);
+      return xsimd::select(t > vec<T>(law.t0), k * d * d, vec<T>(T(0)));
+    }
+  }
+}
+template <class T>
+vec<T> dsigma(const tension_law<T>& law, const vec<T>& t) {
+  const vec<T> k(law.k);
+  switch (law.kind) {
+    case law_kind::linear: return k;
+    case law_kind::quadratic: return vec<T>(T(2)) * k * t;
+    default: {
+      const vec<T> d = t - vec<T>(law.t0);
+      return xsimd::select(t > vec<T>(law.t0), vec<T>(T(2)) * k * d, vec<T>(T(0)));
+    }
+  }
+}
+
+// (37) on lanes, the same operations as ref::link_force.
+template <class T>
+vec3<vec<T>> link_force(const tension_law<T>& law, const vec3<vec<T>>& r, T ds) {
+  const vec<T> len = norm(r), zero(T(0));
+  const vec<T> coef = xsimd::select(len == zero, zero, sigma(law, len / vec<T>(ds)) / len);
+  return coef * r;
+}
+
+// (67) on lanes: G = across I + (along - across) e e^T, with G(0) = sigma'(0)/ds I.
+template <class T>
+mat3<vec<T>> link_jacobian(const tension_law<T>& law, const vec3<vec<T>>& r, T ds) {
+  const vec<T> len = norm(r), zero(T(0)), dsv(ds);
+  const auto pos = len > zero;
+  const vec<T> inv = xsimd::select(pos, vec<T>(T(1)) / len, zero);
+  const vec<T> e[3] = {r.x * inv, r.y * inv, r.z * inv};
+  const vec<T> across = xsimd::select(pos, sigma(law, len / dsv) * inv, vec<T>(law.dsigma(T(0)) / ds));
+  const vec<T> along = dsigma(law, len / dsv) / dsv;
+  mat3<vec<T>> G;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      G.a[i][j] = (i == j ? across : zero) + e[i] * e[j] * (along - across);
+  return G;
+}
+
+}  // namespace ff::simd
+

@@ -20,6 +20,7 @@ struct step_config {
   kernel_kind kernel = kernel_kind::cosine;
   double newton_tol = 1e-10;  // in units of h
   int newton_max_iter = 30;
+  bool simd = true;  // kernels: simd:: (vectorized) or ref:: (the scalar reference)
 };
 
 // A group of fibers: positions X^n, predictor X0 = X^n + dt U^n, velocity U, force f*.
@@ -30,6 +31,7 @@ struct fiber_group {
   T ds, dq;
   int offset = 0;  // its first marker
   ref::newton_work<T> work;
+  simd::newton_work<T> swork;
 };
 
 template <class T>
@@ -48,8 +50,8 @@ class ib_solver {
         un_(g_),
         rhs_(g_),
         p_(g_),
-        poisson_(g_, h_),
-        line_(7 * cfg.n) {
+        poisson_(g_, h_, cfg.simd),
+        line_(adi_scratch_size<T>(cfg.n)) {
     int total = 0;
     for (const auto& gi : init) {
       fiber_group<T> fg;
@@ -65,6 +67,7 @@ class ib_solver {
       fg.ds = T(gi.ds), fg.dq = T(gi.dq);
       fg.offset = total;
       fg.work.resize(gi.np);
+      fg.swork.resize(gi.np);
       total += gi.nf * gi.np;
       groups.push_back(std::move(fg));
     }
@@ -93,7 +96,7 @@ class ib_solver {
 
   // max |D.u| over the lattice.
   double max_divergence() {
-    ref::divergence(view(std::as_const(u)), h_, T(1), rhs_.data());
+    divergence(T(1));
     double m = 0;
     for_nodes([&](index_t q) { m = std::max(m, double(std::abs(rhs_.v[q]))); });
     return m;
@@ -137,7 +140,8 @@ class ib_solver {
   void interpolate() {
     for (auto& a : mk.u) std::fill(a.begin(), a.end(), T(0));
     T* U[3] = {mk.u[0].data(), mk.u[1].data(), mk.u[2].data()};
-    ref::interp(cfg_.kernel, view(std::as_const(u)), h_, mk.points(), U);
+    if (cfg_.simd) simd::interp(cfg_.kernel, view(std::as_const(u)), h_, mk.points(), U);
+    else ref::interp(cfg_.kernel, view(std::as_const(u)), h_, mk.points(), U);
   }
   void predict() {
     for_points([&](fiber_group<T>& fg, index_t q, int m) {
@@ -154,7 +158,8 @@ class ib_solver {
       const double c = 3.0 / (8.0 * h_);
       const double lam = cfg_.dt * cfg_.dt * cfg_.beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
       const newton_params<T> prm{T(lam), T(cfg_.newton_tol * h_), cfg_.newton_max_iter};
-      const int it = ref::implicit_force(fg.law, fg.ds, prm, fg.X0.cview(), fg.f.view(), fg.work);
+      const int it = cfg_.simd ? simd::implicit_force(fg.law, fg.ds, prm, fg.X0.cview(), fg.f.view(), fg.swork)
+                               : ref::implicit_force(fg.law, fg.ds, prm, fg.X0.cview(), fg.f.view(), fg.work);
       if (it < 0) return -1;
       worst = std::max(worst, it);
     }
@@ -169,16 +174,25 @@ class ib_solver {
   }
   void spread_forces() {
     const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
-    ref::spread(cfg_.kernel, mk.points(), f, h_, T(cfg_.dt / cfg_.rho), view(u));
+    const T scale = T(cfg_.dt / cfg_.rho);
+    if (cfg_.simd) simd::spread(cfg_.kernel, mk.points(), f, h_, scale, view(u));
+    else ref::spread(cfg_.kernel, mk.points(), f, h_, scale, view(u));
   }
   void sweep(int s) {
     const adi_coeffs<T> cf{T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)), dt_ / (T(2) * h_)};
-    ref::adi_sweep(s, cf, un_[s], view(u), line_.data());
+    if (cfg_.simd) simd::adi_sweep(s, cf, un_[s], view(u), line_.data());
+    else ref::adi_sweep(s, cf, un_[s], view(u), line_.data());
   }
   void project() {
-    ref::divergence(view(std::as_const(u)), h_, T(cfg_.rho / cfg_.dt), rhs_.data());
+    divergence(T(cfg_.rho / cfg_.dt));
     poisson_.solve(rhs_.data(), p_.data());  // (53): D.G p = (rho/dt) D.u***
-    ref::grad_correct(p_.data(), h_, T(cfg_.dt / cfg_.rho), view(u));
+    const T scale = T(cfg_.dt / cfg_.rho);
+    if (cfg_.simd) simd::grad_correct(p_.data(), h_, scale, view(u));
+    else ref::grad_correct(p_.data(), h_, scale, view(u));
+  }
+  void divergence(T scale) {  // rhs = scale D.u
+    if (cfg_.simd) simd::divergence(view(std::as_const(u)), h_, scale, rhs_.data());
+    else ref::divergence(view(std::as_const(u)), h_, scale, rhs_.data());
   }
   void advance() {
     for_points([&](fiber_group<T>& fg, index_t q, int m) {
@@ -190,7 +204,7 @@ class ib_solver {
   vec_field<T> un_;
   scalar_field<T> rhs_, p_;
   fourier_toeplitz<T> poisson_;
-  std::vector<T> line_;
+  aligned_vector<T> line_;
 };
 
 }  // namespace ff

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   run->add_option("--threads", ro.threads, "OpenMP threads (default: OpenMP's choice)");
   run->add_option("--steps", ro.steps, "Time steps (overrides the scene's 'steps')");
   run->add_option("--precision", ro.precision, "double or float")->capture_default_str();
+  run->add_option("--kernels", ro.kernels, "simd (vectorized) or ref (scalar reference)")
+      ->capture_default_str();
   run->add_option("--diag-every", ro.diag_every, "Diagnostics row every K steps")
       ->capture_default_str();
   run->add_flag("--quiet", ro.quiet, "No progress line");

@@ -99,6 +99,7 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
   cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel;
   cfg.newton_tol = sc.newton_tol > 0 ? sc.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
   cfg.newton_max_iter = sc.newton_max_iter;
+  cfg.simd = o.kernels == "simd";
   ib_solver<T> s(cfg, init);
   const int steps = o.steps >= 0 ? o.steps : sc.steps;
 
@@ -152,7 +153,7 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
   j["scene"] = sc.name, j["kind"] = sc.kind, j["grid"] = sc.grid, j["steps"] = steps;
   j["steps_completed"] = done, j["dt"] = cfg.dt, j["beta"] = cfg.beta, j["t_end"] = done * cfg.dt;
   j["rho"] = sc.rho, j["mu"] = sc.mu, j["kernel"] = kernel_name(sc.kernel);
-  j["threads"] = omp_get_max_threads(), j["kernels"] = "ref";
+  j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
   j["precision"] = sizeof(T) == 8 ? "double" : "float";
   int fibers = 0, points = 0;
   for (const auto& gi : init) fibers += gi.nf, points += gi.nf * gi.np;
@@ -196,6 +197,8 @@ int run_command(const run_options& o) {
   try {
     if (o.precision != "double" && o.precision != "float")
       throw input_error("--precision must be double or float, got '" + o.precision + "'");
+    if (o.kernels != "simd" && o.kernels != "ref")
+      throw input_error("--kernels must be simd or ref, got '" + o.kernels + "'");
     if (o.diag_every < 1) throw input_error("--diag-every must be >= 1");
     if (o.threads < 0) throw input_error("--threads must be >= 1");
     scene sc = load_scene(o.scene, o.sets);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -120,17 +121,42 @@ scalar_field<T> gauged_random(const grid_shape& g, test::rng& r) {
 }
 
 TEST(Poisson, ManufacturedSolution) {
-  for (bool padded : {true, false})
-    for (int n : {8, 12, 16, 32}) {
-      test::rng r(80 + n);
-      const grid_shape g = make_shape<double>(n, padded);
-      const scalar_field<double> p = gauged_random<double>(g, r), rhs = wide_laplacian(p);
-      scalar_field<double> q(g);
-      fourier_toeplitz<double> ft(g, 1.0 / n);
-      ft.solve(rhs.data(), q.data());
-      EXPECT_LT(lattice_max_diff(q, p) / test::max_abs(p.v), 1e-11)
-          << "n = " << n << " padded " << padded;
-    }
+  for (bool simd : {false, true})
+    for (bool padded : {true, false})
+      for (int n : {8, 12, 14, 16, 24, 32}) {
+        test::rng r(80 + n);
+        const grid_shape g = make_shape<double>(n, padded);
+        const scalar_field<double> p = gauged_random<double>(g, r), rhs = wide_laplacian(p);
+        scalar_field<double> q(g);
+        fourier_toeplitz<double> ft(g, 1.0 / n, simd);
+        ft.solve(rhs.data(), q.data());
+        EXPECT_LT(lattice_max_diff(q, p) / test::max_abs(p.v), 1e-11)
+            << "n = " << n << " padded " << padded << " simd " << simd;
+      }
+}
+
+// The SIMD z-solves against ref::zsolve on a random spectrum: n not a multiple of the lanes
+// (the Nyquist column in the scalar tail; n = 14, 30 put it inside the lanes), both precisions.
+template <class T>
+void check_zsolve(int n) {
+  test::rng r(200 + n);
+  spectrum<T> a(n), b(n);
+  for (auto& c : a.c) c = std::complex<T>(T(test::uniform(r, -1, 1)), T(test::uniform(r, -1, 1)));
+  b.c = a.c;
+  aligned_vector<T> scratch(simd::zsolve_scratch_size<T>(n));
+  const T h = T(1) / T(n);
+  ref::zsolve(a, h, scratch.data());
+  simd::zsolve(b, h, scratch.data());
+  double d = 0, m = 0;
+  for (size_t i = 0; i < a.c.size(); ++i)
+    d = std::max(d, double(std::abs(a.c[i] - b.c[i]))), m = std::max(m, double(std::abs(a.c[i])));
+  // the z-systems are diagonally dominant except the gauged null modes (cond ~ n^2)
+  EXPECT_LE(d, 8 * double(n) * n * std::numeric_limits<T>::epsilon() * m) << "n " << n;
+  EXPECT_GT(m, 0.0);
+}
+
+TEST(Poisson, ZsolveSimdMatchesRef) {
+  for (int n : {8, 14, 24, 30, 40, 48, 64}) check_zsolve<double>(n), check_zsolve<float>(n);
 }
 
 // The phases over plane and row ranges (as a threaded driver calls them) give the same solution.
