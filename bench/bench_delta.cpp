@@ -20,9 +20,10 @@ static void BM_Delta_Simd(benchmark::State& st) {
   const int n = int(st.range(0));
   auto mk = ffb::torus_markers<T>(n);
   ff::simd::delta_batch<T> d;
+  const auto g = ff::make_shape<T>(n);
   for (auto _ : st)
     for (int first = 0; first < mk.count; first += ff::batch_size) {
-      ff::simd::delta_coefficients(ff::kernel_kind::cosine, mk.points(), first, T(1) / n, n, d);
+      ff::simd::delta_coefficients(ff::kernel_kind::cosine, mk.points(), first, T(1) / n, g, d);
       benchmark::DoNotOptimize(d);
     }
   st.SetItemsProcessed(st.iterations() * mk.count);

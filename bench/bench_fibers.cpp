@@ -20,30 +20,59 @@ struct layer {
   }
 };
 
-template <class T>
-static void BM_FiberForce_Ref(benchmark::State& st) {
+template <class T, bool Simd>
+static void force_bench(benchmark::State& st) {
   layer<T> L(ffb::torus(int(st.range(0)))[0]);
   for (auto _ : st) {
-    ff::ref::fiber_force(L.law, L.ds, L.X.cview(), L.f.view());
+    if (Simd)
+      ff::simd::fiber_force(L.law, L.ds, L.X.cview(), L.f.view());
+    else
+      ff::ref::fiber_force(L.law, L.ds, L.X.cview(), L.f.view());
     benchmark::ClobberMemory();
   }
   st.SetItemsProcessed(st.iterations() * L.X.nf * L.X.np);
 }
-BENCHMARK_TEMPLATE(BM_FiberForce_Ref, double)->Arg(64)->Unit(benchmark::kMicrosecond);
-
-// Newton from a predictor displaced off the fibers' configuration, the paper's beta = dt.
 template <class T>
-static void BM_Newton_Ref(benchmark::State& st) {
+static void BM_FiberForce_Ref(benchmark::State& st) {
+  force_bench<T, false>(st);
+}
+template <class T>
+static void BM_FiberForce_Simd(benchmark::State& st) {
+  force_bench<T, true>(st);
+}
+BENCHMARK_TEMPLATE(BM_FiberForce_Ref, double)->Arg(64)->Arg(128)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_FiberForce_Simd, double)->Arg(64)->Arg(128)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_FiberForce_Simd, float)->Arg(64)->Unit(benchmark::kMicrosecond);
+
+// Newton (44)-(47) on the outer layer from a predictor 0.1 h off the fibers' configuration, with
+// beta = 1 (a stiff implicit system: several iterations), lanes = fibers in the SIMD version.
+template <class T, bool Simd>
+static void newton_bench(benchmark::State& st) {
   const int n = int(st.range(0));
   const auto g = ffb::torus(n)[0];
   layer<T> L(g);
-  ff::ref::newton_work<T> w;
-  w.resize(g.np);
+  for (size_t q = 0; q < L.X.x.size(); ++q) L.X.x[q] += T(0.1 / n * std::sin(double(q)));
+  ff::ref::newton_work<T> wr;
+  ff::simd::newton_work<T> ws;
+  wr.resize(g.np), ws.resize(g.np);
   const double h = 1.0 / n, dt = ff::scene::paper_dt(n), c = 3 / (8 * h);
-  const ff::newton_params<T> prm{T(dt * dt * dt * g.dq * g.ds * c * c * c), T(1e-10 * h), 30};
+  const ff::newton_params<T> prm{T(dt * dt * g.dq * g.ds * c * c * c),
+                                 T((sizeof(T) == 8 ? 1e-10 : 1e-4) * h), 30};
   int its = 0;
-  for (auto _ : st) its = ff::ref::implicit_force(L.law, L.ds, prm, L.X.cview(), L.f.view(), w);
+  for (auto _ : st)
+    its = Simd ? ff::simd::implicit_force(L.law, L.ds, prm, L.X.cview(), L.f.view(), ws)
+               : ff::ref::implicit_force(L.law, L.ds, prm, L.X.cview(), L.f.view(), wr);
   st.counters["iterations"] = its;
   st.SetItemsProcessed(st.iterations() * L.X.nf * L.X.np);
 }
-BENCHMARK_TEMPLATE(BM_Newton_Ref, double)->Arg(64)->Unit(benchmark::kMillisecond);
+template <class T>
+static void BM_Newton_Ref(benchmark::State& st) {
+  newton_bench<T, false>(st);
+}
+template <class T>
+static void BM_Newton_Simd(benchmark::State& st) {
+  newton_bench<T, true>(st);
+}
+BENCHMARK_TEMPLATE(BM_Newton_Ref, double)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_Newton_Simd, double)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_Newton_Simd, float)->Arg(64)->Unit(benchmark::kMillisecond);

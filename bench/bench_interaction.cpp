@@ -23,12 +23,18 @@ static void interp_bench(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * mk.count);
 }
 template <class T>
-static void BM_Interp_Ref(benchmark::State& st) { interp_bench<T, ref_impl>(st); }
+static void BM_Interp_Ref(benchmark::State& st) {
+  interp_bench<T, ref_impl>(st);
+}
 template <class T>
-static void BM_Interp_Simd(benchmark::State& st) { interp_bench<T, simd_impl>(st); }
+static void BM_Interp_Simd(benchmark::State& st) {
+  interp_bench<T, simd_impl>(st);
+}
 // The paper's DELTA/INDEX arrays and a vector GATHER per coefficient.
 template <class T>
-static void BM_Interp_SimdGather(benchmark::State& st) { interp_bench<T, paper_impl>(st); }
+static void BM_Interp_SimdGather(benchmark::State& st) {
+  interp_bench<T, paper_impl>(st);
+}
 
 template <class T, impl I>
 static void spread_bench(benchmark::State& st) {
@@ -38,20 +44,29 @@ static void spread_bench(benchmark::State& st) {
   const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
   const T h = T(1) / n;
   for (auto _ : st) {
-    if (I == ref_impl) ff::ref::spread(ff::kernel_kind::cosine, mk.points(), f, h, T(1), ff::view(F));
-    if (I == simd_impl) ff::simd::spread(ff::kernel_kind::cosine, mk.points(), f, h, T(1), ff::view(F));
-    if (I == paper_impl) ff::simd::spread_scatter(ff::kernel_kind::cosine, mk.points(), f, h, T(1), ff::view(F));
+    if (I == ref_impl)
+      ff::ref::spread(ff::kernel_kind::cosine, mk.points(), f, h, T(1), ff::view(F));
+    if (I == simd_impl)
+      ff::simd::spread(ff::kernel_kind::cosine, mk.points(), f, h, T(1), ff::view(F));
+    if (I == paper_impl)
+      ff::simd::spread_scatter(ff::kernel_kind::cosine, mk.points(), f, h, T(1), ff::view(F));
     benchmark::ClobberMemory();
   }
   st.SetItemsProcessed(st.iterations() * mk.count);
 }
 template <class T>
-static void BM_Spread_Ref(benchmark::State& st) { spread_bench<T, ref_impl>(st); }
+static void BM_Spread_Ref(benchmark::State& st) {
+  spread_bench<T, ref_impl>(st);
+}
 template <class T>
-static void BM_Spread_Simd(benchmark::State& st) { spread_bench<T, simd_impl>(st); }
+static void BM_Spread_Simd(benchmark::State& st) {
+  spread_bench<T, simd_impl>(st);
+}
 // DELTA times force vectorized over the batch, then a point-by-point SCATTER.
 template <class T>
-static void BM_Spread_SimdScatter(benchmark::State& st) { spread_bench<T, paper_impl>(st); }
+static void BM_Spread_SimdScatter(benchmark::State& st) {
+  spread_bench<T, paper_impl>(st);
+}
 
 #define FF_PTS Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)
 BENCHMARK_TEMPLATE(BM_Interp_Ref, double)->FF_PTS;

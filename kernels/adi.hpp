@@ -11,11 +11,18 @@
 
 namespace ff {
 
-// Scratch of either sweep (elements of T): three factor rows and four transposed planes.
+// The scratch holds 7 slots of n x nl (three factor arrays, four transposed planes), each one
+// cache line longer than needed: slots a multiple of 4 KiB apart would share L1 sets.
+template <class T>
+index_t adi_slot(int n) {
+  const index_t nl = (n + simd::width<T> - 1) / simd::width<T> * simd::width<T>;
+  return index_t(n) * nl + simd::width<T>;
+}
+
+// Scratch of either sweep (elements of T).
 template <class T>
 index_t adi_scratch_size(int n) {
-  const index_t nl = (n + simd::width<T> - 1) / simd::width<T> * simd::width<T>;
-  return 7 * index_t(n) * nl;
+  return 7 * adi_slot<T>(n);
 }
 
 // nu = mu dt / (rho h^2) (viscosity), gamma = dt / (2h) (convection by u_s^n).
@@ -67,8 +74,8 @@ void adi_line(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T
 // Sweep along axis (0, 1, 2) for the lines with outer index o0 <= o < o1: z-planes k for the
 // x- and y-sweeps, rows j for the z-sweep. conv is u_axis^n. scratch: adi_scratch_size<T>(n).
 template <class T>
-void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u,
-               T* scratch, int o0 = 0, int o1 = -1) {
+void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, T* scratch,
+               int o0 = 0, int o1 = -1) {
   if (o1 < 0) o1 = u.g.n;
   for (int o = o0; o < o1; ++o)
     for (int p = 0; p < u.g.n; ++p) adi_line(axis, cf, conv, u, o, p, scratch);
@@ -93,48 +100,63 @@ struct adi_lane_coef {
 template <class T>
 void adi_lanes(int n, int nl, const adi_coeffs<T>& cf, const T* conv, T* const* d, index_t st,
                T* work) {
-  const index_t ws = nl;
-  T *minv = work, *cp = minv + n * ws, *z = cp + n * ws;
+  const index_t ws = nl, slot = adi_slot<T>(n);
+  T *minv = work, *cp = minv + slot, *z = cp + slot;
   const adi_lane_coef<T> co{conv, st, vec<T>(cf.nu), vec<T>(cf.gamma), vec<T>(T(1) + T(2) * cf.nu)};
   lanes_factor(n, nl, co, minv, cp, z, ws);
   lanes_solve(n, nl, co, minv, cp, z, ws, d, 3, st);
 }
 
-// x-lines are contiguous: copy the plane transposed (lanes = rows j, gathered with stride sy),
-// solve it as lanes, scatter back.
+// Transposes an n (x) by nj (y) block: out[i * ld + j] = in[i + sy j], or back.
+template <class T>
+void transpose_block(int n, int nj, const T* in, index_t sy, T* out, index_t ld, bool back) {
+  const int fi = n / 8 * 8, fj = nj / 8 * 8;
+  for (int j = 0; j < fj; j += 8)
+    for (int i = 0; i < fi; i += 8) {
+      if (back)
+        transpose8(in + index_t(i) * ld + j, ld, const_cast<T*>(out) + i + sy * j, sy);
+      else
+        transpose8(in + i + sy * j, sy, out + index_t(i) * ld + j, ld);
+    }
+  for (int j = 0; j < nj; ++j)  // the edges left by the 8 x 8 blocks
+    for (int i = j < fj ? fi : 0; i < n; ++i) {
+      if (back)
+        const_cast<T*>(out)[i + sy * j] = in[index_t(i) * ld + j];
+      else
+        out[index_t(i) * ld + j] = in[i + sy * j];
+    }
+}
+
+// x-lines are contiguous: strips of up to 4 widths of rows are copied transposed (lanes = rows
+// j; 8 x 8 blocks transposed in registers), solved as lanes and copied back; a strip's scratch
+// stays in L2.
 template <class T>
 void adi_plane_x(const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, int k, T* scratch) {
   const grid_shape& g = u.g;
-  constexpr int W = width<T>;
-  const int n = g.n, nl = (n + W - 1) / W * W, full = n / W * W;
-  alignas(64) typename ivec<T>::value_type r[W];
-  for (int l = 0; l < W; ++l) r[l] = l * g.sy;
-  const ivec<T> rows = xsimd::load_aligned(r);
+  constexpr int W = width<T>, S = 4 * W;
+  const int n = g.n;
   const T* src[4] = {conv, u.c[0], u.c[1], u.c[2]};
-  T* tr[4];
-  for (int s = 0; s < 4; ++s) tr[s] = scratch + (3 + s) * index_t(n) * nl;
-  for (int s = 0; s < 4; ++s)
-    for (int i = 0; i < n; ++i) {
-      T* row = tr[s] + index_t(i) * nl;
-      for (int j = 0; j < full; j += W) store_a(row + j, vec<T>::gather(src[s] + g.at(i, j, k), rows));
-      for (int j = full; j < n; ++j) row[j] = src[s][g.at(i, j, k)];
-      for (int j = n; j < nl; ++j) row[j] = T(0);
+  for (int j0 = 0; j0 < n; j0 += S) {
+    const int nj = std::min(S, n - j0), nl = (nj + W - 1) / W * W;
+    T* tr[4];
+    for (int s = 0; s < 4; ++s) {
+      tr[s] = scratch + (3 + s) * adi_slot<T>(n);
+      transpose_block(n, nj, src[s] + g.at(0, j0, k), g.sy, tr[s], nl, false);
+      for (int i = 0; i < n; ++i)
+        for (int j = nj; j < nl; ++j) tr[s][index_t(i) * nl + j] = T(0);
     }
-  adi_lanes(n, nl, cf, tr[0], tr + 1, nl, scratch);
-  for (int s = 0; s < 3; ++s)
-    for (int i = 0; i < n; ++i) {
-      const T* row = tr[s + 1] + index_t(i) * nl;
-      for (int j = 0; j < full; j += W) load_a(row + j).scatter(u.c[s] + g.at(i, j, k), rows);
-      for (int j = full; j < n; ++j) u.c[s][g.at(i, j, k)] = row[j];
-    }
+    adi_lanes(n, nl, cf, tr[0], tr + 1, nl, scratch);
+    for (int s = 0; s < 3; ++s)
+      transpose_block(n, nj, tr[s + 1], g.sy, u.c[s] + g.at(0, j0, k), nl, true);
+  }
 }
 
 // Same contract as ref::adi_sweep. Lanes run over contiguous x for the y- and z-sweeps (over
 // rows of a transposed plane for the x-sweep); with an unpadded row shorter than the lanes the
 // last n mod width lines go through ref::adi_line.
 template <class T>
-void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u,
-               T* scratch, int o0 = 0, int o1 = -1) {
+void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, T* scratch,
+               int o0 = 0, int o1 = -1) {
   const grid_shape& g = u.g;
   const int n = g.n;
   if (o1 < 0) o1 = n;

@@ -94,6 +94,11 @@ struct delta_batch {
   alignas(64) T wx[4][batch_size], wy[4][batch_size], wz[4][batch_size];
   alignas(64) T wq[batch_size][4];
   alignas(64) int i0[batch_size], j0[batch_size], k0[batch_size];
+  // Row (b, c) = 4 c + b of point p: weight wy[b] wz[c], first node (i0, j0 + b, k0 + c)
+  // wrapped in y and z, and its plane.
+  alignas(64) T wyz[16][batch_size];
+  alignas(64) index_t row[batch_size][16];
+  alignas(64) int plane[batch_size][4];
   int count;
 };
 
@@ -119,8 +124,9 @@ void axis_weights(kernel_kind kind, const vec<T>& s, T n, T (*w)[batch_size], T*
 
 // Points first .. first + min(64, X.count - first) - 1; lanes past the end get the last point.
 template <class T>
-void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h, int n,
-                        delta_batch<T>& d) {
+void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h,
+                        const grid_shape& g, delta_batch<T>& d) {
+  const int n = g.n;
   constexpr int W = width<T>;
   d.count = std::min(batch_size, X.count - first);
   alignas(64) T px[batch_size], py[batch_size], pz[batch_size], bx[batch_size], by[batch_size],
@@ -134,25 +140,30 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
     axis_weights(kind, load_a(py + p), T(n), d.wy, by, p);
     axis_weights(kind, load_a(pz + p), T(n), d.wz, bz, p);
   }
+  for (int r = 0; r < 16; ++r)
+    for (int p = 0; p < batch_size; p += W)
+      store_a(d.wyz[r] + p, load_a(d.wy[r % 4] + p) * load_a(d.wz[r / 4] + p));
   for (int p = 0; p < batch_size; ++p) {
     d.i0[p] = int(bx[p]), d.j0[p] = int(by[p]), d.k0[p] = int(bz[p]);
     for (int a = 0; a < 4; ++a) d.wq[p][a] = d.wx[a][p];
+    for (int c = 0; c < 4; ++c) {
+      const int kk = d.k0[p] + c < n ? d.k0[p] + c : d.k0[p] + c - n;
+      d.plane[p][c] = kk;
+      for (int b = 0; b < 4; ++b) {
+        const int jj = d.j0[p] + b < n ? d.j0[p] + b : d.j0[p] + b - n;
+        d.row[p][4 * c + b] = g.at(d.i0[p], jj, kk);
+      }
+    }
   }
 }
 
 // fn(b, c, w_bc, q): the 16 rows (b, c) of point p's box inside planes [k0, k1): q is the node
 // of the row's first x (unwrapped along x), w_bc = wy[b] wz[c].
 template <class T, class F>
-void for_rows_of(const delta_batch<T>& d, int p, const grid_shape& g, int k0, int k1, F&& fn) {
+void for_rows_of(const delta_batch<T>& d, int p, int k0, int k1, F&& fn) {
   for (int c = 0; c < 4; ++c) {
-    int kk = d.k0[p] + c;
-    if (kk >= g.n) kk -= g.n;
-    if (kk < k0 || kk >= k1) continue;
-    for (int b = 0; b < 4; ++b) {
-      int jj = d.j0[p] + b;
-      if (jj >= g.n) jj -= g.n;
-      fn(b, c, d.wy[b][p] * d.wz[c][p], g.at(d.i0[p], jj, kk));
-    }
+    if (d.plane[p][c] < k0 || d.plane[p][c] >= k1) continue;
+    for (int b = 0; b < 4; ++b) fn(b, c, d.wyz[4 * c + b][p], d.row[p][4 * c + b]);
   }
 }
 

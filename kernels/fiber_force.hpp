@@ -41,7 +41,8 @@ vec3<vec<T>> load_point(const fiber_view<const T>& X, int k, int l) {
 }
 
 // Same contract as ref::fiber_force; lanes run over fibers (every lane of the group, padding
-// included, is computed). Each link g_{k+1/2} is evaluated once: g(X_{k-1} - X_k) = -g_{k-1/2} exactly.
+// included, is computed). Each link g_{k+1/2} is evaluated once: g(X_{k-1} - X_k) = -g_{k-1/2}
+// exactly.
 template <class T>
 void fiber_force(const tension_law<T>& law, T ds, const fiber_view<const T>& X,
                  const fiber_view<T>& f, int l = -1) {
@@ -62,4 +63,3 @@ void fiber_force(const tension_law<T>& law, T ds, const fiber_view<const T>& X,
 }
 
 }  // namespace ff::simd
-

@@ -37,7 +37,7 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
   if (k1 < 0) k1 = g.n;
   delta_batch<T> d;
   for (int first = 0; first < X.count; first += batch_size) {
-    delta_coefficients(kind, X, first, h, g.n, d);
+    delta_coefficients(kind, X, first, h, g, d);
     for (int p = 0; p < d.count; ++p) {
       T acc[3] = {0, 0, 0};
       if (d.i0[p] + 3 < g.n) {
@@ -45,15 +45,11 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
         const T *u0 = u.c[0], *u1 = u.c[1], *u2 = u.c[2];
         quad<T> a0(T(0)), a1(T(0)), a2(T(0));
         for (int c = 0; c < 4; ++c) {
-          int kk = d.k0[p] + c;
-          if (kk >= g.n) kk -= g.n;
-          if (kk < k0 || kk >= k1) continue;
+          if (d.plane[p][c] < k0 || d.plane[p][c] >= k1) continue;
           quad<T> c0(T(0)), c1(T(0)), c2(T(0));  // per plane: FMA chains of 4
           for (int b = 0; b < 4; ++b) {
-            int jj = d.j0[p] + b;
-            if (jj >= g.n) jj -= g.n;
-            const index_t q = g.at(d.i0[p], jj, kk);
-            const quad<T> wv = wq * quad<T>(d.wy[b][p] * d.wz[c][p]);
+            const index_t q = d.row[p][4 * c + b];
+            const quad<T> wv = wq * quad<T>(d.wyz[4 * c + b][p]);
             c0 = xsimd::fma(wv, qload(u0 + q), c0);
             c1 = xsimd::fma(wv, qload(u1 + q), c1);
             c2 = xsimd::fma(wv, qload(u2 + q), c2);
@@ -62,7 +58,7 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
         }
         acc[0] = xsimd::hadd(a0), acc[1] = xsimd::hadd(a1), acc[2] = xsimd::hadd(a2);
       } else {
-        for_rows_of(d, p, g, k0, k1, [&](int, int, T w, index_t q) {
+        for_rows_of(d, p, k0, k1, [&](int, int, T w, index_t q) {
           const index_t row = q - d.i0[p];
           for (int a = 0; a < 4; ++a) {
             const index_t qa = row + wrap(d.i0[p] + a, g.n);
@@ -87,14 +83,15 @@ void interp_gather(kernel_kind kind, const vec_view<const T>& u, T h, const poin
   alignas(64) T delta[64][batch_size];
   alignas(64) idx index[64][batch_size];
   for (int first = 0; first < X.count; first += batch_size) {
-    delta_coefficients(kind, X, first, h, g.n, d);
+    delta_coefficients(kind, X, first, h, g, d);
     for (int c = 0; c < 4; ++c)
       for (int b = 0; b < 4; ++b)
         for (int a = 0; a < 4; ++a) {
           const int M = 16 * c + 4 * b + a;
           for (int p = 0; p < batch_size; ++p) {  // the paper's DO 10 loop, NPT innermost
             delta[M][p] = d.wx[a][p] * d.wy[b][p] * d.wz[c][p];
-            index[M][p] = idx(g.at(wrap(d.i0[p] + a, g.n), wrap(d.j0[p] + b, g.n), wrap(d.k0[p] + c, g.n)));
+            index[M][p] =
+                idx(g.at(wrap(d.i0[p] + a, g.n), wrap(d.j0[p] + b, g.n), wrap(d.k0[p] + c, g.n)));
           }
         }
     for (int p = 0; p < batch_size; p += W) {
@@ -114,4 +111,3 @@ void interp_gather(kernel_kind kind, const vec_view<const T>& u, T h, const poin
 }
 
 }  // namespace ff::simd
-

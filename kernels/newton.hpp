@@ -152,7 +152,8 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) 
   const V c(lam / ds);
   for (int k = 0; k < np; ++k) {
     const int k1 = (k + 1) % np;
-    w.S[k] = c * link_jacobian(law, vec3<V>{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]}, ds);
+    w.S[k] =
+        c * link_jacobian(law, vec3<V>{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]}, ds);
   }
   for (int k = 0; k < np; ++k) {
     w.A[k] = w.S[(k + np - 1) % np];
@@ -179,7 +180,8 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
     if (!xsimd::any(active)) break;
     if (it == prm.max_iter) return -1;
     newton_matrices(law, ds, prm.lam, w);
-    ref::periodic_block_tridiag(np, w.A.data(), w.B.data(), w.C.data(), w.R.data(), w.Z.data(), w.bw);
+    ref::periodic_block_tridiag(np, w.A.data(), w.B.data(), w.C.data(), w.R.data(), w.Z.data(),
+                                w.bw);
     for (int k = 0; k < np; ++k) {
       w.x[k] = xsimd::select(active, w.x[k] + w.Z[k].x, w.x[k]);
       w.y[k] = xsimd::select(active, w.y[k] + w.Z[k].y, w.y[k]);
@@ -210,4 +212,3 @@ int implicit_force(const tension_law<T>& law, T ds, const newton_params<T>& prm,
 }
 
 }  // namespace ff::simd
-

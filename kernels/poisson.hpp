@@ -21,8 +21,13 @@ struct spectrum {
   index_t cplane = 0;
   aligned_vector<std::complex<T>> c;
   explicit spectrum(int nn = 0) : n(nn), nxc(nn / 2 + 1) {
-    const index_t line = cache_line / sizeof(std::complex<T>);  // planes start on cache lines
+    // Planes start on cache lines; neither the plane stride nor the two-plane stride of the
+    // sub-lattice z-solves may be a bad stride (a multiple of 4 KiB maps them onto one set).
+    const index_t line = cache_line / sizeof(std::complex<T>);
     cplane = (index_t(n) * nxc + line - 1) / line * line;
+    while (bad_stride(cplane, sizeof(std::complex<T>)) ||
+           bad_stride(2 * cplane, sizeof(std::complex<T>)))
+      cplane += line;
     c.assign(cplane * n, std::complex<T>(0));
   }
   std::complex<T>* plane(int k) { return c.data() + k * cplane; }
@@ -110,7 +115,8 @@ void zsolve(spectrum<T>& sp, T h, T* scratch, int ky0 = 0, int ky1 = -1) {
     for (int parity = 0; parity < 2; ++parity) {
       T* d = reinterpret_cast<T*>(sp.plane(parity)) + 2 * index_t(ky) * sp.nxc;
       for (int m = 0; m < M; ++m)
-        for (int l = 0; l < full; l += W) store(d + m * ds + l, load(d + m * ds + l) * vec<T>(scale));
+        for (int l = 0; l < full; l += W)
+          store(d + m * ds + l, load(d + m * ds + l) * vec<T>(scale));
       lanes_solve(M, full, cf, minv, cp, z, ws, &d, 1, ds);
       for (int q = 0; null_row && q < 4; ++q) {  // gauge: zero mean on the sub-lattice
         const int l = null_lanes[q];
@@ -119,7 +125,8 @@ void zsolve(spectrum<T>& sp, T h, T* scratch, int ky0 = 0, int ky1 = -1) {
         for (int m = 0; m < M; ++m) mean += d[m * ds + l] / T(M);
         for (int m = 0; m < M; ++m) d[m * ds + l] -= mean;
       }
-      for (int kx = full / 2; kx < sp.nxc; ++kx) ref::zsolve_mode(sp, kx, ky, parity, h, scratch + 3 * M * ws + ws);
+      for (int kx = full / 2; kx < sp.nxc; ++kx)
+        ref::zsolve_mode(sp, kx, ky, parity, h, scratch + 3 * M * ws + ws);
     }
   }
 }
@@ -153,8 +160,10 @@ class fourier_toeplitz {
     for (int k = k0; k < k1; ++k) api::r2c(fwd_, const_cast<T*>(rhs) + k * g_.sz, sp_.plane(k));
   }
   void zsolve(int ky0, int ky1) {
-    if (simd_) simd::zsolve(sp_, h_, scratch_.data(), ky0, ky1);
-    else ref::zsolve(sp_, h_, scratch_.data(), ky0, ky1);
+    if (simd_)
+      simd::zsolve(sp_, h_, scratch_.data(), ky0, ky1);
+    else
+      ref::zsolve(sp_, h_, scratch_.data(), ky0, ky1);
   }
   // 2D c2r of planes k0 <= k < k1 into p (destroys those planes of the spectrum).
   void inverse(T* p, int k0, int k1) {

@@ -1,6 +1,9 @@
 // xsimd types of the vectorized kernels: full-width batches (AVX-512: 8 doubles, 16 floats) for
 // lanes over independent instances, 4-wide batches for the x-run of a delta stencil.
 #pragma once
+#include <immintrin.h>
+
+#include <cstddef>
 #include <cstdint>
 #include <type_traits>
 #include <xsimd/xsimd.hpp>
@@ -15,8 +18,8 @@ constexpr int width = int(vec<T>::size);
 
 // Four consecutive lattice values along x: 256 bits of double, 128 bits of float.
 template <class T>
-using quad = xsimd::batch<T, std::conditional_t<sizeof(T) == 8, xsimd::fma3<xsimd::avx2>,
-                                                xsimd::sse4_2>>;
+using quad =
+    xsimd::batch<T, std::conditional_t<sizeof(T) == 8, xsimd::fma3<xsimd::avx2>, xsimd::sse4_2>>;
 static_assert(quad<double>::size == 4 && quad<float>::size == 4, "quad must hold 4 values");
 
 // Integer lanes matching vec<T>: gather and scatter indices.
@@ -24,16 +27,62 @@ template <class T>
 using ivec = xsimd::batch<std::conditional_t<sizeof(T) == 8, std::int64_t, std::int32_t>>;
 
 template <class T>
-vec<T> load(const T* p) { return xsimd::load_unaligned(p); }
+vec<T> load(const T* p) {
+  return xsimd::load_unaligned(p);
+}
 template <class T>
-vec<T> load_a(const T* p) { return xsimd::load_aligned(p); }
+vec<T> load_a(const T* p) {
+  return xsimd::load_aligned(p);
+}
 template <class T>
-quad<T> qload(const T* p) { return quad<T>::load_unaligned(p); }
+quad<T> qload(const T* p) {
+  return quad<T>::load_unaligned(p);
+}
 template <class T>
-quad<T> qload_a(const T* p) { return quad<T>::load_aligned(p); }
+quad<T> qload_a(const T* p) {
+  return quad<T>::load_aligned(p);
+}
 template <class T>
-void store(T* p, const vec<T>& v) { v.store_unaligned(p); }
+void store(T* p, const vec<T>& v) {
+  v.store_unaligned(p);
+}
 template <class T>
-void store_a(T* p, const vec<T>& v) { v.store_aligned(p); }
+void store_a(T* p, const vec<T>& v) {
+  v.store_aligned(p);
+}
+
+// dst[c * ds + r] = src[r * ss + c] for an 8 x 8 block of doubles: in registers with AVX-512
+// (unpack within 128-bit lanes, then two rounds of two-source permutes), else by elements.
+inline void transpose8(const double* src, std::ptrdiff_t ss, double* dst, std::ptrdiff_t ds) {
+#ifdef __AVX512F__
+  __m512d r[8], t[8], u[8];
+  for (int i = 0; i < 8; ++i) r[i] = _mm512_loadu_pd(src + i * ss);
+  for (int i = 0; i < 4; ++i) {
+    t[2 * i] = _mm512_unpacklo_pd(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm512_unpackhi_pd(r[2 * i], r[2 * i + 1]);
+  }
+  const __m512i i1 = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i i2 = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  const __m512i i3 = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+  const __m512i i4 = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+  for (int h = 0; h < 2; ++h) {  // rows 0-3 and 4-7
+    u[4 * h + 0] = _mm512_permutex2var_pd(t[4 * h + 0], i1, t[4 * h + 2]);
+    u[4 * h + 1] = _mm512_permutex2var_pd(t[4 * h + 1], i1, t[4 * h + 3]);
+    u[4 * h + 2] = _mm512_permutex2var_pd(t[4 * h + 0], i2, t[4 * h + 2]);
+    u[4 * h + 3] = _mm512_permutex2var_pd(t[4 * h + 1], i2, t[4 * h + 3]);
+  }
+  for (int c = 0; c < 4; ++c) {
+    _mm512_storeu_pd(dst + c * ds, _mm512_permutex2var_pd(u[c], i3, u[c + 4]));
+    _mm512_storeu_pd(dst + (c + 4) * ds, _mm512_permutex2var_pd(u[c], i4, u[c + 4]));
+  }
+#else
+  for (int r = 0; r < 8; ++r)
+    for (int c = 0; c < 8; ++c) dst[c * ds + r] = src[r * ss + c];
+#endif
+}
+inline void transpose8(const float* src, std::ptrdiff_t ss, float* dst, std::ptrdiff_t ds) {
+  for (int r = 0; r < 8; ++r)
+    for (int c = 0; c < 8; ++c) dst[c * ds + r] = src[r * ss + c];
+}
 
 }  // namespace ff::simd

@@ -38,22 +38,24 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
   const T c0 = scale / (h * h * h);
   delta_batch<T> d;
   for (int first = 0; first < X.count; first += batch_size) {
-    delta_coefficients(kind, X, first, h, g.n, d);
-    for (int o = 0; o < batch_size; ++o) {
-      // Visit the batch in 4 interleaved streams (0, 16, 32, 48, 1, 17, ...): successive points
-      // are far apart, so a point's loads never wait on the previous point's overlapping stores.
-      const int p = (o % 4) * (batch_size / 4) + o / 4;
-      if (p >= d.count) continue;
+    delta_coefficients(kind, X, first, h, g, d);
+    for (int p = 0; p < d.count; ++p) {
       const T fp[3] = {c0 * f[0][first + p], c0 * f[1][first + p], c0 * f[2][first + p]};
       if (d.i0[p] + 3 < g.n) {
         const quad<T> wq = qload_a(d.wq[p]);
-        for_rows_of(d, p, g, k0, k1, [&](int, int, T w, index_t q) {
-          const quad<T> wv = wq * quad<T>(w);
-          for (int s = 0; s < 3; ++s)
-            xsimd::fma(wv, quad<T>(fp[s]), qload(F.c[s] + q)).store_unaligned(F.c[s] + q);
-        });
+        T *F0 = F.c[0], *F1 = F.c[1], *F2 = F.c[2];
+        for (int c = 0; c < 4; ++c) {
+          if (d.plane[p][c] < k0 || d.plane[p][c] >= k1) continue;
+          for (int b = 0; b < 4; ++b) {
+            const index_t q = d.row[p][4 * c + b];
+            const quad<T> wv = wq * quad<T>(d.wyz[4 * c + b][p]);
+            xsimd::fma(wv, quad<T>(fp[0]), qload(F0 + q)).store_unaligned(F0 + q);
+            xsimd::fma(wv, quad<T>(fp[1]), qload(F1 + q)).store_unaligned(F1 + q);
+            xsimd::fma(wv, quad<T>(fp[2]), qload(F2 + q)).store_unaligned(F2 + q);
+          }
+        }
       } else {
-        for_rows_of(d, p, g, k0, k1, [&](int, int, T w, index_t q) {
+        for_rows_of(d, p, k0, k1, [&](int, int, T w, index_t q) {
           const index_t row = q - d.i0[p];
           for (int a = 0; a < 4; ++a) {
             const index_t qa = row + wrap(d.i0[p] + a, g.n);
@@ -75,7 +77,7 @@ void spread_scatter(kernel_kind kind, const point_view<T>& X, const T* const f[3
   delta_batch<T> d;
   alignas(64) T contrib[3][batch_size];
   for (int first = 0; first < X.count; first += batch_size) {
-    delta_coefficients(kind, X, first, h, g.n, d);
+    delta_coefficients(kind, X, first, h, g, d);
     for (int c = 0; c < 4; ++c)
       for (int b = 0; b < 4; ++b)
         for (int a = 0; a < 4; ++a) {
@@ -84,7 +86,8 @@ void spread_scatter(kernel_kind kind, const point_view<T>& X, const T* const f[3
             for (int s = 0; s < 3; ++s) contrib[s][p] = w * f[s][first + p];
           }
           for (int p = 0; p < d.count; ++p) {
-            const index_t q = g.at(wrap(d.i0[p] + a, g.n), wrap(d.j0[p] + b, g.n), wrap(d.k0[p] + c, g.n));
+            const index_t q =
+                g.at(wrap(d.i0[p] + a, g.n), wrap(d.j0[p] + b, g.n), wrap(d.k0[p] + c, g.n));
             for (int s = 0; s < 3; ++s) F.c[s][q] += contrib[s][p];
           }
         }
@@ -92,4 +95,3 @@ void spread_scatter(kernel_kind kind, const point_view<T>& X, const T* const f[3
 }
 
 }  // namespace ff::simd
-

@@ -73,7 +73,8 @@ void divergence(const vec_view<const T>& u, T h, T scale, T* out, int k0 = 0, in
     };
     node(0);
     for (int i = 1; i < e; i += W) {
-      const vec<T> d = (load(ux + i + 1) - load(ux + i - 1)) + (load(uy + jp + i) - load(uy + jm + i)) +
+      const vec<T> d = (load(ux + i + 1) - load(ux + i - 1)) +
+                       (load(uy + jp + i) - load(uy + jm + i)) +
                        (load(uz + kp + i) - load(uz + km + i));
       store(out + r + i, vec<T>(c) * d);
     }

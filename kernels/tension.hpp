@@ -76,8 +76,10 @@ template <class T>
 vec<T> sigma(const tension_law<T>& law, const vec<T>& t) {
   const vec<T> k(law.k);
   switch (law.kind) {
-    case law_kind::linear: return k * t;
-    case law_kind::quadratic: return k * t * t;
+    case law_kind::linear:
+      return k * t;
+    case law_kind::quadratic:
+      return k * t * t;
     default: {
       const vec<T> d = t - vec<T>(law.t0);
       return xsimd::select(t > vec<T>(law.t0), k * d * d, vec<T>(T(0)));
@@ -88,8 +90,10 @@ template <class T>
 vec<T> dsigma(const tension_law<T>& law, const vec<T>& t) {
   const vec<T> k(law.k);
   switch (law.kind) {
-    case law_kind::linear: return k;
-    case law_kind::quadratic: return vec<T>(T(2)) * k * t;
+    case law_kind::linear:
+      return k;
+    case law_kind::quadratic:
+      return vec<T>(T(2)) * k * t;
     default: {
       const vec<T> d = t - vec<T>(law.t0);
       return xsimd::select(t > vec<T>(law.t0), vec<T>(T(2)) * k * d, vec<T>(T(0)));
@@ -112,7 +116,8 @@ mat3<vec<T>> link_jacobian(const tension_law<T>& law, const vec3<vec<T>>& r, T d
   const auto pos = len > zero;
   const vec<T> inv = xsimd::select(pos, vec<T>(T(1)) / len, zero);
   const vec<T> e[3] = {r.x * inv, r.y * inv, r.z * inv};
-  const vec<T> across = xsimd::select(pos, sigma(law, len / dsv) * inv, vec<T>(law.dsigma(T(0)) / ds));
+  const vec<T> across =
+      xsimd::select(pos, sigma(law, len / dsv) * inv, vec<T>(law.dsigma(T(0)) / ds));
   const vec<T> along = dsigma(law, len / dsv) / dsv;
   mat3<vec<T>> G;
   for (int i = 0; i < 3; ++i)
@@ -122,4 +127,3 @@ mat3<vec<T>> link_jacobian(const tension_law<T>& law, const vec3<vec<T>>& r, T d
 }
 
 }  // namespace ff::simd
-

@@ -87,8 +87,8 @@ void lanes_factor(int n, int nl, const Coef& cf, T* minv, T* cp, T* z, index_t w
 
 // Solves nd right-hand sides d[s] (element m of lane l at d[s][m * ds + l]) in place.
 template <class T, class Coef>
-void lanes_solve(int n, int nl, const Coef& cf, const T* minv, const T* cp, const T* z,
-                 index_t ws, T* const* d, int nd, index_t ds) {
+void lanes_solve(int n, int nl, const Coef& cf, const T* minv, const T* cp, const T* z, index_t ws,
+                 T* const* d, int nd, index_t ds) {
   constexpr int W = width<T>;
   for (int l = 0; l < nl; l += W)
     for (int s = 0; s < nd; ++s) store(d[s] + ds + l, load(d[s] + ds + l) * load_a(minv + ws + l));

@@ -1,6 +1,8 @@
 // The immersed-boundary time step of Peskin & McQueen (1989), Eqs. (44)-(54).
 #pragma once
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -14,11 +16,22 @@
 
 namespace ff {
 
+// Adds the time since the last lap to a phase's total.
+struct timer {
+  std::array<double, 10>& total;
+  std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+  void lap(int phase) {
+    const auto now = std::chrono::steady_clock::now();
+    total[phase] += std::chrono::duration<double>(now - last).count();
+    last = now;
+  }
+};
+
 struct step_config {
   int n = 64;
   double dt = 0, beta = 0, rho = 1, mu = 0.125;
   kernel_kind kernel = kernel_kind::cosine;
-  double newton_tol = 1e-10;  // in units of h
+  double newton_tol = 0;  // in units of h; 0: by precision (1e-10 double, 1e-4 float)
   int newton_max_iter = 30;
   bool simd = true;  // kernels: simd:: (vectorized) or ref:: (the scalar reference)
 };
@@ -33,6 +46,27 @@ struct fiber_group {
   ref::newton_work<T> work;
   simd::newton_work<T> swork;
 };
+
+// The phases of a step, for the timing runs.
+enum phase {
+  ph_interp,
+  ph_newton,
+  ph_spread,
+  ph_adi_x,
+  ph_adi_y,
+  ph_adi_z,
+  ph_fft,
+  ph_zsolve,
+  ph_project,
+  ph_update,
+  ph_count
+};
+inline const char* phase_name(int p) {
+  static const char* names[] = {"interpolation", "fiber_forces", "spreading",   "adi_x",
+                                "adi_y",         "adi_z",        "poisson_fft", "poisson_zsolve",
+                                "projection",    "fiber_update"};
+  return names[p];
+}
 
 template <class T>
 class ib_solver {
@@ -76,19 +110,29 @@ class ib_solver {
 
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
   int step() {
-    load_markers();                     // X^n and plane indices
-    interpolate();                      // (45): U^n = sum u^n delta_h(x - X^n) h^3
+    timer t{phase_seconds};
+    load_markers();  // X^n and plane indices
+    t.lap(ph_update);
+    interpolate();  // (45): U^n = sum u^n delta_h(x - X^n) h^3
+    t.lap(ph_interp);
     predict();                          // X0 = X^n + dt U^n
     const int its = implicit_forces();  // (44)-(47), (55): f* by Newton
+    t.lap(ph_newton);
     if (its < 0) return its;
-    save_un();                             // u^n convects all three sweeps
-    spread_forces();                       // (48)-(49): u = u^n + dt/rho F*
-    for (int s = 0; s < 3; ++s) sweep(s);  // (50)
-    project();                             // (51)-(53)
-    interpolate();                         // (54): U = interp(u^{n+1}, X^n)
-    advance();                             // X^{n+1} = X^n + dt U
+    save_un();        // u^n convects all three sweeps
+    spread_forces();  // (48)-(49): u = u^n + dt/rho F*
+    t.lap(ph_spread);
+    for (int s = 0; s < 3; ++s) sweep(s), t.lap(ph_adi_x + s);  // (50)
+    project(t);                                                 // (51)-(53)
+    interpolate();                                              // (54): U = interp(u^{n+1}, X^n)
+    t.lap(ph_interp);
+    advance();  // X^{n+1} = X^n + dt U
+    t.lap(ph_update);
     return its;
   }
+
+  // Seconds spent in each phase since construction (or the last reset).
+  std::array<double, ph_count> phase_seconds{};
 
   const grid_shape& shape() const { return g_; }
   T h() const { return h_; }
@@ -140,8 +184,10 @@ class ib_solver {
   void interpolate() {
     for (auto& a : mk.u) std::fill(a.begin(), a.end(), T(0));
     T* U[3] = {mk.u[0].data(), mk.u[1].data(), mk.u[2].data()};
-    if (cfg_.simd) simd::interp(cfg_.kernel, view(std::as_const(u)), h_, mk.points(), U);
-    else ref::interp(cfg_.kernel, view(std::as_const(u)), h_, mk.points(), U);
+    if (cfg_.simd)
+      simd::interp(cfg_.kernel, view(std::as_const(u)), h_, mk.points(), U);
+    else
+      ref::interp(cfg_.kernel, view(std::as_const(u)), h_, mk.points(), U);
   }
   void predict() {
     for_points([&](fiber_group<T>& fg, index_t q, int m) {
@@ -157,9 +203,11 @@ class ib_solver {
       // (46) with dq for da (a layer, Eq. 11), times dt^2 as in (55)
       const double c = 3.0 / (8.0 * h_);
       const double lam = cfg_.dt * cfg_.dt * cfg_.beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
-      const newton_params<T> prm{T(lam), T(cfg_.newton_tol * h_), cfg_.newton_max_iter};
-      const int it = cfg_.simd ? simd::implicit_force(fg.law, fg.ds, prm, fg.X0.cview(), fg.f.view(), fg.swork)
-                               : ref::implicit_force(fg.law, fg.ds, prm, fg.X0.cview(), fg.f.view(), fg.work);
+      const double tol = cfg_.newton_tol > 0 ? cfg_.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
+      const newton_params<T> prm{T(lam), T(tol * h_), cfg_.newton_max_iter};
+      const int it =
+          cfg_.simd ? simd::implicit_force(fg.law, fg.ds, prm, fg.X0.cview(), fg.f.view(), fg.swork)
+                    : ref::implicit_force(fg.law, fg.ds, prm, fg.X0.cview(), fg.f.view(), fg.work);
       if (it < 0) return -1;
       worst = std::max(worst, it);
     }
@@ -175,24 +223,39 @@ class ib_solver {
   void spread_forces() {
     const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
     const T scale = T(cfg_.dt / cfg_.rho);
-    if (cfg_.simd) simd::spread(cfg_.kernel, mk.points(), f, h_, scale, view(u));
-    else ref::spread(cfg_.kernel, mk.points(), f, h_, scale, view(u));
+    if (cfg_.simd)
+      simd::spread(cfg_.kernel, mk.points(), f, h_, scale, view(u));
+    else
+      ref::spread(cfg_.kernel, mk.points(), f, h_, scale, view(u));
   }
   void sweep(int s) {
     const adi_coeffs<T> cf{T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)), dt_ / (T(2) * h_)};
-    if (cfg_.simd) simd::adi_sweep(s, cf, un_[s], view(u), line_.data());
-    else ref::adi_sweep(s, cf, un_[s], view(u), line_.data());
+    if (cfg_.simd)
+      simd::adi_sweep(s, cf, un_[s], view(u), line_.data());
+    else
+      ref::adi_sweep(s, cf, un_[s], view(u), line_.data());
   }
-  void project() {
+  void project(timer& t) {
     divergence(T(cfg_.rho / cfg_.dt));
-    poisson_.solve(rhs_.data(), p_.data());  // (53): D.G p = (rho/dt) D.u***
+    t.lap(ph_project);
+    poisson_.forward(rhs_.data(), 0, g_.n);  // (53): D.G p = (rho/dt) D.u***
+    t.lap(ph_fft);
+    poisson_.zsolve(0, g_.n);
+    t.lap(ph_zsolve);
+    poisson_.inverse(p_.data(), 0, g_.n);
+    t.lap(ph_fft);
     const T scale = T(cfg_.dt / cfg_.rho);
-    if (cfg_.simd) simd::grad_correct(p_.data(), h_, scale, view(u));
-    else ref::grad_correct(p_.data(), h_, scale, view(u));
+    if (cfg_.simd)
+      simd::grad_correct(p_.data(), h_, scale, view(u));
+    else
+      ref::grad_correct(p_.data(), h_, scale, view(u));
+    t.lap(ph_project);
   }
   void divergence(T scale) {  // rhs = scale D.u
-    if (cfg_.simd) simd::divergence(view(std::as_const(u)), h_, scale, rhs_.data());
-    else ref::divergence(view(std::as_const(u)), h_, scale, rhs_.data());
+    if (cfg_.simd)
+      simd::divergence(view(std::as_const(u)), h_, scale, rhs_.data());
+    else
+      ref::divergence(view(std::as_const(u)), h_, scale, rhs_.data());
   }
   void advance() {
     for_points([&](fiber_group<T>& fg, index_t q, int m) {

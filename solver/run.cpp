@@ -97,7 +97,7 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
   step_config cfg;
   cfg.n = sc.grid, cfg.dt = sc.dt_or_default(), cfg.beta = sc.beta_or_default();
   cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel;
-  cfg.newton_tol = sc.newton_tol > 0 ? sc.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
+  cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T
   cfg.newton_max_iter = sc.newton_max_iter;
   cfg.simd = o.kernels == "simd";
   ib_solver<T> s(cfg, init);
@@ -181,6 +181,9 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
       {"median", median(times)},
       {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};
   j["peak_rss_mb"] = peak_rss_mb();
+  nlohmann::json phases;
+  for (int p = 0; p < ph_count; ++p) phases[phase_name(p)] = done ? s.phase_seconds[p] / done : 0.0;
+  j["phase_seconds_per_step"] = phases;
   std::ofstream(out / "summary.json") << j.dump(2) << "\n";
   if (status != "ok") {
     std::cerr << "fiberflow: unstable: " << message << " (diagnostics so far in " << out.string()

@@ -15,8 +15,8 @@ struct run_options {
   int steps = -1;                 // overrides the scene's steps when >= 0
   std::string precision = "double";
   std::string kernels = "simd";  // "simd" or "ref": the implementation of every kernel
-  int diag_every = 1;  // a diagnostics row every k steps (and the last)
-  bool quiet = false;  // no progress line
+  int diag_every = 1;            // a diagnostics row every k steps (and the last)
+  bool quiet = false;            // no progress line
 };
 
 int run_command(const run_options& o);

@@ -38,7 +38,8 @@ void check_sweeps(int n, bool padded) {
   ff::vec_field<T> conv(g), u(g);
   randomize(conv, 1), randomize(u, 2);
   // nu and gamma as in the torus at 64^3 and far beyond (convection-dominated lines)
-  for (const ff::adi_coeffs<T> cf : {ff::adi_coeffs<T>{T(0.12), T(0.008)}, ff::adi_coeffs<T>{T(2), T(0.9)}}) {
+  for (const ff::adi_coeffs<T> cf :
+       {ff::adi_coeffs<T>{T(0.12), T(0.008)}, ff::adi_coeffs<T>{T(2), T(0.9)}}) {
     // diagonally dominant: |a| + |c| <= 2 max(nu, gamma |w|) < b = 1 + 2 nu; the solve is
     // backward stable with condition number <= b / (b - |a| - |c|)
     const double b = 1 + 2 * double(cf.nu), off = 2 * std::max(double(cf.nu), double(cf.gamma));
@@ -86,8 +87,10 @@ TEST(Adi, SimdRangeTouchesOnlyItsLines) {
         for (int i = 0; i < n; ++i) {
           const int o = axis == 2 ? j : k;
           const auto q = g.at(i, j, k);
-          if (o < 5 || o >= 11) ASSERT_EQ(a.c[0][q], u.c[0][q]);
-          else ASSERT_NEAR(a.c[0][q], r.c[0][q], 1e-13);
+          if (o < 5 || o >= 11)
+            ASSERT_EQ(a.c[0][q], u.c[0][q]);
+          else
+            ASSERT_NEAR(a.c[0][q], r.c[0][q], 1e-13);
         }
   }
 }

@@ -80,7 +80,8 @@ TEST(FiberSimd, LinkJacobianMatchesRef) {
         for (int j = 0; j < 3; ++j) {
           alignas(64) double g[W];
           Gs.a[i][j].store_aligned(g);
-          ASSERT_NEAR(g[l], Gr.a[i][j], 16 * 2.2e-16 * scale) << "law " << int(kind) << " lane " << l;
+          ASSERT_NEAR(g[l], Gr.a[i][j], 16 * 2.2e-16 * scale)
+              << "law " << int(kind) << " lane " << l;
         }
     }
   }
@@ -105,12 +106,14 @@ void check_newton(int nf, double lam_scale) {
     EXPECT_EQ(is, ir) << "law " << int(kind);
     // per fiber, the iteration counts differ: the masking matters
     std::vector<int> counts;
-    for (int l = 0; l < nf; ++l) counts.push_back(ff::ref::newton_fiber(law, ds, prm, X0.cview(), fr.view(), l, wr));
+    for (int l = 0; l < nf; ++l)
+      counts.push_back(ff::ref::newton_fiber(law, ds, prm, X0.cview(), fr.view(), l, wr));
     if (kind == ff::law_kind::slack) EXPECT_EQ(*std::min_element(counts.begin(), counts.end()), 0);
     double scale = 0;
     for (T v : fr.x) scale = std::max(scale, double(std::abs(v)));
     // both stop within tol of the same fixed point: f differs by <= 2 tol / lam (and round-off)
-    const double tol = 2 * double(prm.tol) / double(prm.lam) + 64 * std::numeric_limits<T>::epsilon() * scale;
+    const double tol =
+        2 * double(prm.tol) / double(prm.lam) + 64 * std::numeric_limits<T>::epsilon() * scale;
     for (int k = 0; k < np; ++k)
       for (int l = 0; l < nf; ++l) {
         const auto q = fr.view().at(k, l);

@@ -61,11 +61,13 @@ void check(int n, ff::kernel_kind kind, int k0, int k1) {
   T* ug[3] = {Ug[0].data(), Ug[1].data(), Ug[2].data()};
   ff::ref::interp(kind, ff::view(std::as_const(u)), h, P.view(), ur, k0, k1);
   ff::simd::interp(kind, ff::view(std::as_const(u)), h, P.view(), us, k0, k1);
-  if (k0 == 0 && k1 == n) ff::simd::interp_gather(kind, ff::view(std::as_const(u)), h, P.view(), ug);
+  if (k0 == 0 && k1 == n)
+    ff::simd::interp_gather(kind, ff::view(std::as_const(u)), h, P.view(), ug);
   for (int s = 0; s < 3; ++s)
     for (int p = 0; p < np; ++p) {
       ASSERT_NEAR(Us[s][p], Ur[s][p], 32 * eps) << "interp n " << n << " p " << p;
-      if (k0 == 0 && k1 == n) ASSERT_NEAR(Ug[s][p], Ur[s][p], 32 * eps) << "gather n " << n << " p " << p;
+      if (k0 == 0 && k1 == n)
+        ASSERT_NEAR(Ug[s][p], Ur[s][p], 32 * eps) << "gather n " << n << " p " << p;
     }
   // Spreading: the terms c0 f wx wy wz of a node. Both versions round each term (and its sum) to a
   // few ulp of the sum of magnitudes `bound`; their weights differ by <= 2 eps absolute (cos of a
@@ -88,7 +90,8 @@ void check(int n, ff::kernel_kind kind, int k0, int k1) {
     for (int c = 0; c < 4; ++c)
       for (int b = 0; b < 4; ++b)
         for (int a = 0; a < 4; ++a)
-          for (int s = 0; s < 3; ++s) boxsum.c[s][g.at(st.i[a], st.j[b], st.k[c])] += af[s][p] / (h * h * h);
+          for (int s = 0; s < 3; ++s)
+            boxsum.c[s][g.at(st.i[a], st.j[b], st.k[c])] += af[s][p] / (h * h * h);
   }
   for (int s = 0; s < 3; ++s)
     for (ff::index_t q = 0; q < g.size(); ++q) {
@@ -100,12 +103,14 @@ void check(int n, ff::kernel_kind kind, int k0, int k1) {
 
 TEST(InterpSpreadSimd, MatchesRefDouble) {
   for (int n : {8, 24, 40, 48, 64})
-    for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4}) check<double>(n, kind, 0, n);
+    for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4})
+      check<double>(n, kind, 0, n);
 }
 
 TEST(InterpSpreadSimd, MatchesRefFloat) {
   for (int n : {8, 24, 40, 64})
-    for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4}) check<float>(n, kind, 0, n);
+    for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4})
+      check<float>(n, kind, 0, n);
 }
 
 TEST(InterpSpreadSimd, PlaneRanges) {

@@ -1,0 +1,63 @@
+// The whole step: --kernels simd against --kernels ref on the torus, and the run's checksum.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solver/ib.hpp"
+
+namespace {
+
+ff::step_config torus_config(int n, bool simd) {
+  ff::step_config cfg;
+  cfg.n = n, cfg.dt = ff::scene::paper_dt(n), cfg.beta = cfg.dt, cfg.simd = simd;
+  return cfg;
+}
+
+std::vector<ff::group_init> torus(int n) {
+  ff::torus_spec t;
+  t.minor_radius = std::sqrt(2.0) * t.n * t.major_radius / t.m;
+  return ff::build_torus(t, n);
+}
+
+// 20 steps of the torus at 32^3: velocity and fiber positions agree to 1e-10 relative (double).
+TEST(Step, SimdMatchesRefOnTheTorus) {
+  const int n = 32;
+  const auto init = torus(n);
+  ff::ib_solver<double> r(torus_config(n, false), init), s(torus_config(n, true), init);
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_GE(r.step(), 0);
+    ASSERT_GE(s.step(), 0);
+  }
+  double du = 0, umax = 0;
+  for (int c = 0; c < 3; ++c)
+    for (ff::index_t q = 0; q < r.shape().size(); ++q)
+      du = std::max(du, std::abs(r.u[c][q] - s.u[c][q])),
+      umax = std::max(umax, std::abs(r.u[c][q]));
+  EXPECT_GT(umax, 0.1);  // the torus is moving
+  EXPECT_LE(du, 1e-10 * umax);
+  double dx = 0;
+  for (size_t g = 0; g < r.groups.size(); ++g)
+    for (const auto pair : {std::make_pair(&r.groups[g].X.x, &s.groups[g].X.x),
+                            std::make_pair(&r.groups[g].X.y, &s.groups[g].X.y),
+                            std::make_pair(&r.groups[g].X.z, &s.groups[g].X.z)})
+      for (size_t q = 0; q < pair.first->size(); ++q)
+        dx = std::max(dx, std::abs((*pair.first)[q] - (*pair.second)[q]));
+  EXPECT_LE(dx, 1e-10);  // positions are O(1)
+}
+
+// Float runs the same step: the torus state stays within float's reach of the double one.
+TEST(Step, FloatTracksDouble) {
+  const int n = 32;
+  const auto init = torus(n);
+  ff::ib_solver<double> d(torus_config(n, true), init);
+  ff::ib_solver<float> f(torus_config(n, true), init);
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_GE(d.step(), 0);
+    ASSERT_GE(f.step(), 0);
+  }
+  double ked, kef, ud, uf;
+  d.energy(ked, ud), f.energy(kef, uf);
+  EXPECT_NEAR(kef, ked, 1e-3 * ked);  // float's eps 6e-8, amplified by 1/h and the steps
+}
+
+}  // namespace
