@@ -106,6 +106,7 @@ class ib_solver {
       groups.push_back(std::move(fg));
     }
     mk.resize(total);
+    key_.resize(total), slot_.resize(total);
   }
 
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
@@ -170,16 +171,36 @@ class ib_solver {
 
  private:
   template <class F>
-  void for_points(F&& fn) {
+  void for_points(F&& fn) {  // fn(group, its element q, the point's marker slot)
     for (auto& fg : groups)
       for (int k = 0; k < fg.X.np; ++k)
-        for (int l = 0; l < fg.X.nf; ++l) fn(fg, fg.X.view().at(k, l), fg.offset + k * fg.X.nf + l);
+        for (int l = 0; l < fg.X.nf; ++l)
+          fn(fg, fg.X.view().at(k, l), slot_[fg.offset + k * fg.X.nf + l]);
   }
+  // Markers sorted by lattice row (plane K, then row J), a counting sort: the paper's sort by
+  // plane index, and neighbours in the marker list are neighbours on the lattice. Points move
+  // less than h in a few steps: the order is renewed every 8 steps (and it only decides the
+  // order of the additions in spreading).
   void load_markers() {
+    if (steps_++ % 8 == 0) sort_markers();
     for_points([&](fiber_group<T>& fg, index_t q, int m) {
       mk.x[m] = fg.X.x[q], mk.y[m] = fg.X.y[q], mk.z[m] = fg.X.z[q];
       mk.plane[m] = ref::plane_index(mk.z[m], h_, g_.n);
     });
+  }
+  void sort_markers() {
+    const int n = g_.n;
+    bin_.assign(size_t(n) * n + 1, 0);
+    int p = 0;
+    for (auto& fg : groups)
+      for (int k = 0; k < fg.X.np; ++k)
+        for (int l = 0; l < fg.X.nf; ++l, ++p) {
+          const index_t q = fg.X.view().at(k, l);
+          key_[p] = ref::plane_index(fg.X.z[q], h_, n) * n + ref::plane_index(fg.X.y[q], h_, n);
+          ++bin_[key_[p] + 1];
+        }
+    for (size_t b = 1; b < bin_.size(); ++b) bin_[b] += bin_[b - 1];
+    for (int i = 0; i < p; ++i) slot_[i] = bin_[key_[i]]++;
   }
   void interpolate() {
     for (auto& a : mk.u) std::fill(a.begin(), a.end(), T(0));
@@ -265,6 +286,8 @@ class ib_solver {
   }
 
   vec_field<T> un_;
+  std::vector<int> key_, slot_, bin_;  // marker sort: key and slot of each point, bin starts
+  long steps_ = 0;
   scalar_field<T> rhs_, p_;
   fourier_toeplitz<T> poisson_;
   aligned_vector<T> line_;
