@@ -47,15 +47,16 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
         for (int c = 0; c < 4; ++c) {
           if (d.plane[p][c] < k0 || d.plane[p][c] >= k1) continue;
           quad<T> c0(T(0)), c1(T(0)), c2(T(0));  // per plane: FMA chains of 4
-          for (int b = 0; b < 4; ++b) {
+          for (int b = 0; b < 4; ++b) {  // sum_b wy wz u(row); the x-weights are applied once
             const index_t q = d.row[p][4 * c + b];
-            const quad<T> wv = wq * quad<T>(d.wyz[4 * c + b][p]);
-            c0 = xsimd::fma(wv, qload(u0 + q), c0);
-            c1 = xsimd::fma(wv, qload(u1 + q), c1);
-            c2 = xsimd::fma(wv, qload(u2 + q), c2);
+            const quad<T> w(d.wyz[4 * c + b][p]);
+            c0 = xsimd::fma(w, qload(u0 + q), c0);
+            c1 = xsimd::fma(w, qload(u1 + q), c1);
+            c2 = xsimd::fma(w, qload(u2 + q), c2);
           }
           a0 += c0, a1 += c1, a2 += c2;
         }
+        a0 *= wq, a1 *= wq, a2 *= wq;
         acc[0] = xsimd::hadd(a0), acc[1] = xsimd::hadd(a1), acc[2] = xsimd::hadd(a2);
       } else {
         for_rows_of(d, p, k0, k1, [&](int, int, T w, index_t q) {

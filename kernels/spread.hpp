@@ -43,15 +43,16 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
       const T fp[3] = {c0 * f[0][first + p], c0 * f[1][first + p], c0 * f[2][first + p]};
       if (d.i0[p] + 3 < g.n) {
         const quad<T> wq = qload_a(d.wq[p]);
+        const quad<T> f0 = wq * quad<T>(fp[0]), f1 = wq * quad<T>(fp[1]), f2 = wq * quad<T>(fp[2]);
         T *F0 = F.c[0], *F1 = F.c[1], *F2 = F.c[2];
         for (int c = 0; c < 4; ++c) {
           if (d.plane[p][c] < k0 || d.plane[p][c] >= k1) continue;
-          for (int b = 0; b < 4; ++b) {
+          for (int b = 0; b < 4; ++b) {  // F(row) += (wy wz) (wx f)
             const index_t q = d.row[p][4 * c + b];
-            const quad<T> wv = wq * quad<T>(d.wyz[4 * c + b][p]);
-            xsimd::fma(wv, quad<T>(fp[0]), qload(F0 + q)).store_unaligned(F0 + q);
-            xsimd::fma(wv, quad<T>(fp[1]), qload(F1 + q)).store_unaligned(F1 + q);
-            xsimd::fma(wv, quad<T>(fp[2]), qload(F2 + q)).store_unaligned(F2 + q);
+            const quad<T> w(d.wyz[4 * c + b][p]);
+            xsimd::fma(w, f0, qload(F0 + q)).store_unaligned(F0 + q);
+            xsimd::fma(w, f1, qload(F1 + q)).store_unaligned(F1 + q);
+            xsimd::fma(w, f2, qload(F2 + q)).store_unaligned(F2 + q);
           }
         }
       } else {
