@@ -100,11 +100,18 @@ struct adi_lane_coef {
 template <class T>
 void adi_lanes(int n, int nl, const adi_coeffs<T>& cf, const T* conv, T* const* d, index_t st,
                T* work) {
-  const index_t ws = nl, slot = adi_slot<T>(n);
+  // Chunks of C lanes: a chunk's factor rows and data (7 x n x C values) stay in L2 even at
+  // n = 128, while 4 vectors per step keep enough independent divisions in flight.
+  constexpr int C = 4 * width<T>;
+  const index_t slot = adi_slot<T>(n);
   T *minv = work, *cp = minv + slot, *z = cp + slot;
-  const adi_lane_coef<T> co{conv, st, vec<T>(cf.nu), vec<T>(cf.gamma), vec<T>(T(1) + T(2) * cf.nu)};
-  lanes_factor(n, nl, co, minv, cp, z, ws);
-  lanes_solve(n, nl, co, minv, cp, z, ws, d, 3, st);
+  for (int l0 = 0; l0 < nl; l0 += C) {
+    const int nc = std::min(C, nl - l0);
+    const adi_lane_coef<T> co{conv + l0, st, vec<T>(cf.nu), vec<T>(cf.gamma), vec<T>(T(1) + T(2) * cf.nu)};
+    T* dc[3] = {d[0] + l0, d[1] + l0, d[2] + l0};
+    lanes_factor(n, nc, co, minv, cp, z, nc);
+    lanes_solve(n, nc, co, minv, cp, z, nc, dc, 3, st);
+  }
 }
 
 // Transposes an n (x) by nj (y) block: out[i * ld + j] = in[i + sy j], or back.
