@@ -97,8 +97,7 @@ struct delta_batch {
   // Row (b, c) = 4 c + b of point p: weight wy[b] wz[c], first node (i0, j0 + b, k0 + c)
   // wrapped in y and z, and its plane.
   alignas(64) T wyz[16][batch_size];
-  alignas(64) index_t row[batch_size][16];
-  alignas(64) int plane[batch_size][4];
+  alignas(64) typename ivec<T>::value_type row[16][batch_size], plane[4][batch_size];
   int count;
 };
 
@@ -143,17 +142,27 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
   for (int r = 0; r < 16; ++r)
     for (int p = 0; p < batch_size; p += W)
       store_a(d.wyz[r] + p, load_a(d.wy[r % 4] + p) * load_a(d.wz[r / 4] + p));
+  using I = ivec<T>;
+  using ii = typename I::value_type;
+  const I nI = I(ii(n)), sy = I(ii(g.sy)), sz = I(ii(g.sz));
+  for (int p = 0; p < batch_size; p += W) {  // the rows' first nodes, wrapped in y and z
+    const I bi = xsimd::batch_cast<ii>(load_a(bx + p)), bj = xsimd::batch_cast<ii>(load_a(by + p));
+    const I bk = xsimd::batch_cast<ii>(load_a(bz + p));
+    for (int c = 0; c < 4; ++c) {
+      I kk = bk + I(ii(c));
+      kk = xsimd::select(kk >= nI, kk - nI, kk);
+      kk.store_aligned(d.plane[c] + p);
+      const I zo = bi + kk * sz;
+      for (int b = 0; b < 4; ++b) {
+        I jj = bj + I(ii(b));
+        jj = xsimd::select(jj >= nI, jj - nI, jj);
+        (zo + jj * sy).store_aligned(d.row[4 * c + b] + p);
+      }
+    }
+  }
   for (int p = 0; p < batch_size; ++p) {
     d.i0[p] = int(bx[p]), d.j0[p] = int(by[p]), d.k0[p] = int(bz[p]);
     for (int a = 0; a < 4; ++a) d.wq[p][a] = d.wx[a][p];
-    for (int c = 0; c < 4; ++c) {
-      const int kk = d.k0[p] + c < n ? d.k0[p] + c : d.k0[p] + c - n;
-      d.plane[p][c] = kk;
-      for (int b = 0; b < 4; ++b) {
-        const int jj = d.j0[p] + b < n ? d.j0[p] + b : d.j0[p] + b - n;
-        d.row[p][4 * c + b] = g.at(d.i0[p], jj, kk);
-      }
-    }
   }
 }
 
@@ -162,8 +171,8 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
 template <class T, class F>
 void for_rows_of(const delta_batch<T>& d, int p, int k0, int k1, F&& fn) {
   for (int c = 0; c < 4; ++c) {
-    if (d.plane[p][c] < k0 || d.plane[p][c] >= k1) continue;
-    for (int b = 0; b < 4; ++b) fn(b, c, d.wyz[4 * c + b][p], d.row[p][4 * c + b]);
+    if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
+    for (int b = 0; b < 4; ++b) fn(b, c, d.wyz[4 * c + b][p], index_t(d.row[4 * c + b][p]));
   }
 }
 

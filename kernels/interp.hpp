@@ -45,10 +45,10 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
         const T *u0 = u.c[0], *u1 = u.c[1], *u2 = u.c[2];
         quad<T> a0(T(0)), a1(T(0)), a2(T(0));
         for (int c = 0; c < 4; ++c) {
-          if (d.plane[p][c] < k0 || d.plane[p][c] >= k1) continue;
+          if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
           quad<T> c0(T(0)), c1(T(0)), c2(T(0));  // per plane: FMA chains of 4
           for (int b = 0; b < 4; ++b) {  // sum_b wy wz u(row); the x-weights are applied once
-            const index_t q = d.row[p][4 * c + b];
+            const index_t q = d.row[4 * c + b][p];
             const quad<T> w(d.wyz[4 * c + b][p]);
             c0 = xsimd::fma(w, qload(u0 + q), c0);
             c1 = xsimd::fma(w, qload(u1 + q), c1);

@@ -46,9 +46,9 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
         const quad<T> f0 = wq * quad<T>(fp[0]), f1 = wq * quad<T>(fp[1]), f2 = wq * quad<T>(fp[2]);
         T *F0 = F.c[0], *F1 = F.c[1], *F2 = F.c[2];
         for (int c = 0; c < 4; ++c) {
-          if (d.plane[p][c] < k0 || d.plane[p][c] >= k1) continue;
+          if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
           for (int b = 0; b < 4; ++b) {  // F(row) += (wy wz) (wx f)
-            const index_t q = d.row[p][4 * c + b];
+            const index_t q = d.row[4 * c + b][p];
             const quad<T> w(d.wyz[4 * c + b][p]);
             xsimd::fma(w, f0, qload(F0 + q)).store_unaligned(F0 + q);
             xsimd::fma(w, f1, qload(F1 + q)).store_unaligned(F1 + q);
