@@ -122,8 +122,11 @@ void transpose_block(int n, int nj, const T* in, index_t sy, T* out, index_t ld,
     for (int i = 0; i < fi; i += 8) {
       if (back)
         transpose8(in + index_t(i) * ld + j, ld, const_cast<T*>(out) + i + sy * j, sy);
-      else
+      else {
+        if (i + 32 < n)  // the strip's rows, 4 tiles ahead
+          for (int r = 0; r < 8; ++r) __builtin_prefetch(in + i + 32 + sy * (j + r));
         transpose8(in + i + sy * j, sy, out + index_t(i) * ld + j, ld);
+      }
     }
   for (int j = 0; j < nj; ++j)  // the edges left by the 8 x 8 blocks
     for (int i = j < fj ? fi : 0; i < n; ++i) {
