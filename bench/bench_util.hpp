@@ -34,14 +34,17 @@ ff::marker_set<T> torus_markers(int n) {
   std::vector<std::tuple<int, int, double, double, double>> pts;
   for (const auto& g : groups)
     for (size_t q = 0; q < g.x.size(); ++q)
-      pts.emplace_back(int(std::floor(g.z[q] * n)), int(std::floor(g.y[q] * n)), g.x[q], g.y[q], g.z[q]);
+      pts.emplace_back(int(std::floor(g.z[q] * n)), int(std::floor(g.y[q] * n)), g.x[q], g.y[q],
+                       g.z[q]);
   std::stable_sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
-    return std::make_pair(std::get<0>(a), std::get<1>(a)) < std::make_pair(std::get<0>(b), std::get<1>(b));
+    return std::make_pair(std::get<0>(a), std::get<1>(a)) <
+           std::make_pair(std::get<0>(b), std::get<1>(b));
   });
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> d(-1, 1);
   for (int m = 0; m < total; ++m) {
-    mk.x[m] = T(std::get<2>(pts[m])), mk.y[m] = T(std::get<3>(pts[m])), mk.z[m] = T(std::get<4>(pts[m]));
+    mk.x[m] = T(std::get<2>(pts[m])), mk.y[m] = T(std::get<3>(pts[m])),
+    mk.z[m] = T(std::get<4>(pts[m]));
     for (auto& f : mk.f) f[m] = T(d(rng));
   }
   return mk;

@@ -107,7 +107,8 @@ void adi_lanes(int n, int nl, const adi_coeffs<T>& cf, const T* conv, T* const* 
   T *minv = work, *cp = minv + slot, *z = cp + slot;
   for (int l0 = 0; l0 < nl; l0 += C) {
     const int nc = std::min(C, nl - l0);
-    const adi_lane_coef<T> co{conv + l0, st, vec<T>(cf.nu), vec<T>(cf.gamma), vec<T>(T(1) + T(2) * cf.nu)};
+    const adi_lane_coef<T> co{conv + l0, st, vec<T>(cf.nu), vec<T>(cf.gamma),
+                              vec<T>(T(1) + T(2) * cf.nu)};
     T* dc[3] = {d[0] + l0, d[1] + l0, d[2] + l0};
     lanes_factor(n, nc, co, minv, cp, z, nc);
     lanes_solve(n, nc, co, minv, cp, z, nc, dc, 3, st);
