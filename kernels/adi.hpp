@@ -102,7 +102,7 @@ void adi_lanes(int n, int nl, const adi_coeffs<T>& cf, const T* conv, T* const* 
                T* work) {
   // Chunks of C lanes: a chunk's factor rows and data (7 x n x C values) stay in L2 even at
   // n = 128, while 4 vectors per step keep enough independent divisions in flight.
-  constexpr int C = 4 * width<T>;
+  constexpr int C = 8 * width<T>;
   const index_t slot = adi_slot<T>(n);
   T *minv = work, *cp = minv + slot, *z = cp + slot;
   for (int l0 = 0; l0 < nl; l0 += C) {
