@@ -109,20 +109,22 @@ vec3<vec<T>> link_force(const tension_law<T>& law, const vec3<vec<T>>& r, T ds) 
   return coef * r;
 }
 
-// (67) on lanes: G = across I + (along - across) e e^T, with G(0) = sigma'(0)/ds I.
+// (67) on lanes, the same operations as ref::link_jacobian (so the lanes agree with it bit for
+// bit); G(0) = sigma'(0)/ds I.
 template <class T>
 mat3<vec<T>> link_jacobian(const tension_law<T>& law, const vec3<vec<T>>& r, T ds) {
-  const vec<T> len = norm(r), zero(T(0)), dsv(ds);
+  const vec<T> len = norm(r), zero(T(0)), one(T(1)), dsv(ds);
   const auto pos = len > zero;
-  const vec<T> inv = xsimd::select(pos, vec<T>(T(1)) / len, zero);
-  const vec<T> e[3] = {r.x * inv, r.y * inv, r.z * inv};
-  const vec<T> across =
-      xsimd::select(pos, sigma(law, len / dsv) * inv, vec<T>(law.dsigma(T(0)) / ds));
-  const vec<T> along = dsigma(law, len / dsv) / dsv;
+  const vec<T> safe = xsimd::select(pos, len, one);
+  const vec<T> t = len / dsv;
+  const vec<T> across = xsimd::select(pos, sigma(law, t) / safe, vec<T>(law.dsigma(T(0)) / ds));
+  const vec<T> along = dsigma(law, t) / dsv;
+  const vec<T> e[3] = {xsimd::select(pos, r.x / safe, zero), xsimd::select(pos, r.y / safe, zero),
+                       xsimd::select(pos, r.z / safe, zero)};
   mat3<vec<T>> G;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      G.a[i][j] = (i == j ? across : zero) + e[i] * e[j] * (along - across);
+      G.a[i][j] = ((i == j ? one : zero) - e[i] * e[j]) * across + e[i] * e[j] * along;
   return G;
 }
 

@@ -13,7 +13,9 @@ int main(int argc, char** argv) {
   CLI::App* run =
       app.add_subcommand("run", "Run a scene; writes DIR/diagnostics.csv and DIR/summary.json");
   run->add_option("scene", ro.scene, "Scene file (TOML)")->required();
-  run->add_option("--set", ro.sets, "Override a scene key: --set grid=32 --set fluid.mu=0.1")
+  run->add_option(
+         "--set", ro.sets,
+         "Override a scene key: --set grid=32 --set fluid.mu=0.1 --set fibers.0.stiffness=2")
       ->take_all()
       ->allow_extra_args(false);
   run->add_option("--out", ro.out, "Output directory (default out/<scene name>)");
@@ -30,8 +32,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : ff::exit_bad_input;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "fiberflow: error: " << e.what() << " (see fiberflow run --help)\n";
+    return ff::exit_bad_input;
   }
   if (*run) return ff::run_command(ro);
   return 0;

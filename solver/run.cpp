@@ -124,26 +124,27 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
   first = last = record(0, 0, true);
   progress bar(steps, cfg.dt, o.quiet);
   std::string status = "ok", message;
-  int done = 0, its_max = 0;
+  int done = 0, its_max = 0, failed = 0;
   for (int n = 1; n <= steps; ++n) {
     const auto t0 = std::chrono::steady_clock::now();
     const int its = s.step();
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     if (its < 0) {
-      status = "unstable",
+      status = "unstable", failed = n;
       message = "Newton did not converge for the fiber forces at step " + std::to_string(n);
       break;
     }
-    its_max = std::max(its_max, its), done = n;
-    last = record(n, its, n % o.diag_every == 0 || n == steps);
-    if (!std::isfinite(last.ke) || !std::isfinite(last.cfl) || last.cfl > 1) {
+    const diag_row row = record(n, its, n % o.diag_every == 0 || n == steps);
+    if (!std::isfinite(row.ke) || !std::isfinite(row.cfl) || row.cfl > 1) {
       status = "unstable";
-      message = (std::isfinite(last.ke) ? "CFL number " + std::to_string(last.cfl) + " > 1"
-                                        : std::string("non-finite velocity")) +
+      message = (std::isfinite(row.ke) ? "CFL number " + std::to_string(row.cfl) + " > 1"
+                                       : std::string("non-finite velocity")) +
                 " at step " + std::to_string(n);
-      if (n % o.diag_every != 0 && n != steps) write_row(csv, last);
+      if (n % o.diag_every != 0 && n != steps) write_row(csv, row);  // the failed step's row
+      failed = n;
       break;
     }
+    its_max = std::max(its_max, its), done = n, last = row;
     bar.update(n);
   }
   bar.finish();
@@ -160,6 +161,7 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
   j["fibers"] = fibers, j["fiber_points"] = points;
   j["status"] = status;
   if (!message.empty()) j["message"] = message;
+  if (failed) j["failed_step"] = failed;
   j["volume_change"] = nlohmann::json::object();
   if (sc.kind == "torus") {
     j["volume_change"] = {{"outer", rel_change(first.vout, last.vout)},
@@ -203,6 +205,7 @@ int run_command(const run_options& o) {
     if (o.kernels != "simd" && o.kernels != "ref")
       throw input_error("--kernels must be simd or ref, got '" + o.kernels + "'");
     if (o.diag_every < 1) throw input_error("--diag-every must be >= 1");
+    if (o.steps == 0 || o.steps < -1) throw input_error("--steps must be >= 1");
     if (o.threads < 0) throw input_error("--threads must be >= 1");
     scene sc = load_scene(o.scene, o.sets);
     if (out.empty()) out = fs::path("out") / sc.name;

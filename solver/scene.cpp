@@ -88,7 +88,8 @@ std::string display(std::string p) {  // fibers[].file -> fibers.file for messag
     if (d < bd) bd = d, best = display(k.path);
   }
   std::string msg = "unknown key '" + display(path) + "'";
-  if (bd <= 3) msg += " (did you mean '" + best + "'?)";
+  const std::size_t len = display(path).size();
+  if (bd <= 2 && 2 * bd < len) msg += " (did you mean '" + best + "'?)";
   throw input_error(msg);
 }
 
@@ -179,6 +180,17 @@ law_kind parse_law(const std::string& s, const std::string& where) {
   throw input_error(where + ": unknown law '" + s + "' (linear, quadratic, slack)");
 }
 
+// An integer key within [lo, hi], checked before it is narrowed to int.
+int get_int(const toml::table& t, const std::string& dotted, int def, long long lo, long long hi) {
+  const toml::node_view<const toml::node> v = t.at_path(dotted);
+  if (!v) return def;
+  const long long x = *v.value<int64_t>();
+  if (x < lo || x > hi)
+    throw input_error(dotted + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                      "], got " + std::to_string(x));
+  return int(x);
+}
+
 template <class T>
 T get_or(const toml::table& t, const std::string& dotted, T def) {
   const toml::node_view<const toml::node> v = t.at_path(dotted);
@@ -201,9 +213,9 @@ void check_law(law_kind law, double k, double t0, const std::string& where) {
 void read_torus(const toml::table& t, torus_spec& s) {
   s.major_radius = get_or(t, "torus.major_radius", s.major_radius);
   s.minor_radius = get_or(t, "torus.minor_radius", s.minor_radius);
-  s.m = int(get_or<int64_t>(t, "torus.m", s.m));
-  s.n = int(get_or<int64_t>(t, "torus.n", s.n));
-  s.wavenumber = int(get_or<int64_t>(t, "torus.wavenumber", s.wavenumber));
+  s.m = get_int(t, "torus.m", s.m, 1, 1000);
+  s.n = get_int(t, "torus.n", s.n, 1, 1000);
+  s.wavenumber = get_int(t, "torus.wavenumber", s.wavenumber, 0, 1000);
   s.amplitude = get_or(t, "torus.amplitude", s.amplitude);
   s.law = parse_law(get_or<std::string>(t, "torus.law", "slack"), "torus.law");
   s.stiffness = get_or(t, "torus.stiffness", s.stiffness);
@@ -252,11 +264,11 @@ void read_top(const toml::table& t, scene& sc) {
   require(sc.kind == "torus" || sc.kind == "fibers",
           sc.kind.empty() ? "missing key 'scene' (\"torus\" or \"fibers\")"
                           : "unknown scene '" + sc.kind + "' (torus, fibers)");
-  sc.grid = int(get_or<int64_t>(t, "grid", sc.grid));
+  sc.grid = get_int(t, "grid", sc.grid, -1000000000, 1000000000);
   require(sc.grid >= 8 && sc.grid % 2 == 0,
           "grid must be even and >= 8, got " + std::to_string(sc.grid));
   require(sc.grid <= 1024, "grid must be <= 1024, got " + std::to_string(sc.grid));
-  sc.steps = int(get_or<int64_t>(t, "steps", sc.steps));
+  sc.steps = get_int(t, "steps", sc.steps, 1, 1000000000);
   require(sc.steps >= 1, "steps must be >= 1");
   sc.dt = get_or(t, "dt", 0.0);
   require(!t.contains("dt") || (std::isfinite(sc.dt) && sc.dt > 0), "dt must be > 0");
@@ -271,7 +283,7 @@ void read_top(const toml::table& t, scene& sc) {
   require(std::isfinite(sc.mu) && sc.mu > 0, "fluid.mu must be > 0");
   sc.newton_tol = get_or(t, "newton.tol", 0.0);
   require(!t.at_path("newton.tol") || sc.newton_tol > 0, "newton.tol must be > 0");
-  sc.newton_max_iter = int(get_or<int64_t>(t, "newton.max_iter", sc.newton_max_iter));
+  sc.newton_max_iter = get_int(t, "newton.max_iter", sc.newton_max_iter, 1, 1000);
   require(sc.newton_max_iter >= 1, "newton.max_iter must be >= 1");
 }
 

@@ -115,24 +115,58 @@ TEST(Cli, AGoodFibersSceneRuns) {
   EXPECT_EQ(j["status"], "ok");
 }
 
-// A torus far too stiff for beta = dt at 32^3 blows up: status 3, "unstable", rows so far kept.
+// Past the explicit limit at 32^3 (sigma'(1) = 720 with beta = dt; see docs/calibration.md) the
+// torus's kinetic energy grows step after step until the CFL number passes 1: status 3,
+// "unstable", the step that failed, and the rows up to it kept.
 TEST(Cli, BlowUpExitsThreeAndKeepsTheDiagnostics) {
   const fs::path d = scratch("blowup");
   const std::string scene = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
   const result r =
-      run(scene + " --set grid=32 --set torus.stiffness=40000 --steps 60 --quiet --out " +
-              (d / "out").string(),
+      run(scene + " --set grid=32 --set torus.rest_length=0.95 --set torus.stiffness=7200" +
+              " --steps 60 --quiet --out " + (d / "out").string(),
           d);
   EXPECT_EQ(r.status, 3) << r.err;
   EXPECT_NE(r.err.find("unstable"), std::string::npos) << r.err;
   const auto j = nlohmann::json::parse(std::ifstream(d / "out" / "summary.json"));
   EXPECT_EQ(j["status"], "unstable");
-  const int done = j["steps_completed"];
-  EXPECT_LT(done, 60);
+  const int failed = j["failed_step"], done = j["steps_completed"];
+  EXPECT_EQ(done, failed - 1);
+  EXPECT_GT(failed, 3);  // it grew: not a start that is already too fast
   std::ifstream csv(d / "out" / "diagnostics.csv");
-  int rows = 0;
-  for (std::string line; std::getline(csv, line);) ++rows;
-  EXPECT_GE(rows, 1 + done);  // header, step 0 .. the last good step
+  std::vector<double> ke;
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line))
+    ke.push_back(std::stod(line.substr(line.find(',', line.find(',') + 1) + 1)));
+  ASSERT_EQ(int(ke.size()), failed + 1);  // steps 0 .. failed
+  EXPECT_GT(ke.back(), 10 * ke[2]);       // the energy ran away
+}
+
+// A Newton iteration that cannot meet its tolerance is an unstable step too.
+TEST(Cli, NewtonFailureExitsThree) {
+  const fs::path d = scratch("newton");
+  const std::string scene = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
+  const result r =
+      run(scene + " --set grid=16 --set beta=1 --set newton.max_iter=1 --steps 5 --quiet --out " +
+              (d / "out").string(),
+          d);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("Newton"), std::string::npos) << r.err;
+}
+
+// Command-line mistakes are bad input too: one line, status 2.
+TEST(Cli, BadOptionsAreOneLine) {
+  const fs::path d = scratch("options");
+  const std::string scene = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
+  for (const std::string args :
+       {scene + " --bogus", scene + " --threads x", scene + " --steps 0", scene + " --steps -3",
+        scene + " --kernels avx", std::string("")}) {
+    const result r = run(args, d);
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+  }
+  expect_bad(d, scene + " --set grid=4294967312", "grid");
+  expect_bad(d, scene + " --set torus.m=0", "torus.m");
 }
 
 }  // namespace

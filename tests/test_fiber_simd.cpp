@@ -13,12 +13,13 @@ namespace {
 // 0.8 + 0.4 l / nf. With the slack law (t0 = 0.95) fiber 0 is slack everywhere (no force: it
 // has converged before the first solve) while the stretched ones need several.
 template <class T>
-ff::fiber_block<T> wavy_group(int nf, int np, double ds, unsigned seed) {
+ff::fiber_block<T> wavy_group(int nf, int np, double ds, unsigned seed, double s0 = 0.8,
+                              double s1 = 0.4) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> d(-0.2, 0.2);
   ff::fiber_block<T> X(nf, np);
   for (int l = 0; l < nf; ++l) {
-    const double a = (0.8 + 0.4 * l / nf) * np * ds / (2 * M_PI), ph = d(rng);
+    const double a = (s0 + s1 * l / nf) * np * ds / (2 * M_PI), ph = d(rng);
     for (int k = 0; k < np; ++k) {
       const double t = 2 * M_PI * k / np;
       const auto q = X.view().at(k, l);
@@ -120,6 +121,52 @@ void check_newton(int nf, double lam_scale) {
         ASSERT_NEAR(fs.x[q], fr.x[q], tol) << "law " << int(kind) << " k " << k << " l " << l;
         ASSERT_NEAR(fs.y[q], fr.y[q], tol);
         ASSERT_NEAR(fs.z[q], fr.z[q], tol);
+      }
+  }
+}
+
+// Masking: fibers stretched 1.0 to 2.5 and wavy 0 to 30% converge after different numbers of
+// iterations, all with non-zero forces, and with tol = 1e-6 a further step would still move a
+// converged lane by ~1e-7. Each lane must end exactly where its own scalar Newton ends (the
+// lanes run the same operations in the same order), not take the extra steps of its batch.
+TEST(FiberSimd, NewtonMaskedLanesMatchTheirOwnRun) {
+  const int nf = 16, np = 48;
+  const double ds = 0.01;
+  ff::fiber_block<double> X0(nf, np);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> d(-0.2, 0.2);
+  for (int l = 0; l < nf; ++l) {
+    const double a = (1.0 + 1.5 * l / nf) * np * ds / (2 * M_PI), ph = d(rng), w = 0.3 * l / nf;
+    for (int k = 0; k < np; ++k) {
+      const double t = 2 * M_PI * k / np;
+      const auto q = X0.view().at(k, l);
+      X0.x[q] = 0.5 + a * std::cos(t) * (1 + w * std::sin(3 * t + ph));
+      X0.y[q] = 0.5 + a * std::sin(t), X0.z[q] = 0.5 + w * a * std::cos(2 * t + ph);
+    }
+  }
+  X0.fill_padding();
+  for (auto kind : {ff::law_kind::quadratic, ff::law_kind::slack}) {
+    const ff::tension_law<double> law{kind, 1.0, 0.95};
+    const ff::newton_params<double> prm{30 * ds * ds, 1e-6, 30};
+    ff::fiber_block<double> fr(nf, np), fs(nf, np);
+    ff::ref::newton_work<double> wr;
+    ff::simd::newton_work<double> ws;
+    wr.resize(np), ws.resize(np);
+    std::vector<int> counts;
+    for (int l = 0; l < nf; ++l)
+      counts.push_back(ff::ref::newton_fiber(law, ds, prm, X0.cview(), fr.view(), l, wr));
+    ASSERT_GE(ff::simd::implicit_force(law, ds, prm, X0.cview(), fs.view(), ws), 0);
+    const auto [lo, hi] = std::minmax_element(counts.begin(), counts.end());
+    ASSERT_GE(*lo, 1);
+    ASSERT_GT(*hi, *lo) << "the lanes must converge at different iterations";
+    double scale = 0;
+    for (double v : fr.x) scale = std::max(scale, std::abs(v));
+    for (int k = 0; k < np; ++k)
+      for (int l = 0; l < nf; ++l) {
+        const auto q = fr.view().at(k, l);
+        ASSERT_NEAR(fs.x[q], fr.x[q], 4 * 2.2e-16 * scale) << "k " << k << " l " << l;
+        ASSERT_NEAR(fs.y[q], fr.y[q], 4 * 2.2e-16 * scale) << "k " << k << " l " << l;
+        ASSERT_NEAR(fs.z[q], fr.z[q], 4 * 2.2e-16 * scale) << "k " << k << " l " << l;
       }
   }
 }

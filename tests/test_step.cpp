@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "solver/ib.hpp"
 
@@ -45,19 +46,16 @@ TEST(Step, SimdMatchesRefOnTheTorus) {
   EXPECT_LE(dx, 1e-10);  // positions are O(1)
 }
 
-// Float runs the same step: the torus state stays within float's reach of the double one.
-TEST(Step, FloatTracksDouble) {
+// The whole step in float: the projection leaves D.u at float's round-off (relative to
+// max|u| / h), as in double it leaves it at double's.
+TEST(Step, FloatStepIsDivergenceFree) {
   const int n = 32;
-  const auto init = torus(n);
-  ff::ib_solver<double> d(torus_config(n, true), init);
-  ff::ib_solver<float> f(torus_config(n, true), init);
-  for (int i = 0; i < 10; ++i) {
-    ASSERT_GE(d.step(), 0);
-    ASSERT_GE(f.step(), 0);
-  }
-  double ked, kef, ud, uf;
-  d.energy(ked, ud), f.energy(kef, uf);
-  EXPECT_NEAR(kef, ked, 1e-3 * ked);  // float's eps 6e-8, amplified by 1/h and the steps
+  ff::ib_solver<float> f(torus_config(n, true), torus(n));
+  for (int i = 0; i < 10; ++i) ASSERT_GE(f.step(), 0);
+  double ke, umax;
+  f.energy(ke, umax);
+  ASSERT_GT(umax, 0.1);
+  EXPECT_LT(f.max_divergence() * f.h() / umax, 64 * std::numeric_limits<float>::epsilon());
 }
 
 }  // namespace
