@@ -3,6 +3,22 @@
 import json
 import sys
 
+if len(sys.argv) > 1 and sys.argv[1] == "--floors":
+    # The floors from a run of just those benchmarks (bench/results_floors.json).
+    d = json.load(open(sys.argv[2] if len(sys.argv) > 2 else "bench/results_floors.json"))
+    med = {b["run_name"]: b for b in d["benchmarks"] if b.get("aggregate_name") == "median"}
+    unit = {"ns": 1e-6, "us": 1e-3, "ms": 1.0}
+    tri = med["BM_Triad/16"]["bytes_per_second"]
+    print("| floor | measured (median of 7, one run) | floor |\n|---|---|---|")
+    for ax, name in ((0, "x"), (1, "y"), (2, "z")):
+        bw = med[f"BM_Adi_Simd<double>/n:128/axis:{ax}"]["bytes_per_second"]
+        print(f"| ADI {name}-lines at 128^3, of the triad ({tri / 1e9:.1f} GB/s) | "
+              f"{bw / 1e9:.1f} GB/s = {bw / tri:.0%} | >= 40% |")
+    for k, fl in (("Interp", 25), ("Spread", 35)):
+        b, r = med[f"BM_{k}_Simd<double>/64"], med[f"BM_{k}_Ref<double>/64"]
+        t, tr = b["real_time"] * unit[b["time_unit"]], r["real_time"] * unit[r["time_unit"]]
+        print(f"| {k} at 64^3, per point | {t * 1e6 / 36924:.1f} ns ({tr / t:.1f}x the reference) | <= {fl} ns |")
+    sys.exit(0)
 path = sys.argv[1] if len(sys.argv) > 1 else "bench/results.json"
 d = json.load(open(path))
 med = {b["run_name"]: b for b in d["benchmarks"] if b.get("aggregate_name") == "median"}
@@ -46,8 +62,6 @@ for title, k, case, pts in rows:
     print(f"| {title} | {case.strip('<>/').replace('double>/', '')} | {ms(r):.3f} | {ms(s):.3f} | "
           f"{ms(r) / ms(s):.1f}x | {bws} | {frac} | {per} |")
 print(f"\nSTREAM-like triad (same binary, same run): {triad / 1e9:.1f} GB/s.")
-for k in ["Adi", "Adi", "Adi"]:
-    pass
 print("\n| padded vs power-of-two strides (SIMD sweep) | padded ms | unpadded ms | unpadded / padded |")
 print("|---|---|---|---|")
 for n in (64, 128):
