@@ -158,7 +158,7 @@ TEST(Cli, NewtonFailureExitsThree) {
 TEST(Cli, BadOptionsAreOneLine) {
   const fs::path d = scratch("options");
   const std::string scene = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
-  for (const std::string args :
+  for (const std::string& args :
        {scene + " --bogus", scene + " --threads x", scene + " --steps 0", scene + " --steps -3",
         scene + " --kernels avx", std::string("")}) {
     const result r = run(args, d);
