@@ -93,7 +93,7 @@ template <class T>
 struct delta_batch {
   alignas(64) T wx[4][batch_size], wy[4][batch_size], wz[4][batch_size];
   alignas(64) T wq[batch_size][4];
-  alignas(64) int i0[batch_size], j0[batch_size], k0[batch_size];
+  alignas(64) int i0[batch_size];  // wrapped base node along x
   // Row (b, c) = 4 c + b of point p: weight wy[b] wz[c], first node (i0, j0 + b, k0 + c)
   // wrapped in y and z, and its plane.
   alignas(64) T wyz[16][batch_size];
@@ -161,7 +161,7 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
     }
   }
   for (int p = 0; p < batch_size; ++p) {
-    d.i0[p] = int(bx[p]), d.j0[p] = int(by[p]), d.k0[p] = int(bz[p]);
+    d.i0[p] = int(bx[p]);
     for (int a = 0; a < 4; ++a) d.wq[p][a] = d.wx[a][p];
   }
 }

@@ -91,8 +91,7 @@ void interp_gather(kernel_kind kind, const vec_view<const T>& u, T h, const poin
           const int M = 16 * c + 4 * b + a;
           for (int p = 0; p < batch_size; ++p) {  // the paper's DO 10 loop, NPT innermost
             delta[M][p] = d.wx[a][p] * d.wy[b][p] * d.wz[c][p];
-            index[M][p] =
-                idx(g.at(wrap(d.i0[p] + a, g.n), wrap(d.j0[p] + b, g.n), wrap(d.k0[p] + c, g.n)));
+            index[M][p] = idx(d.row[4 * c + b][p] - d.i0[p] + wrap(d.i0[p] + a, g.n));
           }
         }
     for (int p = 0; p < batch_size; p += W) {

@@ -49,6 +49,17 @@ T newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<const
   return res;
 }
 
+// (77)-(79) from the segment blocks S_k = lam G(X_{k+1} - X_k)/ds: A_k = S_{k-1}, C_k = S_k,
+// B_k = I + A_k + C_k (T may be a SIMD batch).
+template <class T>
+void assemble_blocks(int np, const mat3<T>* S, mat3<T>* A, mat3<T>* B, mat3<T>* C) {
+  for (int k = 0; k < np; ++k) {
+    A[k] = S[(k + np - 1) % np];
+    C[k] = S[k];
+    B[k] = identity3<T>() + A[k] + C[k];
+  }
+}
+
 // (76)-(79) with erratum 2: A_k = lam G(X_{k-1}-X_k)/ds, C_k = lam G(X_{k+1}-X_k)/ds, B = I+A+C.
 template <class T>
 void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) {
@@ -58,11 +69,7 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) 
     const vec3<T> r{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]};
     w.S[k] = (lam / ds) * link_jacobian(law, r, ds);  // segment k+1/2 (G is even)
   }
-  for (int k = 0; k < np; ++k) {
-    w.A[k] = w.S[(k + np - 1) % np];
-    w.C[k] = w.S[k];
-    w.B[k] = identity3<T>() + w.A[k] + w.C[k];
-  }
+  assemble_blocks(np, w.S.data(), w.A.data(), w.B.data(), w.C.data());
 }
 
 // Newton for fiber l from the guess X0; writes f(X*) into f. Returns the number of linear
@@ -155,11 +162,7 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) 
     w.S[k] =
         c * link_jacobian(law, vec3<V>{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]}, ds);
   }
-  for (int k = 0; k < np; ++k) {
-    w.A[k] = w.S[(k + np - 1) % np];
-    w.C[k] = w.S[k];
-    w.B[k] = identity3<V>() + w.A[k] + w.C[k];
-  }
+  ref::assemble_blocks(np, w.S.data(), w.A.data(), w.B.data(), w.C.data());
 }
 
 // Newton on the fibers l0 .. l0 + width - 1 in lockstep, until every lane meets tol; converged

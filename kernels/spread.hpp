@@ -87,8 +87,7 @@ void spread_scatter(kernel_kind kind, const point_view<T>& X, const T* const f[3
             for (int s = 0; s < 3; ++s) contrib[s][p] = w * f[s][first + p];
           }
           for (int p = 0; p < d.count; ++p) {
-            const index_t q =
-                g.at(wrap(d.i0[p] + a, g.n), wrap(d.j0[p] + b, g.n), wrap(d.k0[p] + c, g.n));
+            const index_t q = d.row[4 * c + b][p] - d.i0[p] + wrap(d.i0[p] + a, g.n);
             for (int s = 0; s < 3; ++s) F.c[s][q] += contrib[s][p];
           }
         }

@@ -16,9 +16,30 @@
 
 namespace ff {
 
+// The phases of a step, for the timing runs.
+enum phase {
+  ph_interp,
+  ph_newton,
+  ph_spread,
+  ph_adi_x,
+  ph_adi_y,
+  ph_adi_z,
+  ph_fft,
+  ph_zsolve,
+  ph_project,
+  ph_update,
+  ph_count
+};
+inline const char* phase_name(int p) {
+  static const char* names[] = {"interpolation", "fiber_forces", "spreading",   "adi_x",
+                                "adi_y",         "adi_z",        "poisson_fft", "poisson_zsolve",
+                                "projection",    "fiber_update"};
+  return names[p];
+}
+
 // Adds the time since the last lap to a phase's total.
 struct timer {
-  std::array<double, 10>& total;
+  std::array<double, ph_count>& total;
   std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
   void lap(int phase) {
     const auto now = std::chrono::steady_clock::now();
@@ -46,27 +67,6 @@ struct fiber_group {
   ref::newton_work<T> work;
   simd::newton_work<T> swork;
 };
-
-// The phases of a step, for the timing runs.
-enum phase {
-  ph_interp,
-  ph_newton,
-  ph_spread,
-  ph_adi_x,
-  ph_adi_y,
-  ph_adi_z,
-  ph_fft,
-  ph_zsolve,
-  ph_project,
-  ph_update,
-  ph_count
-};
-inline const char* phase_name(int p) {
-  static const char* names[] = {"interpolation", "fiber_forces", "spreading",   "adi_x",
-                                "adi_y",         "adi_z",        "poisson_fft", "poisson_zsolve",
-                                "projection",    "fiber_update"};
-  return names[p];
-}
 
 template <class T>
 class ib_solver {
@@ -100,8 +100,10 @@ class ib_solver {
       fg.law = {gi.law.kind, T(gi.law.k), T(gi.law.t0)};
       fg.ds = T(gi.ds), fg.dq = T(gi.dq);
       fg.offset = total;
-      fg.work.resize(gi.np);
-      fg.swork.resize(gi.np);
+      if (cfg.simd)
+        fg.swork.resize(gi.np);
+      else
+        fg.work.resize(gi.np);
       total += gi.nf * gi.np;
       groups.push_back(std::move(fg));
     }

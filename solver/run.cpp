@@ -32,19 +32,21 @@ struct torus_probe {
   const scene& sc;
   const std::vector<group_init>& init;
   std::vector<double> x, y, z;
-  double volume(const fiber_group<T>& fg, const group_init& gi) {
-    const size_t n = fg.X.x.size();
+  void load(const fiber_group<T>& fg) {  // positions in double (no allocation after the first)
     x.assign(fg.X.x.begin(), fg.X.x.end()), y.assign(fg.X.y.begin(), fg.X.y.end());
     z.assign(fg.X.z.begin(), fg.X.z.end());
-    (void)n;
-    return layer_volume(gi, x.data(), y.data(), z.data(), fg.X.ld);
   }
-  void measure(const ib_solver<T>& s, diag_row& r) {
+  // The bump every step (the period needs its whole series); the volumes on full rows only.
+  void measure(const ib_solver<T>& s, diag_row& r, bool full) {
     r.vout = r.vin = r.bump = NAN;
     if (sc.kind != "torus") return;
-    r.vout = volume(s.groups[0], init[0]);
-    r.bump = bump_amplitude(sc.torus, init[0], x.data(), y.data(), z.data(), s.groups[0].X.ld);
-    r.vin = volume(s.groups[1], init[1]);
+    const int ld0 = s.groups[0].X.ld, ld1 = s.groups[1].X.ld;
+    load(s.groups[0]);
+    r.bump = bump_amplitude(sc.torus, init[0], x.data(), y.data(), z.data(), ld0);
+    if (!full) return;
+    r.vout = layer_volume(init[0], x.data(), y.data(), z.data(), ld0);
+    load(s.groups[1]);
+    r.vin = layer_volume(init[1], x.data(), y.data(), z.data(), ld1);
   }
 };
 
@@ -116,7 +118,7 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
     s.energy(r.ke, umax);
     r.cfl = umax * cfg.dt * sc.grid;
     r.div = full ? s.max_divergence() : NAN;
-    probe.measure(s, r);
+    probe.measure(s, r, full);
     if (full) write_row(csv, r);
     ts.push_back(r.t), bumps.push_back(r.bump);
     return r;
@@ -144,7 +146,8 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
       failed = n;
       break;
     }
-    its_max = std::max(its_max, its), done = n, last = row;
+    its_max = std::max(its_max, its), done = n;
+    if (!std::isnan(row.div)) last = row;  // the last full row: volume changes are taken to it
     bar.update(n);
   }
   bar.finish();
