@@ -2,7 +2,6 @@
 #pragma once
 #include <algorithm>
 #include <random>
-#include <tuple>
 
 #include "solver/ib.hpp"
 
@@ -23,28 +22,29 @@ void fill_random(ff::vec_field<T>& u, unsigned seed = 1) {
 }
 
 // All torus points as a marker set, with random forces, in the solver's order: counting-sorted
-// by lattice row (plane, then row).
+// by bucket-major lattice cell (the colored scatter's buckets, plane then row inside).
 template <class T>
 ff::marker_set<T> torus_markers(int n) {
   ff::marker_set<T> mk;
   const auto groups = torus(n);
-  int total = 0;
-  for (const auto& g : groups) total += g.nf * g.np;
-  mk.resize(total);
-  std::vector<std::tuple<int, int, double, double, double>> pts;
+  std::vector<double> x, y, z;
   for (const auto& g : groups)
-    for (size_t q = 0; q < g.x.size(); ++q)
-      pts.emplace_back(int(std::floor(g.z[q] * n)), int(std::floor(g.y[q] * n)), g.x[q], g.y[q],
-                       g.z[q]);
-  std::stable_sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
-    return std::make_pair(std::get<0>(a), std::get<1>(a)) <
-           std::make_pair(std::get<0>(b), std::get<1>(b));
-  });
+    x.insert(x.end(), g.x.begin(), g.x.end()), y.insert(y.end(), g.y.begin(), g.y.end()),
+        z.insert(z.end(), g.z.begin(), g.z.end());
+  const int total = int(x.size());
+  mk.resize(total);
+  const ff::scatter_buckets bk(n, true);
+  ff::marker_sort ms;
+  ms.resize(total, bk, 1);
+  for (int p = 0; p < total; ++p)
+    ms.key[p] = bk.rank[size_t(ff::ref::plane_index(z[p], 1.0 / n, n)) * n +
+                        ff::ref::plane_index(y[p], 1.0 / n, n)];
+  ms.sort_serial(bk);
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> d(-1, 1);
   for (int m = 0; m < total; ++m) {
-    mk.x[m] = T(std::get<2>(pts[m])), mk.y[m] = T(std::get<3>(pts[m])),
-    mk.z[m] = T(std::get<4>(pts[m]));
+    const int p = ms.point[m];
+    mk.x[m] = T(x[p]), mk.y[m] = T(y[p]), mk.z[m] = T(z[p]);
     for (auto& f : mk.f) f[m] = T(d(rng));
   }
   return mk;

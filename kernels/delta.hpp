@@ -78,7 +78,8 @@ void for_box(const stencil<T>& st, const grid_shape& g, int k0, int k1, F&& fn) 
 // Plane index K of a point: it lies on or above plane K and below plane K+1.
 template <class T>
 int plane_index(T z, T h, int n) {
-  return wrap(static_cast<int>(std::floor(z / h)), n);
+  const int k = static_cast<int>(std::floor(z / h));
+  return unsigned(k) < unsigned(n) ? k : wrap(k, n);  // the division only outside the box
 }
 
 }  // namespace ref

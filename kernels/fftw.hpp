@@ -1,4 +1,5 @@
-// FFTW's double and float APIs behind one name, for 2D real transforms of z-planes.
+// FFTW's double and float APIs behind one name: 2D real transforms of z-planes, and the 3D
+// transform that times the machine.
 #pragma once
 #include <fftw3.h>
 
@@ -37,6 +38,18 @@ struct fftw_api;
       P##_execute_dft_c2r(p, reinterpret_cast<cpx*>(c), r);                                   \
     }                                                                                         \
     static void destroy(plan p) { P##_destroy_plan(p); }                                      \
+    /* In-place 3D r2c (forward) or c2r of n^3 reals, rows padded to 2 (n/2 + 1): the */      \
+    /* yardstick of the timing runs, on FFTW's own threads. */                                \
+    static plan plan_3d(int n, T* a, bool forward, int threads, unsigned flags) {             \
+      static const bool ready = P##_init_threads() != 0;                                      \
+      P##_plan_with_nthreads(ready ? threads : 1);                                            \
+      auto* c = reinterpret_cast<cpx*>(a);                                                    \
+      plan p = forward ? P##_plan_dft_r2c_3d(n, n, n, a, c, flags)                            \
+                       : P##_plan_dft_c2r_3d(n, n, n, c, a, flags);                           \
+      P##_plan_with_nthreads(1);                                                              \
+      return p;                                                                               \
+    }                                                                                         \
+    static void execute(plan p) { P##_execute(p); }                                           \
   };
 
 FF_FFTW_API(double, fftw)

@@ -139,13 +139,16 @@ template <class T>
 class fourier_toeplitz {
  public:
   using api = fftw_api<T>;
-  // simd: the z-solves by simd::zsolve (lanes over Fourier modes), else ref::zsolve.
-  fourier_toeplitz(const grid_shape& g, T h, bool simd = false)
-      : g_(g), h_(h), simd_(simd), sp_(g.n), scratch_(simd::zsolve_scratch_size<T>(g.n)) {
+  // simd: the z-solves by simd::zsolve (lanes over Fourier modes), else ref::zsolve. threads:
+  // the callers of zsolve at once (scratch each). FFTW_ESTIMATE plans: FFTW_MEASURE picks its
+  // algorithm by timing, so two runs could round differently and their checksums differ.
+  fourier_toeplitz(const grid_shape& g, T h, bool simd = false, int threads = 1)
+      : g_(g), h_(h), simd_(simd), sp_(g.n) {
+    for (int t = 0; t < threads; ++t) scratch_.emplace_back(simd::zsolve_scratch_size<T>(g.n));
     aligned_vector<T> plane(g.sz);
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    fwd_ = api::plan_plane(g.n, int(g.sy), plane.data(), sp_.plane(0), true, FFTW_MEASURE);
-    inv_ = api::plan_plane(g.n, int(g.sy), plane.data(), sp_.plane(0), false, FFTW_MEASURE);
+    fwd_ = api::plan_plane(g.n, int(g.sy), plane.data(), sp_.plane(0), true, FFTW_ESTIMATE);
+    inv_ = api::plan_plane(g.n, int(g.sy), plane.data(), sp_.plane(0), false, FFTW_ESTIMATE);
   }
   ~fourier_toeplitz() {
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
@@ -159,11 +162,12 @@ class fourier_toeplitz {
   void forward(const T* rhs, int k0, int k1) {
     for (int k = k0; k < k1; ++k) api::r2c(fwd_, const_cast<T*>(rhs) + k * g_.sz, sp_.plane(k));
   }
-  void zsolve(int ky0, int ky1) {
+  // Rows ky0 <= ky < ky1 of the spectrum, with caller t's scratch (t < threads).
+  void zsolve(int ky0, int ky1, int t = 0) {
     if (simd_)
-      simd::zsolve(sp_, h_, scratch_.data(), ky0, ky1);
+      simd::zsolve(sp_, h_, scratch_[t].data(), ky0, ky1);
     else
-      ref::zsolve(sp_, h_, scratch_.data(), ky0, ky1);
+      ref::zsolve(sp_, h_, scratch_[t].data(), ky0, ky1);
   }
   // 2D c2r of planes k0 <= k < k1 into p (destroys those planes of the spectrum).
   void inverse(T* p, int k0, int k1) {
@@ -181,7 +185,7 @@ class fourier_toeplitz {
   T h_;
   bool simd_;
   spectrum<T> sp_;
-  aligned_vector<T> scratch_;
+  std::vector<aligned_vector<T>> scratch_;
   typename api::plan fwd_, inv_;
 };
 

@@ -1,8 +1,11 @@
-// The immersed-boundary time step of Peskin & McQueen (1989), Eqs. (44)-(54).
+// The immersed-boundary time step of Peskin & McQueen (1989), Eqs. (44)-(54), on OpenMP threads.
+// Every phase is one parallel region over independent instances (points, fiber lanes, planes,
+// lines, Fourier rows); spreading runs colored buckets. The result is bitwise the same for any
+// thread count: no phase's arithmetic depends on how its instances are split.
 #pragma once
+#include <omp.h>
+
 #include <algorithm>
-#include <array>
-#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -12,60 +15,23 @@
 #include "kernels/poisson.hpp"
 #include "kernels/spread.hpp"
 #include "kernels/stencil.hpp"
+#include "solver/markers.hpp"
+#include "solver/phases.hpp"
+#include "solver/scatter.hpp"
 #include "solver/setup.hpp"
 
 namespace ff {
 
-// The phases of a step, for the timing runs.
-enum phase {
-  ph_interp,
-  ph_newton,
-  ph_spread,
-  ph_adi_x,
-  ph_adi_y,
-  ph_adi_z,
-  ph_fft,
-  ph_zsolve,
-  ph_project,
-  ph_update,
-  ph_count
-};
-inline const char* phase_name(int p) {
-  static const char* names[] = {"interpolation", "fiber_forces", "spreading",   "adi_x",
-                                "adi_y",         "adi_z",        "poisson_fft", "poisson_zsolve",
-                                "projection",    "fiber_update"};
-  return names[p];
-}
-
-// Adds the time since the last lap to a phase's total.
-struct timer {
-  std::array<double, ph_count>& total;
-  std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
-  void lap(int phase) {
-    const auto now = std::chrono::steady_clock::now();
-    total[phase] += std::chrono::duration<double>(now - last).count();
-    last = now;
-  }
-};
-
-struct step_config {
-  int n = 64;
-  double dt = 0, beta = 0, rho = 1, mu = 0.125;
-  kernel_kind kernel = kernel_kind::cosine;
-  double newton_tol = 0;  // in units of h; 0: by precision (1e-10 double, 1e-4 float)
-  int newton_max_iter = 30;
-  bool simd = true;  // kernels: simd:: (vectorized) or ref:: (the scalar reference)
-};
-
-// A group of fibers: positions X^n, predictor X0 = X^n + dt U^n, velocity U, force f*.
+// A group of fibers: positions X^n, predictor X0 = X^n + dt U^n, velocity U, force f*; Newton
+// workspaces, one per thread.
 template <class T>
 struct fiber_group {
   fiber_block<T> X, X0, U, f;
   tension_law<T> law;
   T ds, dq;
-  int offset = 0;  // its first marker
-  ref::newton_work<T> work;
-  simd::newton_work<T> swork;
+  int offset = 0;  // its first fiber point in the solver's numbering (k * nf + l within)
+  std::vector<ref::newton_work<T>> work;
+  std::vector<simd::newton_work<T>> swork;
 };
 
 template <class T>
@@ -73,6 +39,7 @@ class ib_solver {
   step_config cfg_;  // declared first: the fields below are built from g_
   T h_, dt_;
   grid_shape g_;
+  int nt_;  // threads
 
  public:
   ib_solver(const step_config& cfg, const std::vector<group_init>& init)
@@ -80,41 +47,24 @@ class ib_solver {
         h_(T(1) / cfg.n),
         dt_(T(cfg.dt)),
         g_(make_shape<T>(cfg.n)),
+        nt_(cfg.threads > 0 ? cfg.threads : omp_get_max_threads()),
         u(g_),
         un_(g_),
         rhs_(g_),
         p_(g_),
-        poisson_(g_, h_, cfg.simd),
-        line_(adi_scratch_size<T>(cfg.n)) {
-    int total = 0;
-    for (const auto& gi : init) {
-      fiber_group<T> fg;
-      fg.X = fg.X0 = fg.U = fg.f = fiber_block<T>(gi.nf, gi.np);
-      for (int k = 0; k < gi.np; ++k)
-        for (int l = 0; l < gi.nf; ++l) {
-          const size_t s = size_t(k) * gi.nf + l;
-          const index_t d = fg.X.view().at(k, l);
-          fg.X.x[d] = T(gi.x[s]), fg.X.y[d] = T(gi.y[s]), fg.X.z[d] = T(gi.z[s]);
-        }
-      fg.X.fill_padding();
-      fg.law = {gi.law.kind, T(gi.law.k), T(gi.law.t0)};
-      fg.ds = T(gi.ds), fg.dq = T(gi.dq);
-      fg.offset = total;
-      if (cfg.simd)
-        fg.swork.resize(gi.np);
-      else
-        fg.work.resize(gi.np);
-      total += gi.nf * gi.np;
-      groups.push_back(std::move(fg));
-    }
-    mk.resize(total);
-    key_.resize(total), slot_.resize(total);
+        poisson_(g_, h_, cfg.simd, nt_),
+        buckets_(cfg.n, cfg.y_blocks) {
+    for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
+    for (const auto& gi : init) add_group(gi);
+    mk.resize(points_);
+    sort_.resize(mk.count, buckets_, nt_);
+    planes_.resize(g_.n);
   }
 
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
   int step() {
     timer t{phase_seconds};
-    load_markers();  // X^n and plane indices
+    load_markers();  // X^n, plane indices, the sort into buckets
     t.lap(ph_update);
     interpolate();  // (45): U^n = sum u^n delta_h(x - X^n) h^3
     t.lap(ph_interp);
@@ -122,8 +72,7 @@ class ib_solver {
     const int its = implicit_forces();  // (44)-(47), (55): f* by Newton
     t.lap(ph_newton);
     if (its < 0) return its;
-    save_un();        // u^n convects all three sweeps
-    spread_forces();  // (48)-(49): u = u^n + dt/rho F*
+    spread_forces();  // (48)-(49): u = u^n + dt/rho F*; u^n kept to convect the sweeps
     t.lap(ph_spread);
     for (int s = 0; s < 3; ++s) sweep(s), t.lap(ph_adi_x + s);  // (50)
     project(t);                                                 // (51)-(53)
@@ -140,30 +89,22 @@ class ib_solver {
   const grid_shape& shape() const { return g_; }
   T h() const { return h_; }
   T dt() const { return dt_; }
+  int threads() const { return nt_; }
 
   // max |D.u| over the lattice.
   double max_divergence() {
     divergence(T(1));
-    double m = 0;
-    for_nodes([&](index_t q) { m = std::max(m, double(std::abs(rhs_.v[q]))); });
-    return m;
+    return over_planes([&](index_t q, double& m) { m = std::max(m, double(std::abs(rhs_.v[q]))); },
+                       [](double a, double b) { return std::max(a, b); });
   }
   // Kinetic energy 1/2 rho sum |u|^2 h^3 and max |u|.
-  void energy(double& ke, double& umax) const {
-    double s = 0, m = 0;
-    for_nodes([&](index_t q) {
-      const double v2 = double(u.c[0][q]) * u.c[0][q] + double(u.c[1][q]) * u.c[1][q] +
-                        double(u.c[2][q]) * u.c[2][q];
-      s += v2, m = std::max(m, v2);
-    });
+  void energy(double& ke, double& umax) {
+    const double s = over_planes([&](index_t q, double& a) { a += speed2(q); },
+                                 [](double a, double b) { return a + b; });
+    const double m = over_planes([&](index_t q, double& a) { a = std::max(a, speed2(q)); },
+                                 [](double a, double b) { return std::max(a, b); });
     ke = 0.5 * cfg_.rho * s * double(h_) * h_ * h_;
     umax = std::sqrt(m);
-  }
-  template <class F>
-  void for_nodes(F&& fn) const {
-    for (int k = 0; k < g_.n; ++k)
-      for (int j = 0; j < g_.n; ++j)
-        for (int i = 0; i < g_.n; ++i) fn(g_.at(i, j, k));
   }
   const scalar_field<T>& pressure() const { return p_; }
 
@@ -172,127 +113,242 @@ class ib_solver {
   marker_set<T> mk;
 
  private:
-  template <class F>
-  void for_points(F&& fn) {  // fn(group, its element q, the point's marker slot)
-    for (auto& fg : groups)
-      for (int k = 0; k < fg.X.np; ++k)
-        for (int l = 0; l < fg.X.nf; ++l)
-          fn(fg, fg.X.view().at(k, l), slot_[fg.offset + k * fg.X.nf + l]);
-  }
-  // Markers sorted by lattice row (plane K, then row J), a counting sort: the paper's sort by
-  // plane index, and neighbours in the marker list are neighbours on the lattice. Points move
-  // less than h in a few steps: the order is renewed every 8 steps (and it only decides the
-  // order of the additions in spreading).
-  void load_markers() {
-    if (steps_++ % 8 == 0) sort_markers();
-    for_points([&](fiber_group<T>& fg, index_t q, int m) {
-      mk.x[m] = fg.X.x[q], mk.y[m] = fg.X.y[q], mk.z[m] = fg.X.z[q];
-      mk.plane[m] = ref::plane_index(mk.z[m], h_, g_.n);
-    });
-  }
-  void sort_markers() {
-    const int n = g_.n;
-    bin_.assign(size_t(n) * n + 1, 0);
-    int p = 0;
-    for (auto& fg : groups)
-      for (int k = 0; k < fg.X.np; ++k)
-        for (int l = 0; l < fg.X.nf; ++l, ++p) {
-          const index_t q = fg.X.view().at(k, l);
-          key_[p] = ref::plane_index(fg.X.z[q], h_, n) * n + ref::plane_index(fg.X.y[q], h_, n);
-          ++bin_[key_[p] + 1];
-        }
-    for (size_t b = 1; b < bin_.size(); ++b) bin_[b] += bin_[b - 1];
-    for (int i = 0; i < p; ++i) slot_[i] = bin_[key_[i]]++;
-  }
-  void interpolate() {
-    for (auto& a : mk.u) std::fill(a.begin(), a.end(), T(0));
-    T* U[3] = {mk.u[0].data(), mk.u[1].data(), mk.u[2].data()};
-    if (cfg_.simd)
-      simd::interp(cfg_.kernel, view(std::as_const(u)), h_, mk.points(), U);
+  void add_group(const group_init& gi) {
+    fiber_group<T> fg;
+    fg.X = fg.X0 = fg.U = fg.f = fiber_block<T>(gi.nf, gi.np);
+    for (int k = 0; k < gi.np; ++k)
+      for (int l = 0; l < gi.nf; ++l) {
+        const size_t s = size_t(k) * gi.nf + l;
+        const index_t d = fg.X.view().at(k, l);
+        fg.X.x[d] = T(gi.x[s]), fg.X.y[d] = T(gi.y[s]), fg.X.z[d] = T(gi.z[s]);
+        pg_.push_back(int(groups.size())), pq_.push_back(d);
+      }
+    fg.offset = points_;
+    points_ += gi.nf * gi.np;
+    for (int k = 0; k < gi.np; ++k) rows_.push_back({int(groups.size()), k});
+    fg.X.fill_padding();
+    fg.law = {gi.law.kind, T(gi.law.k), T(gi.law.t0)};
+    fg.ds = T(gi.ds), fg.dq = T(gi.dq);
+    if (cfg_.simd)  // only the workspaces of the kernels in use
+      fg.swork.resize(nt_);
     else
-      ref::interp(cfg_.kernel, view(std::as_const(u)), h_, mk.points(), U);
+      fg.work.resize(nt_);
+    for (auto& w : fg.swork) w.resize(gi.np);
+    for (auto& w : fg.work) w.resize(gi.np);
+    const int lanes = cfg_.simd ? simd::width<T> : 1;
+    for (int l = 0; l < gi.nf; l += lanes) items_.push_back({int(groups.size()), l});
+    groups.push_back(std::move(fg));
+  }
+  double speed2(index_t q) const {
+    return double(u.c[0][q]) * u.c[0][q] + double(u.c[1][q]) * u.c[1][q] +
+           double(u.c[2][q]) * u.c[2][q];
+  }
+  // fn(q, acc) over every node, reduced per plane in parallel, then plane by plane in order.
+  template <class F, class R>
+  double over_planes(F&& fn, R&& reduce) {
+#pragma omp parallel for schedule(static) num_threads(nt_)
+    for (int k = 0; k < g_.n; ++k) {
+      double a = 0;
+      for (int j = 0; j < g_.n; ++j)
+        for (int i = 0; i < g_.n; ++i) fn(g_.at(i, j, k), a);
+      planes_[k] = a;
+    }
+    double r = 0;
+    for (double v : planes_) r = reduce(r, v);
+    return r;
+  }
+  // fn(group, its element q, the point's marker slot m, point p) for every fiber point, in
+  // parallel over the rows (point k of every fiber) of the groups.
+  template <class F>
+  void for_points(F&& fn) {
+    const int nr = int(rows_.size());
+#pragma omp parallel for schedule(static) num_threads(nt_)
+    for (int r = 0; r < nr; ++r) {
+      fiber_group<T>& fg = groups[rows_[r].group];
+      const int k = rows_[r].lane, nf = fg.X.nf, p0 = fg.offset + k * nf;
+      const index_t q0 = index_t(k) * fg.X.ld;
+      const int* slot = sort_.slot.data() + p0;
+      for (int l = 0; l < nf; ++l) fn(fg, q0 + l, slot[l], p0 + l);
+    }
+  }
+  // fn(group, element q, marker m) in marker order: each thread writes its own stretch of the
+  // marker arrays (scattered writes from two threads would share cache lines).
+  template <class F>
+  void for_markers(F&& fn) {
+#pragma omp parallel for schedule(static) num_threads(nt_)
+    for (int m = 0; m < points_; ++m) {
+      const int p = sort_.point[m];
+      fn(groups[pg_[p]], pq_[p], m);
+    }
+  }
+  // Markers counting-sorted every step by bucket-major lattice cell: the buckets of the colored
+  // scatter are contiguous, and neighbours in the list are neighbours on the lattice.
+  void load_markers() {
+    const int n = g_.n;
+#pragma omp parallel num_threads(nt_)
+    {
+      const int t = omp_get_thread_num();
+      const auto [p0, p1] = share(points_, t, nt_);
+      for (int p = p0; p < p1; ++p) {
+        const fiber_group<T>& fg = groups[pg_[p]];
+        const index_t q = pq_[p];
+        const int k = ref::plane_index(fg.X.z[q], h_, n), j = ref::plane_index(fg.X.y[q], h_, n);
+        sort_.key[p] = buckets_.rank[size_t(k) * n + j];
+      }
+      sort_.count(t, p0, p1);
+#pragma omp barrier
+#pragma omp single
+      sort_.prefix(buckets_);
+      sort_.place(t, p0, p1);
+#pragma omp barrier
+      for (int m = p0; m < p1; ++m) {  // the same share, now of the places
+        const int p = sort_.point[m];
+        const fiber_group<T>& fg = groups[pg_[p]];
+        const index_t q = pq_[p];
+        mk.x[m] = fg.X.x[q], mk.y[m] = fg.X.y[q], mk.z[m] = fg.X.z[q];
+        mk.plane[m] = ref::plane_index(mk.z[m], h_, n);
+      }
+    }
+  }
+  // The markers m0 <= m < m0 + count.
+  point_view<T> markers(int m0, int count) const {
+    return {mk.x.data() + m0, mk.y.data() + m0, mk.z.data() + m0, count};
+  }
+  void interpolate() {  // each thread its share of the batches of 64
+    const int nb = mk.padded / batch_size;
+#pragma omp parallel num_threads(nt_)
+    {
+      const auto [b0, b1] = share(nb, omp_get_thread_num(), nt_);
+      const int m0 = b0 * batch_size, count = (b1 - b0) * batch_size;
+      T* U[3] = {mk.u[0].data() + m0, mk.u[1].data() + m0, mk.u[2].data() + m0};
+      for (T* c : U) std::fill(c, c + count, T(0));
+      if (cfg_.simd)
+        simd::interp(cfg_.kernel, view(std::as_const(u)), h_, markers(m0, count), U);
+      else
+        ref::interp(cfg_.kernel, view(std::as_const(u)), h_, markers(m0, count), U);
+    }
   }
   void predict() {
-    for_points([&](fiber_group<T>& fg, index_t q, int m) {
+    for_points([&](fiber_group<T>& fg, index_t q, int m, int) {
       fg.X0.x[q] = fg.X.x[q] + dt_ * mk.u[0][m];
       fg.X0.y[q] = fg.X.y[q] + dt_ * mk.u[1][m];
       fg.X0.z[q] = fg.X.z[q] + dt_ * mk.u[2][m];
     });
     for (auto& fg : groups) fg.X0.fill_padding();
   }
+  newton_params<T> params(const fiber_group<T>& fg) const {
+    // (46) with dq for da (a layer, Eq. 11), times dt^2 as in (55)
+    const double c = 3.0 / (8.0 * h_);
+    const double lam = cfg_.dt * cfg_.dt * cfg_.beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
+    const double tol = cfg_.newton_tol > 0 ? cfg_.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
+    return {T(lam), T(tol * h_), cfg_.newton_max_iter};
+  }
+  // Newton on the work items (a lane batch of a group, or one fiber with ref::) in parallel.
   int implicit_forces() {
-    int worst = 0;
-    for (auto& fg : groups) {
-      // (46) with dq for da (a layer, Eq. 11), times dt^2 as in (55)
-      const double c = 3.0 / (8.0 * h_);
-      const double lam = cfg_.dt * cfg_.dt * cfg_.beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
-      const double tol = cfg_.newton_tol > 0 ? cfg_.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
-      const newton_params<T> prm{T(lam), T(tol * h_), cfg_.newton_max_iter};
-      const int it =
-          cfg_.simd ? simd::implicit_force(fg.law, fg.ds, prm, fg.X0.cview(), fg.f.view(), fg.swork)
-                    : ref::implicit_force(fg.law, fg.ds, prm, fg.X0.cview(), fg.f.view(), fg.work);
-      if (it < 0) return -1;
-      worst = std::max(worst, it);
+    int worst = 0, failed = 0;
+    const int ni = int(items_.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt_) reduction(max : worst, failed)
+    for (int i = 0; i < ni; ++i) {
+      auto& fg = groups[items_[i].group];
+      const int t = omp_get_thread_num(), l = items_[i].lane;
+      const int it = cfg_.simd ? simd::newton_lanes(fg.law, fg.ds, params(fg), fg.X0.cview(),
+                                                    fg.f.view(), l, fg.swork[t])
+                               : ref::newton_fiber(fg.law, fg.ds, params(fg), fg.X0.cview(),
+                                                   fg.f.view(), l, fg.work[t]);
+      worst = std::max(worst, it), failed = std::max(failed, int(it < 0));
     }
-    for_points([&](fiber_group<T>& fg, index_t q, int m) {
+    if (failed) return -1;
+    for_markers([&](fiber_group<T>& fg, index_t q, int m) {
       const T w = fg.dq * fg.ds;
       mk.f[0][m] = w * fg.f.x[q], mk.f[1][m] = w * fg.f.y[q], mk.f[2][m] = w * fg.f.z[q];
     });
     return worst;
   }
-  void save_un() {
-    for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin(), u.c[s].end(), un_.c[s].begin());
-  }
+  // u^n saved, then the colored scatter: the buckets of one color in parallel, color by color.
   void spread_forces() {
-    const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
     const T scale = T(cfg_.dt / cfg_.rho);
-    if (cfg_.simd)
-      simd::spread(cfg_.kernel, mk.points(), f, h_, scale, view(u));
-    else
-      ref::spread(cfg_.kernel, mk.points(), f, h_, scale, view(u));
+    const index_t size = g_.size();
+#pragma omp parallel num_threads(nt_)
+    {
+      const auto [q0, q1] = share(size, omp_get_thread_num(), nt_);
+      for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin() + q0, u.c[s].begin() + q1, un_[s] + q0);
+#pragma omp barrier
+      const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
+      colored_spread(cfg_.simd, cfg_.kernel, markers(0, points_), f, buckets_, sort_, h_, scale,
+                     view(u));
+    }
   }
+  // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
   void sweep(int s) {
     const adi_coeffs<T> cf{T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)), dt_ / (T(2) * h_)};
-    if (cfg_.simd)
-      simd::adi_sweep(s, cf, un_[s], view(u), line_.data());
-    else
-      ref::adi_sweep(s, cf, un_[s], view(u), line_.data());
+#pragma omp parallel num_threads(nt_)
+    {
+      const int t = omp_get_thread_num();
+      const auto [o0, o1] = share(g_.n, t, nt_);
+      if (cfg_.simd)
+        simd::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
+      else
+        ref::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
+    }
+  }
+  // fn(t, first, end) on each thread's share of the n planes (or spectrum rows).
+  template <class F>
+  void by_planes(F&& fn) {
+#pragma omp parallel num_threads(nt_)
+    {
+      const int t = omp_get_thread_num();
+      const auto [k0, k1] = share(g_.n, t, nt_);
+      fn(t, k0, k1);
+    }
   }
   void project(timer& t) {
     divergence(T(cfg_.rho / cfg_.dt));
     t.lap(ph_project);
-    poisson_.forward(rhs_.data(), 0, g_.n);  // (53): D.G p = (rho/dt) D.u***
+    by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });  // (53)
     t.lap(ph_fft);
-    poisson_.zsolve(0, g_.n);
+    by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });
     t.lap(ph_zsolve);
-    poisson_.inverse(p_.data(), 0, g_.n);
+    by_planes([&](int, int k0, int k1) { poisson_.inverse(p_.data(), k0, k1); });
     t.lap(ph_fft);
     const T scale = T(cfg_.dt / cfg_.rho);
-    if (cfg_.simd)
-      simd::grad_correct(p_.data(), h_, scale, view(u));
-    else
-      ref::grad_correct(p_.data(), h_, scale, view(u));
+    by_planes([&](int, int k0, int k1) {  // (51)-(52)
+      if (cfg_.simd)
+        simd::grad_correct(p_.data(), h_, scale, view(u), k0, k1);
+      else
+        ref::grad_correct(p_.data(), h_, scale, view(u), k0, k1);
+    });
     t.lap(ph_project);
   }
   void divergence(T scale) {  // rhs = scale D.u
-    if (cfg_.simd)
-      simd::divergence(view(std::as_const(u)), h_, scale, rhs_.data());
-    else
-      ref::divergence(view(std::as_const(u)), h_, scale, rhs_.data());
+    by_planes([&](int, int k0, int k1) {
+      if (cfg_.simd)
+        simd::divergence(view(std::as_const(u)), h_, scale, rhs_.data(), k0, k1);
+      else
+        ref::divergence(view(std::as_const(u)), h_, scale, rhs_.data(), k0, k1);
+    });
   }
   void advance() {
-    for_points([&](fiber_group<T>& fg, index_t q, int m) {
+    for_points([&](fiber_group<T>& fg, index_t q, int m, int) {
       fg.X.x[q] += dt_ * mk.u[0][m], fg.X.y[q] += dt_ * mk.u[1][m], fg.X.z[q] += dt_ * mk.u[2][m];
     });
     for (auto& fg : groups) fg.X.fill_padding();
   }
 
+  struct work_item {
+    int group, lane;  // a group's lane batch (simd) or fiber (ref) for Newton; or a point row
+  };
   vec_field<T> un_;
-  std::vector<int> key_, slot_, bin_;  // marker sort: key and slot of each point, bin starts
-  long steps_ = 0;
   scalar_field<T> rhs_, p_;
   fourier_toeplitz<T> poisson_;
-  aligned_vector<T> line_;
+  scatter_buckets buckets_;
+  marker_sort sort_;
+  int points_ = 0;
+  std::vector<int> pg_;                  // group of each fiber point
+  std::vector<index_t> pq_;              // its element in the group's arrays
+  std::vector<work_item> rows_;          // (group, point k): the fiber-point loops' items
+  std::vector<work_item> items_;         // Newton's
+  std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread
+  std::vector<double> planes_;           // per-plane partial reductions
 };
 
 }  // namespace ff

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "solver/bench_step.hpp"
 #include "solver/run.hpp"
 #include "solver/scene.hpp"
 
@@ -29,13 +30,34 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", ro.quiet, "No progress line");
   run->footer("Scene keys:\n" + ff::scene_keys_help() +
               "\nExit status: 0 ok, 2 bad input, 3 unstable run (blow-up detected).");
+  ff::bench_options bo;
+  CLI::App* bench = app.add_subcommand(
+      "bench-step", "Time whole steps with their phases, against FFTW's 3D transform");
+  bench->add_option("--grid", bo.grids, "Lattice sizes, e.g. 32,64,128")
+      ->delimiter(',')
+      ->capture_default_str();
+  bench->add_option("--threads", bo.threads, "Thread counts, e.g. 1,2")
+      ->delimiter(',')
+      ->capture_default_str();
+  bench->add_option("--precision", bo.precision, "double, float or double,float")
+      ->delimiter(',')
+      ->capture_default_str();
+  bench->add_option("--scene", bo.scene, "torus (built in) or a scene file")->capture_default_str();
+  bench->add_option("--steps", bo.steps, "Timed steps (default: by grid, at least 8)");
+  bench->add_option("--warmup", bo.warmup, "Untimed steps first")->capture_default_str();
+  bench->add_option("--out", bo.out, "Write the results as JSON");
+  bench->footer(
+      "Each entry: grid, threads, precision, seconds_per_step (median), phases {name: mean "
+      "seconds}, fft3d_seconds (in-place r2c + c2r, FFTW_MEASURE, same threads), "
+      "step_over_fft3d.");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::cerr << "fiberflow: error: " << e.what() << " (see fiberflow run --help)\n";
+    std::cerr << "fiberflow: error: " << e.what() << " (see fiberflow --help)\n";
     return ff::exit_bad_input;
   }
   if (*run) return ff::run_command(ro);
+  if (*bench) return ff::bench_step_command(bo);
   return 0;
 }

@@ -66,7 +66,11 @@ void write_row(std::ofstream& f, const diag_row& r) {
 
 double rel_change(double a, double b) { return (b - a) / a; }
 
-void check_memory(const scene& sc, std::size_t elem, std::size_t points) {
+}  // namespace
+
+void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init) {
+  size_t points = 0;
+  for (const auto& g : init) points += size_t(g.nf) * g.np;
   const grid_shape g = elem == 4 ? make_shape<float>(sc.grid) : make_shape<double>(sc.grid);
   const double words = 8.0 * g.size() + 1.0 * sc.grid * sc.grid * (sc.grid + 2) + 40.0 * points;
   const double need = words * elem;
@@ -79,6 +83,26 @@ void check_memory(const scene& sc, std::size_t elem, std::size_t points) {
     throw input_error(buf);
   }
 }
+
+std::vector<group_init> scene_fibers(const scene& sc) {
+  if (sc.kind == "torus") return build_torus(sc.torus, sc.grid);
+  std::vector<group_init> init;
+  for (const auto& f : sc.fibers)
+    for (auto& g : read_fiber_file(f)) init.push_back(std::move(g));
+  return init;
+}
+
+step_config scene_config(const scene& sc, bool simd) {
+  step_config cfg;
+  cfg.n = sc.grid, cfg.dt = sc.dt_or_default(), cfg.beta = sc.beta_or_default();
+  cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel;
+  cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T
+  cfg.newton_max_iter = sc.newton_max_iter;
+  cfg.simd = simd;
+  return cfg;
+}
+
+namespace {
 
 template <class T>
 std::string state_checksum(const ib_solver<T>& s) {
@@ -96,12 +120,7 @@ std::string state_checksum(const ib_solver<T>& s) {
 template <class T>
 int run_typed(const scene& sc, const run_options& o, const fs::path& out,
               const std::vector<group_init>& init) {
-  step_config cfg;
-  cfg.n = sc.grid, cfg.dt = sc.dt_or_default(), cfg.beta = sc.beta_or_default();
-  cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel;
-  cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T
-  cfg.newton_max_iter = sc.newton_max_iter;
-  cfg.simd = o.kernels == "simd";
+  const step_config cfg = scene_config(sc, o.kernels == "simd");
   ib_solver<T> s(cfg, init);
   const int steps = o.steps >= 0 ? o.steps : sc.steps;
 
@@ -212,15 +231,8 @@ int run_command(const run_options& o) {
     if (o.threads < 0) throw input_error("--threads must be >= 1");
     scene sc = load_scene(o.scene, o.sets);
     if (out.empty()) out = fs::path("out") / sc.name;
-    std::vector<group_init> init;
-    if (sc.kind == "torus")
-      init = build_torus(sc.torus, sc.grid);
-    else
-      for (const auto& f : sc.fibers)
-        for (auto& g : read_fiber_file(f)) init.push_back(std::move(g));
-    size_t points = 0;
-    for (const auto& g : init) points += size_t(g.nf) * g.np;
-    check_memory(sc, o.precision == "float" ? 4 : 8, points);
+    const std::vector<group_init> init = scene_fibers(sc);
+    check_memory(sc, o.precision == "float" ? 4 : 8, init);
     if (o.threads > 0) omp_set_num_threads(o.threads);
     fs::create_directories(out);
     return o.precision == "float" ? run_typed<float>(sc, o, out, init)

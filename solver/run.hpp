@@ -3,6 +3,9 @@
 #include <string>
 #include <vector>
 
+#include "solver/phases.hpp"
+#include "solver/setup.hpp"
+
 namespace ff {
 
 enum exit_code { exit_ok = 0, exit_bad_input = 2, exit_unstable = 3 };
@@ -20,5 +23,11 @@ struct run_options {
 };
 
 int run_command(const run_options& o);
+
+// The scene's fibers, the step configuration it implies, and the check that it fits in memory
+// (input_error otherwise): shared by run and bench-step.
+std::vector<group_init> scene_fibers(const scene& sc);
+step_config scene_config(const scene& sc, bool simd);
+void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init);
 
 }  // namespace ff

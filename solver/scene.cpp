@@ -287,6 +287,24 @@ void read_top(const toml::table& t, scene& sc) {
   require(sc.newton_max_iter >= 1, "newton.max_iter must be >= 1");
 }
 
+scene scene_from_table(const toml::table& t, const std::string& stem,
+                       const std::filesystem::path& dir) {
+  check_table(t, "");
+  scene sc;
+  sc.name = get_or<std::string>(t, "name", stem);
+  require(!sc.name.empty() && sc.name.find('/') == std::string::npos, "name must be a plain word");
+  read_top(t, sc);
+  if (sc.kind == "torus")
+    read_torus(t, sc.torus);
+  else
+    read_fibers(t, dir, sc);
+  if (sc.kind == "torus")
+    require(!t.contains("fibers"), "a torus scene takes no [[fibers]] tables");
+  else
+    require(!t.contains("torus"), "a fibers scene takes no [torus] table");
+  return sc;
+}
+
 }  // namespace
 
 scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
@@ -301,20 +319,12 @@ scene load_scene(const std::string& path, const std::vector<std::string>& overri
     throw input_error(os.str());
   }
   for (const auto& kv : overrides) apply_override(t, kv);
-  check_table(t, "");
-  scene sc;
-  sc.name = get_or<std::string>(t, "name", fs::path(path).stem().string());
-  require(!sc.name.empty() && sc.name.find('/') == std::string::npos, "name must be a plain word");
-  read_top(t, sc);
-  if (sc.kind == "torus")
-    read_torus(t, sc.torus);
-  else
-    read_fibers(t, fs::absolute(path).parent_path(), sc);
-  if (sc.kind == "torus")
-    require(!t.contains("fibers"), "a torus scene takes no [[fibers]] tables");
-  else
-    require(!t.contains("torus"), "a fibers scene takes no [torus] table");
-  return sc;
+  return scene_from_table(t, fs::path(path).stem().string(), fs::absolute(path).parent_path());
+}
+
+scene builtin_torus(int grid) {
+  toml::table t{{"scene", "torus"}, {"grid", grid}};
+  return scene_from_table(t, "torus", ".");
 }
 
 std::string scene_keys_help() {

@@ -56,6 +56,9 @@ struct scene {
 // Reads a scene file, applies `--set key=value` overrides, checks every key and value.
 scene load_scene(const std::string& path, const std::vector<std::string>& overrides);
 
+// The torus scene with every key at its default (those of scenes/torus.toml) at lattice size grid.
+scene builtin_torus(int grid);
+
 // The documented scene keys, one line each, for --help.
 std::string scene_keys_help();
 

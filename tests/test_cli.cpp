@@ -22,8 +22,8 @@ fs::path scratch(const std::string& name) {
   return d;
 }
 
-result run(const std::string& args, const fs::path& dir) {
-  const std::string cmd = std::string(FF_BINARY) + " run " + args + " >" +
+result run(const std::string& args, const fs::path& dir, const std::string& sub = "run") {
+  const std::string cmd = std::string(FF_BINARY) + " " + sub + " " + args + " >" +
                           (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
   const int rc = std::system(cmd.c_str());
   std::stringstream ss;
@@ -167,6 +167,54 @@ TEST(Cli, BadOptionsAreOneLine) {
   }
   expect_bad(d, scene + " --set grid=4294967312", "grid");
   expect_bad(d, scene + " --set torus.m=0", "torus.m");
+}
+
+// --threads reaches the solver, and the state does not depend on it.
+TEST(Cli, OneAndTwoThreadsGiveTheSameChecksum) {
+  const fs::path d = scratch("threads");
+  const std::string scene = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
+  std::string sum[2];
+  for (int t = 1; t <= 2; ++t) {
+    const fs::path o = d / ("t" + std::to_string(t));
+    const result r = run(scene + " --set grid=32 --steps 6 --quiet --threads " + std::to_string(t) +
+                             " --out " + o.string(),
+                         d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(std::ifstream(o / "summary.json"));
+    EXPECT_EQ(j["threads"], t);
+    sum[t - 1] = j["state_checksum"];
+  }
+  EXPECT_EQ(sum[0], sum[1]);
+}
+
+TEST(Cli, BenchStepWritesEveryEntry) {
+  const fs::path d = scratch("bench");
+  const result r =
+      run("--grid 16 --threads 1,2 --steps 2 --warmup 1 --out " + (d / "b.json").string(), d,
+          "bench-step");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(std::ifstream(d / "b.json"));
+  ASSERT_EQ(j["results"].size(), 2u);
+  for (const auto& e : j["results"]) {
+    EXPECT_EQ(e["grid"], 16);
+    EXPECT_EQ(e["precision"], "double");
+    EXPECT_EQ(e["phases"].size(), 10u);
+    const double s = e["seconds_per_step"], f = e["fft3d_seconds"];
+    EXPECT_GT(s, 0);
+    EXPECT_GT(f, 0);
+    EXPECT_NEAR(e["step_over_fft3d"].get<double>(), s / f, 1e-9 * s / f);
+  }
+  EXPECT_EQ(j["results"][1]["threads"], 2);
+}
+
+TEST(Cli, BenchStepBadOptionsAreOneLine) {
+  const fs::path d = scratch("bench_bad");
+  for (const std::string& args : {"--grid 7", "--grid 16,x", "--threads 0", "--precision half",
+                                  "--scene nosuch", "--steps -1"}) {
+    const result r = run(args, d, "bench-step");
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+  }
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <memory>
 
 #include "solver/ib.hpp"
 
@@ -59,3 +61,27 @@ TEST(Step, FloatStepIsDivergenceFree) {
 }
 
 }  // namespace
+
+// The threaded step is bitwise the thread count's: 20 torus steps at 32^3 on 1, 2 and 3
+// threads leave the same velocity and fiber positions, bit for bit.
+TEST(Step, BitwiseSameForOneTwoThreeThreads) {
+  const int n = 32;
+  const auto init = torus(n);
+  std::vector<std::unique_ptr<ff::ib_solver<double>>> s;
+  for (int nt = 1; nt <= 3; ++nt) {
+    auto cfg = torus_config(n, true);
+    cfg.threads = nt;
+    s.push_back(std::make_unique<ff::ib_solver<double>>(cfg, init));
+    for (int i = 0; i < 20; ++i) ASSERT_GE(s.back()->step(), 0);
+  }
+  for (int nt = 2; nt <= 3; ++nt) {
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(0, std::memcmp(s[0]->u[c], s[nt - 1]->u[c], sizeof(double) * s[0]->shape().size()))
+          << "threads " << nt;
+    for (size_t g = 0; g < s[0]->groups.size(); ++g)
+      EXPECT_TRUE(s[0]->groups[g].X.x == s[nt - 1]->groups[g].X.x &&
+                  s[0]->groups[g].X.y == s[nt - 1]->groups[g].X.y &&
+                  s[0]->groups[g].X.z == s[nt - 1]->groups[g].X.z)
+          << "threads " << nt;
+  }
+}

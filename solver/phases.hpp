@@ -1,0 +1,52 @@
+// The phases of a step, their timer, and the step's configuration.
+#pragma once
+#include <array>
+#include <chrono>
+
+#include "kernels/delta.hpp"
+
+namespace ff {
+
+enum phase {
+  ph_interp,
+  ph_newton,
+  ph_spread,
+  ph_adi_x,
+  ph_adi_y,
+  ph_adi_z,
+  ph_fft,
+  ph_zsolve,
+  ph_project,
+  ph_update,
+  ph_count
+};
+inline const char* phase_name(int p) {
+  static const char* names[] = {"interpolation", "fiber_forces", "spreading",   "adi_x",
+                                "adi_y",         "adi_z",        "poisson_fft", "poisson_zsolve",
+                                "projection",    "fiber_update"};
+  return names[p];
+}
+
+// Adds the time since the last lap to a phase's total.
+struct timer {
+  std::array<double, ph_count>& total;
+  std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+  void lap(int phase) {
+    const auto now = std::chrono::steady_clock::now();
+    total[phase] += std::chrono::duration<double>(now - last).count();
+    last = now;
+  }
+};
+
+struct step_config {
+  int n = 64;
+  double dt = 0, beta = 0, rho = 1, mu = 0.125;
+  kernel_kind kernel = kernel_kind::cosine;
+  double newton_tol = 0;  // in units of h; 0: by precision (1e-10 double, 1e-4 float)
+  int newton_max_iter = 30;
+  bool simd = true;      // kernels: simd:: (vectorized) or ref:: (the scalar reference)
+  int threads = 0;       // OpenMP threads of every phase; 0: omp_get_max_threads()
+  bool y_blocks = true;  // colored scatter by (z-slab, y-block), 4 colors; else z-slabs, 2
+};
+
+}  // namespace ff
