@@ -54,6 +54,9 @@ target_link_libraries(ffcore PUBLIC PkgConfig::FFTW ${FFTW_OMP} ${FFTWF_OMP}
   OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 
 add_executable(fiberflow solver/main.cpp)
+# Regenerates kernels/fftw_wisdom.inc: build/ff_wisdom > kernels/fftw_wisdom.inc
+add_executable(ff_wisdom tools/fft_wisdom.cpp)
+target_link_libraries(ff_wisdom PRIVATE ffcore)
 target_link_libraries(fiberflow PRIVATE ffcore CLI11::CLI11)
 
 enable_testing()

@@ -4,7 +4,11 @@
 #include <fftw3.h>
 
 #include <complex>
+#include <cstdlib>
 #include <mutex>
+#include <string>
+
+#include "kernels/fftw_wisdom.inc"
 
 namespace ff {
 
@@ -18,42 +22,69 @@ template <class T>
 struct fftw_api;
 
 // FFTW's double (fftw_) and float (fftwf_) APIs differ only in their prefix.
-#define FF_FFTW_API(T, P)                                                                     \
-  template <>                                                                                 \
-  struct fftw_api<T> {                                                                        \
-    using plan = P##_plan;                                                                    \
-    using cpx = P##_complex;                                                                  \
-    /* A 2D r2c (forward) or c2r transform of one n x n plane with real row stride sy. */     \
-    static plan plan_plane(int n, int sy, T* r, std::complex<T>* c, bool forward,             \
-                           unsigned flags) {                                                  \
-      int dims[2] = {n, n}, rem[2] = {n, sy}, cem[2] = {n, n / 2 + 1};                        \
-      auto* cc = reinterpret_cast<cpx*>(c);                                                   \
-      return forward ? P##_plan_many_dft_r2c(2, dims, 1, r, rem, 1, 0, cc, cem, 1, 0, flags)  \
-                     : P##_plan_many_dft_c2r(2, dims, 1, cc, cem, 1, 0, r, rem, 1, 0, flags); \
-    }                                                                                         \
-    static void r2c(plan p, T* r, std::complex<T>* c) {                                       \
-      P##_execute_dft_r2c(p, r, reinterpret_cast<cpx*>(c));                                   \
-    }                                                                                         \
-    static void c2r(plan p, std::complex<T>* c, T* r) {                                       \
-      P##_execute_dft_c2r(p, reinterpret_cast<cpx*>(c), r);                                   \
-    }                                                                                         \
-    static void destroy(plan p) { P##_destroy_plan(p); }                                      \
-    /* In-place 3D r2c (forward) or c2r of n^3 reals, rows padded to 2 (n/2 + 1): the */      \
-    /* yardstick of the timing runs, on FFTW's own threads. */                                \
-    static plan plan_3d(int n, T* a, bool forward, int threads, unsigned flags) {             \
-      static const bool ready = P##_init_threads() != 0;                                      \
-      P##_plan_with_nthreads(ready ? threads : 1);                                            \
-      auto* c = reinterpret_cast<cpx*>(a);                                                    \
-      plan p = forward ? P##_plan_dft_r2c_3d(n, n, n, a, c, flags)                            \
-                       : P##_plan_dft_c2r_3d(n, n, n, c, a, flags);                           \
-      P##_plan_with_nthreads(1);                                                              \
-      return p;                                                                               \
-    }                                                                                         \
-    static void execute(plan p) { P##_execute(p); }                                           \
+#define FF_FFTW_API(T, P)                                                                      \
+  template <>                                                                                  \
+  struct fftw_api<T> {                                                                         \
+    using plan = P##_plan;                                                                     \
+    using cpx = P##_complex;                                                                   \
+    /* A 2D r2c (forward) or c2r transform of one n x n plane with real row stride sy. */      \
+    static plan plan_plane(int n, int sy, T* r, std::complex<T>* c, bool forward,              \
+                           unsigned flags) {                                                   \
+      int dims[2] = {n, n}, rem[2] = {n, sy}, cem[2] = {n, n / 2 + 1};                         \
+      auto* cc = reinterpret_cast<cpx*>(c);                                                    \
+      return forward ? P##_plan_many_dft_r2c(2, dims, 1, r, rem, 1, 0, cc, cem, 1, 0, flags)   \
+                     : P##_plan_many_dft_c2r(2, dims, 1, cc, cem, 1, 0, r, rem, 1, 0, flags);  \
+    }                                                                                          \
+    static void r2c(plan p, T* r, std::complex<T>* c) {                                        \
+      P##_execute_dft_r2c(p, r, reinterpret_cast<cpx*>(c));                                    \
+    }                                                                                          \
+    static void c2r(plan p, std::complex<T>* c, T* r) {                                        \
+      P##_execute_dft_c2r(p, reinterpret_cast<cpx*>(c), r);                                    \
+    }                                                                                          \
+    static void destroy(plan p) { P##_destroy_plan(p); }                                       \
+    static void forget_wisdom() { P##_forget_wisdom(); }                                       \
+    static bool import_wisdom(const char* w) { return P##_import_wisdom_from_string(w) != 0; } \
+    static std::string export_wisdom() {                                                       \
+      char* w = P##_export_wisdom_to_string();                                                 \
+      std::string s(w);                                                                        \
+      free(w);                                                                                 \
+      return s;                                                                                \
+    }                                                                                          \
+    /* In-place 3D r2c (forward) or c2r of n^3 reals, rows padded to 2 (n/2 + 1): the */       \
+    /* yardstick of the timing runs, on FFTW's own threads. */                                 \
+    static plan plan_3d(int n, T* a, bool forward, int threads, unsigned flags) {              \
+      static const bool ready = P##_init_threads() != 0;                                       \
+      P##_plan_with_nthreads(ready ? threads : 1);                                             \
+      auto* c = reinterpret_cast<cpx*>(a);                                                     \
+      plan p = forward ? P##_plan_dft_r2c_3d(n, n, n, a, c, flags)                             \
+                       : P##_plan_dft_c2r_3d(n, n, n, c, a, flags);                            \
+      P##_plan_with_nthreads(1);                                                               \
+      return p;                                                                                \
+    }                                                                                          \
+    static void execute(plan p) { P##_execute(p); }                                            \
   };
 
 FF_FFTW_API(double, fftw)
 FF_FFTW_API(float, fftwf)
 #undef FF_FFTW_API
+
+// The 2D plane plans of the Poisson solve, made under the planner lock. FFTW_MEASURE picks its
+// algorithm by timing, so two runs could round differently; the plans come instead from the
+// wisdom shipped in kernels/fftw_wisdom.inc (FFTW_MEASURE plans made once, by build/ff_wisdom,
+// on this machine kind: the same algorithm in every run), and else from FFTW_ESTIMATE.
+// Either way a run is bitwise reproducible.
+template <class T>
+bool shipped_wisdom() {  // imported once; false where this FFTW does not take it
+  static const bool ok = fftw_api<T>::import_wisdom(sizeof(T) == 8 ? wisdom_double : wisdom_float);
+  return ok;
+}
+template <class T>
+typename fftw_api<T>::plan plane_plan(int n, int sy, T* r, std::complex<T>* c, bool forward) {
+  using api = fftw_api<T>;
+  auto p = shipped_wisdom<T>()
+               ? api::plan_plane(n, sy, r, c, forward, FFTW_MEASURE | FFTW_WISDOM_ONLY)
+               : nullptr;
+  return p ? p : api::plan_plane(n, sy, r, c, forward, FFTW_ESTIMATE);
+}
 
 }  // namespace ff

@@ -140,15 +140,14 @@ class fourier_toeplitz {
  public:
   using api = fftw_api<T>;
   // simd: the z-solves by simd::zsolve (lanes over Fourier modes), else ref::zsolve. threads:
-  // the callers of zsolve at once (scratch each). FFTW_ESTIMATE plans: FFTW_MEASURE picks its
-  // algorithm by timing, so two runs could round differently and their checksums differ.
+  // the callers of zsolve at once (scratch each). Reproducible plans: see plane_plan.
   fourier_toeplitz(const grid_shape& g, T h, bool simd = false, int threads = 1)
       : g_(g), h_(h), simd_(simd), sp_(g.n) {
     for (int t = 0; t < threads; ++t) scratch_.emplace_back(simd::zsolve_scratch_size<T>(g.n));
     aligned_vector<T> plane(g.sz);
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    fwd_ = api::plan_plane(g.n, int(g.sy), plane.data(), sp_.plane(0), true, FFTW_ESTIMATE);
-    inv_ = api::plan_plane(g.n, int(g.sy), plane.data(), sp_.plane(0), false, FFTW_ESTIMATE);
+    fwd_ = plane_plan(g.n, int(g.sy), plane.data(), sp_.plane(0), true);
+    inv_ = plane_plan(g.n, int(g.sy), plane.data(), sp_.plane(0), false);
   }
   ~fourier_toeplitz() {
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());

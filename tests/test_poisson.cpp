@@ -276,3 +276,23 @@ TEST(Projection, LeavesDivergenceFreeFieldsUnchanged) {
 }
 
 }  // namespace
+
+// The shipped wisdom (kernels/fftw_wisdom.inc) still matches the plane transforms' layout: with
+// FFTW_WISDOM_ONLY a plan exists for the usual grids. A stale file would silently fall back to
+// FFTW_ESTIMATE (correct, reproducible, and 10-25% slower).
+TEST(Poisson, ShippedWisdomCoversTheUsualGrids) {
+  ASSERT_TRUE(ff::shipped_wisdom<double>());
+  ASSERT_TRUE(ff::shipped_wisdom<float>());
+  for (int n : {32, 64, 128}) {
+    const ff::grid_shape g = ff::make_shape<double>(n);
+    ff::spectrum<double> sp(n);
+    ff::aligned_vector<double> plane(g.sz);
+    std::lock_guard<std::mutex> lock(ff::fftw_planner_mutex());
+    for (bool fwd : {true, false}) {
+      auto p = ff::fftw_api<double>::plan_plane(n, int(g.sy), plane.data(), sp.plane(0), fwd,
+                                                FFTW_MEASURE | FFTW_WISDOM_ONLY);
+      EXPECT_NE(p, nullptr) << "n " << n << (fwd ? " forward" : " inverse");
+      if (p) ff::fftw_api<double>::destroy(p);
+    }
+  }
+}

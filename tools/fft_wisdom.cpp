@@ -1,0 +1,40 @@
+// build/ff_wisdom > kernels/fftw_wisdom.inc: FFTW_MEASURE plans of the Poisson plane transforms
+// (kernels/poisson.hpp) for the usual grids, in double and float, exported as wisdom. Run it on
+// the machine kind the code runs on; where the wisdom does not import, plans are FFTW_ESTIMATE.
+#include <cstdio>
+#include <string>
+
+#include "kernels/poisson.hpp"
+
+namespace {
+
+template <class T>
+std::string wisdom_of(const int* grids, int count) {
+  using api = ff::fftw_api<T>;
+  api::forget_wisdom();
+  for (int i = 0; i < count; ++i) {
+    const ff::grid_shape g = ff::make_shape<T>(grids[i]);
+    ff::spectrum<T> sp(g.n);
+    ff::aligned_vector<T> plane(g.sz);
+    for (bool fwd : {true, false}) {
+      auto p = api::plan_plane(g.n, int(g.sy), plane.data(), sp.plane(0), fwd, FFTW_MEASURE);
+      api::destroy(p);
+    }
+    std::fprintf(stderr, "ff_wisdom: %s %d^2 planned\n", sizeof(T) == 8 ? "double" : "float", g.n);
+  }
+  return api::export_wisdom();
+}
+
+}  // namespace
+
+int main() {
+  const int grids[] = {16, 24, 32, 40, 48, 64, 80, 96, 128, 160, 192, 256};
+  const int count = sizeof grids / sizeof grids[0];
+  const std::string d = wisdom_of<double>(grids, count), f = wisdom_of<float>(grids, count);
+  std::printf(
+      "// FFTW wisdom for the Poisson plane transforms (grids 16 to 256, double and float),\n"
+      "// made by build/ff_wisdom (tools/fft_wisdom.cpp); regenerate it there, do not edit.\n"
+      "namespace ff {\ninline const char* wisdom_double = R\"FFW(%s)FFW\";\n"
+      "inline const char* wisdom_float = R\"FFW(%s)FFW\";\n}  // namespace ff\n",
+      d.c_str(), f.c_str());
+}
