@@ -18,19 +18,25 @@ struct block_work {
   }
 };
 
-// Solves -A_k Z_{k-1} + B_k Z_k - C_k Z_{k+1} = R_k, k = 0..np-1 modulo np (np >= 3).
 template <class T>
-void periodic_block_tridiag(int np, const mat3<T>* A, const mat3<T>* B, const mat3<T>* C,
-                            const vec3<T>* R, vec3<T>* Z, block_work<T>& w) {
+struct blocks3 {
+  mat3<T> A, B, C;
+};
+
+// Solves -A_k Z_{k-1} + B_k Z_k - C_k Z_{k+1} = R_k, k = 0..np-1 modulo np (np >= 3), with the
+// blocks of row k from abc(k) (so they may be formed on the fly, never stored).
+template <class T, class Blocks>
+void periodic_block_tridiag(int np, Blocks&& abc, const vec3<T>* R, vec3<T>* Z, block_work<T>& w) {
   // (80): -A_k M_{k-1} + B_k M_k - C_k M_{k+1} = (0|0|0|R_k), k = 1..np-1, M_0 = M_np = (I|0).
   // Block LU forward sweep: M_k = g_k + E_k M_{k+1}, with g_0 = M_0 and E_0 = 0.
   mat3<T> E_prev = T(0) * identity3<T>(), gQ_prev = identity3<T>();
   vec3<T> gY_prev{0, 0, 0};
   for (int k = 1; k < np; ++k) {
-    const mat3<T> Binv = inverse(B[k] - A[k] * E_prev);
-    w.E[k] = Binv * C[k];
-    w.Q[k] = Binv * (A[k] * gQ_prev);
-    w.Y[k] = Binv * (R[k] + A[k] * gY_prev);
+    const blocks3<T> b = abc(k);
+    const mat3<T> Binv = inverse(b.B - b.A * E_prev);
+    w.E[k] = Binv * b.C;
+    w.Q[k] = Binv * (b.A * gQ_prev);
+    w.Y[k] = Binv * (R[k] + b.A * gY_prev);
     E_prev = w.E[k];
     gQ_prev = w.Q[k];
     gY_prev = w.Y[k];
@@ -43,11 +49,24 @@ void periodic_block_tridiag(int np, const mat3<T>* A, const mat3<T>* B, const ma
     w.Y[k] = w.Y[k] + w.E[k] * w.Y[k + 1];
   }
   // (85): (B_0 - A_0 Q_{np-1} - C_0 Q_1) alpha = R_0 + A_0 Y_{np-1} + C_0 Y_1
-  const mat3<T> S = B[0] - A[0] * w.Q[np - 1] - C[0] * w.Q[1];
-  const vec3<T> alpha = inverse(S) * (R[0] + A[0] * w.Y[np - 1] + C[0] * w.Y[1]);
+  const blocks3<T> b0 = abc(0);
+  const mat3<T> S = b0.B - b0.A * w.Q[np - 1] - b0.C * w.Q[1];
+  const vec3<T> alpha = inverse(S) * (R[0] + b0.A * w.Y[np - 1] + b0.C * w.Y[1]);
   // (81): Z_k = Q_k alpha + Y_k, and Z_0 = alpha.
   Z[0] = alpha;
   for (int k = 1; k < np; ++k) Z[k] = w.Q[k] * alpha + w.Y[k];
+}
+
+// The same with the blocks stored in three arrays.
+template <class T>
+void periodic_block_tridiag(int np, const mat3<T>* A, const mat3<T>* B, const mat3<T>* C,
+                            const vec3<T>* R, vec3<T>* Z, block_work<T>& w) {
+  periodic_block_tridiag(
+      np,
+      [&](int k) {
+        return blocks3<T>{A[k], B[k], C[k]};
+      },
+      R, Z, w);
 }
 
 }  // namespace ff::ref

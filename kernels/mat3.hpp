@@ -87,7 +87,7 @@ mat3<T> operator*(T s, const mat3<T>& p) {
 
 // Inverse by cofactors (the blocks here are symmetric positive definite, well conditioned).
 template <class T>
-mat3<T> inverse(const mat3<T>& m) {
+[[gnu::always_inline]] inline mat3<T> inverse(const mat3<T>& m) {
   const auto& a = m.a;
   mat3<T> c;
   c.a[0][0] = a[1][1] * a[2][2] - a[1][2] * a[2][1];

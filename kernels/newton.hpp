@@ -18,21 +18,28 @@ struct newton_params {
 
 namespace ref {
 
+// (77)-(79) from the segment blocks S[k + 1] = lam G(X_{k+1} - X_k)/ds, k = 0..np-1, with
+// S[0] = S[np] (the segment before point 0): A_k = S[k], C_k = S[k + 1], B_k = I + A_k + C_k,
+// formed on the fly (T may be a SIMD batch).
+template <class T>
+blocks3<T> newton_blocks(const mat3<T>* S, int k) {
+  return {S[k], identity3<T>() + S[k] + S[k + 1], S[k + 1]};
+}
+
 template <class T>
 struct newton_work {
   std::vector<T> x, y, z, fx, fy, fz;
   std::vector<vec3<T>> R, Z;
-  std::vector<mat3<T>> S, B;  // S: np + 1 segment blocks (see assemble_blocks)
+  std::vector<mat3<T>> S;  // np + 1 segment blocks (see newton_blocks)
   block_work<T> bw;
   void resize(int np) {
     for (auto* v : {&x, &y, &z, &fx, &fy, &fz}) v->assign(np, T(0));
     R.resize(np);
     Z.resize(np);
-    S.resize(np + 1), B.resize(np);
+    S.resize(np + 1);
     bw.resize(np);
   }
-  const mat3<T>* A() const { return S.data(); }      // A_k = S[k]
-  const mat3<T>* C() const { return S.data() + 1; }  // C_k = S[k + 1]
+  blocks3<T> blocks(int k) const { return newton_blocks(S.data(), k); }
 };
 
 // (73): R_k = X0_k + lam f_k(X) - X_k; returns max_k |R_k|.
@@ -51,15 +58,6 @@ T newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<const
   return res;
 }
 
-// (77)-(79) from the segment blocks: S[k + 1] = lam G(X_{k+1} - X_k)/ds for k = 0..np-1, and
-// S[0] := S[np] (the segment before point 0). Then A_k = S[k], C_k = S[k + 1] (no copies) and
-// B_k = I + A_k + C_k (T may be a SIMD batch).
-template <class T>
-void assemble_blocks(int np, mat3<T>* S, mat3<T>* B) {
-  S[0] = S[np];
-  for (int k = 0; k < np; ++k) B[k] = identity3<T>() + S[k] + S[k + 1];
-}
-
 // (76)-(79) with erratum 2: A_k = lam G(X_{k-1}-X_k)/ds, C_k = lam G(X_{k+1}-X_k)/ds, B = I+A+C.
 template <class T>
 void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) {
@@ -69,7 +67,7 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) 
     const vec3<T> r{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]};
     w.S[k + 1] = (lam / ds) * link_jacobian(law, r, ds);  // segment k+1/2 (G is even)
   }
-  assemble_blocks(np, w.S.data(), w.B.data());
+  w.S[0] = w.S[np];
 }
 
 // Newton for fiber l from the guess X0; writes f(X*) into f. Returns the number of linear
@@ -86,7 +84,8 @@ int newton_fiber(const tension_law<T>& law, T ds, const newton_params<T>& prm,
   while (newton_residual(law, ds, prm.lam, X0, l, w) > prm.tol) {
     if (it == prm.max_iter) return -1;
     newton_matrices(law, ds, prm.lam, w);
-    periodic_block_tridiag(np, w.A(), w.B.data(), w.C(), w.R.data(), w.Z.data(), w.bw);
+    periodic_block_tridiag(
+        np, [&](int k) { return newton_blocks(w.S.data(), k); }, w.R.data(), w.Z.data(), w.bw);
     for (int k = 0; k < np; ++k) w.x[k] += w.Z[k].x, w.y[k] += w.Z[k].y, w.z[k] += w.Z[k].z;
     ++it;
   }
@@ -121,16 +120,14 @@ struct newton_work {
   using V = vec<T>;
   std::vector<V> x, y, z, fx, fy, fz;
   std::vector<vec3<V>> R, Z;
-  std::vector<mat3<V>> S, B;  // as ref::newton_work
+  std::vector<mat3<V>> S;  // as ref::newton_work
   ref::block_work<V> bw;
   void resize(int np) {
     for (auto* v : {&x, &y, &z, &fx, &fy, &fz}) v->assign(np, V(T(0)));
     R.resize(np), Z.resize(np);
-    S.resize(np + 1), B.resize(np);
+    S.resize(np + 1);
     bw.resize(np);
   }
-  const mat3<V>* A() const { return S.data(); }
-  const mat3<V>* C() const { return S.data() + 1; }
 };
 
 // (73) for the lanes: R = X0 + lam f(X) - X; returns max_k |R_k| per lane.
@@ -164,7 +161,7 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) 
     w.S[k + 1] =
         c * link_jacobian(law, vec3<V>{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]}, ds);
   }
-  ref::assemble_blocks(np, w.S.data(), w.B.data());
+  w.S[0] = w.S[np];
 }
 
 // Newton on the fibers l0 .. l0 + width - 1 in lockstep, until every lane meets tol; converged
@@ -185,7 +182,8 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
     if (!xsimd::any(active)) break;
     if (it == prm.max_iter) return -1;
     newton_matrices(law, ds, prm.lam, w);
-    ref::periodic_block_tridiag(np, w.A(), w.B.data(), w.C(), w.R.data(), w.Z.data(), w.bw);
+    ref::periodic_block_tridiag(
+        np, [&](int k) { return ref::newton_blocks(w.S.data(), k); }, w.R.data(), w.Z.data(), w.bw);
     for (int k = 0; k < np; ++k) {
       w.x[k] = xsimd::select(active, w.x[k] + w.Z[k].x, w.x[k]);
       w.y[k] = xsimd::select(active, w.y[k] + w.Z[k].y, w.y[k]);

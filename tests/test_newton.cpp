@@ -110,9 +110,9 @@ TEST(Newton, NewtonMatricesAreTheResidualJacobian) {
       const int kp = (k + 1) % X.np, km = (k + X.np - 1) % X.np;
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
-          EXPECT_NEAR(w.A()[k].a[i][j], lam * Jfd(3 * k + i, 3 * km + j), tol);
-          EXPECT_NEAR(w.C()[k].a[i][j], lam * Jfd(3 * k + i, 3 * kp + j), tol);
-          EXPECT_NEAR(w.B[k].a[i][j], (i == j) - lam * Jfd(3 * k + i, 3 * k + j), tol);
+          EXPECT_NEAR(w.blocks(k).A.a[i][j], lam * Jfd(3 * k + i, 3 * km + j), tol);
+          EXPECT_NEAR(w.blocks(k).C.a[i][j], lam * Jfd(3 * k + i, 3 * kp + j), tol);
+          EXPECT_NEAR(w.blocks(k).B.a[i][j], (i == j) - lam * Jfd(3 * k + i, 3 * k + j), tol);
         }
     }
   }
