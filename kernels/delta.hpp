@@ -1,6 +1,7 @@
 // Regularized delta functions (39)-(40) and the 4x4x4 stencil of a fiber point.
 #pragma once
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "kernels/simd.hpp"
@@ -102,6 +103,37 @@ struct delta_batch {
   int count;
 };
 
+// Taylor coefficients (-1)^k / (2k + odd)!, k < N.
+template <int N>
+constexpr std::array<double, N> taylor_coefficients(int odd) {
+  std::array<double, N> c{};
+  double f = 1;
+  for (int m = 2; m <= odd; ++m) f *= m;
+  for (int k = 0; k < N; ++k) {
+    c[k] = (k % 2 ? -1 : 1) / f;
+    f *= double(2 * k + 1 + odd) * double(2 * k + 2 + odd);
+  }
+  return c;
+}
+
+// sin and cos of (pi/2) f for f in [0, 1], without range reduction: Taylor series in
+// t = (pi/2) min(f, 1 - f) <= pi/4 (to t^17 and t^18 in double, t^9 and t^10 in float: the
+// truncation is below half an ulp), sin and cos swapped for f > 1/2 (1 - f is exact there).
+template <class T>
+std::pair<vec<T>, vec<T>> sincos_quarter(const vec<T>& f) {
+  using V = vec<T>;
+  constexpr int ns = sizeof(T) == 8 ? 9 : 5;
+  static constexpr std::array<double, ns> cs = taylor_coefficients<ns>(1);
+  static constexpr std::array<double, ns + 1> cc = taylor_coefficients<ns + 1>(0);
+  const auto hi = f > V(T(0.5));
+  const V t = V(T(M_PI / 2)) * xsimd::select(hi, V(T(1)) - f, f), t2 = t * t;
+  V ps = V(T(cs[ns - 1])), pc = V(T(cc[ns]));
+  for (int k = ns - 2; k >= 0; --k) ps = xsimd::fma(ps, t2, V(T(cs[k])));
+  for (int k = ns - 1; k >= 0; --k) pc = xsimd::fma(pc, t2, V(T(cc[k])));
+  const V sn = ps * t;
+  return {xsimd::select(hi, pc, sn), xsimd::select(hi, sn, pc)};
+}
+
 // Weights of one axis for W points at once: one sin/cos pair (cosine) or one sqrt (Peskin) per
 // point instead of four kernel evaluations. Stores the wrapped base node as T.
 template <class T>
@@ -109,7 +141,7 @@ void axis_weights(kernel_kind kind, const vec<T>& s, T n, T (*w)[batch_size], T*
   const vec<T> fl = xsimd::floor(s), f = s - fl;
   vec<T> w0, w1, w2, w3;
   if (kind == kernel_kind::cosine) {  // (40) at f+1, f, f-1, f-2: (1 -+ sin, 1 +- cos) / 4
-    const auto sc = xsimd::sincos(vec<T>(T(M_PI / 2)) * f);
+    const auto sc = sincos_quarter(f);
     const vec<T> q(T(0.25));
     w0 = q - q * sc.first, w1 = q + q * sc.second, w2 = q + q * sc.first, w3 = q - q * sc.second;
   } else {
@@ -131,9 +163,17 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
   d.count = std::min(batch_size, X.count - first);
   alignas(64) T px[batch_size], py[batch_size], pz[batch_size], bx[batch_size], by[batch_size],
       bz[batch_size];
-  for (int p = 0; p < batch_size; ++p) {
-    const int q = first + std::min(p, d.count - 1);
-    px[p] = X.x[q] / h, py[p] = X.y[q] / h, pz[p] = X.z[q] / h;
+  if (d.count == batch_size) {  // a full batch: whole vectors
+    const vec<T> hv(h);
+    for (int p = 0; p < batch_size; p += W) {
+      store_a(px + p, load(X.x + first + p) / hv), store_a(py + p, load(X.y + first + p) / hv);
+      store_a(pz + p, load(X.z + first + p) / hv);
+    }
+  } else {
+    for (int p = 0; p < batch_size; ++p) {
+      const int q = first + std::min(p, d.count - 1);
+      px[p] = X.x[q] / h, py[p] = X.y[q] / h, pz[p] = X.z[q] / h;
+    }
   }
   for (int p = 0; p < batch_size; p += W) {
     axis_weights(kind, load_a(px + p), T(n), d.wx, bx, p);
@@ -145,19 +185,19 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
       store_a(d.wyz[r] + p, load_a(d.wy[r % 4] + p) * load_a(d.wz[r / 4] + p));
   using I = ivec<T>;
   using ii = typename I::value_type;
-  const I nI = I(ii(n)), sy = I(ii(g.sy)), sz = I(ii(g.sz));
+  const I nI = I(ii(n)), sy = I(ii(g.sy)), sz = I(ii(g.sz)), wy = I(ii(n * g.sy)),
+          wz = I(ii(n * g.sz));
   for (int p = 0; p < batch_size; p += W) {  // the rows' first nodes, wrapped in y and z
     const I bi = xsimd::batch_cast<ii>(load_a(bx + p)), bj = xsimd::batch_cast<ii>(load_a(by + p));
     const I bk = xsimd::batch_cast<ii>(load_a(bz + p));
+    const I yo0 = bj * sy, zo0 = bk * sz;  // one multiply per axis; the rest adds and wraps
     for (int c = 0; c < 4; ++c) {
-      I kk = bk + I(ii(c));
-      kk = xsimd::select(kk >= nI, kk - nI, kk);
-      kk.store_aligned(d.plane[c] + p);
-      const I zo = bi + kk * sz;
+      const I kk = bk + I(ii(c));
+      xsimd::select(kk >= nI, kk - nI, kk).store_aligned(d.plane[c] + p);
+      const I zo = bi + xsimd::select(kk >= nI, zo0 + I(ii(c)) * sz - wz, zo0 + I(ii(c)) * sz);
       for (int b = 0; b < 4; ++b) {
-        I jj = bj + I(ii(b));
-        jj = xsimd::select(jj >= nI, jj - nI, jj);
-        (zo + jj * sy).store_aligned(d.row[4 * c + b] + p);
+        const I jj = bj + I(ii(b)), yo = yo0 + I(ii(b)) * sy;
+        (zo + xsimd::select(jj >= nI, yo - wy, yo)).store_aligned(d.row[4 * c + b] + p);
       }
     }
   }

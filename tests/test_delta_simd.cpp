@@ -53,3 +53,26 @@ TEST(DeltaSimd, BatchesMatchTheReferenceStencil) {
 }
 
 }  // namespace
+
+// The range-reduction-free sin/cos of the cosine kernel's weights: within 2 ulp of the long
+// double functions over [0, 1], including both ends and the swap at 1/2.
+template <class T>
+void check_sincos_quarter() {
+  constexpr int W = ff::simd::width<T>;
+  alignas(64) T f[W], s[W], c[W];
+  const int N = 4096;
+  for (int i0 = 0; i0 <= N; i0 += W) {
+    for (int l = 0; l < W; ++l) f[l] = T(std::min(i0 + l, N)) / T(N);
+    const auto sc = ff::simd::sincos_quarter<T>(ff::simd::load_a(f));
+    sc.first.store_aligned(s), sc.second.store_aligned(c);
+    for (int l = 0; l < W; ++l) {
+      const long double th = 3.14159265358979323846264338327950288L / 2 * f[l];
+      EXPECT_NEAR(s[l], std::sin(th), 2 * std::numeric_limits<T>::epsilon()) << f[l];
+      EXPECT_NEAR(c[l], std::cos(th), 2 * std::numeric_limits<T>::epsilon()) << f[l];
+    }
+  }
+}
+TEST(DeltaSimd, SinCosQuarterIsWithinTwoUlp) {
+  check_sincos_quarter<double>();
+  check_sincos_quarter<float>();
+}
