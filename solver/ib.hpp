@@ -72,7 +72,9 @@ class ib_solver {
     const int its = implicit_forces();  // (44)-(47), (55): f* by Newton
     t.lap(ph_newton);
     if (its < 0) return its;
-    spread_forces();  // (48)-(49): u = u^n + dt/rho F*; u^n kept to convect the sweeps
+    save_un();  // u^n convects all three sweeps: its copy is timed with the x-sweep
+    t.lap(ph_adi_x);
+    spread_forces();  // (48)-(49): u = u^n + dt/rho F*, the colored scatter
     t.lap(ph_spread);
     for (int s = 0; s < 3; ++s) sweep(s), t.lap(ph_adi_x + s);  // (50)
     project(t);                                                 // (51)-(53)
@@ -265,18 +267,21 @@ class ib_solver {
     return worst;
   }
   // u^n saved, then the colored scatter: the buckets of one color in parallel, color by color.
-  void spread_forces() {
-    const T scale = T(cfg_.dt / cfg_.rho);
+  // u^n, the sweeps' convection coefficients, before the forces are added.
+  void save_un() {
     const index_t size = g_.size();
 #pragma omp parallel num_threads(nt_)
     {
       const auto [q0, q1] = share(size, omp_get_thread_num(), nt_);
       for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin() + q0, u.c[s].begin() + q1, un_[s] + q0);
-#pragma omp barrier
-      const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
-      colored_spread(cfg_.simd, cfg_.kernel, markers(0, points_), f, buckets_, sort_, h_, scale,
-                     view(u));
     }
+  }
+  void spread_forces() {
+    const T scale = T(cfg_.dt / cfg_.rho);
+    const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
+#pragma omp parallel num_threads(nt_)
+    colored_spread(cfg_.simd, cfg_.kernel, markers(0, points_), f, buckets_, sort_, h_, scale,
+                   view(u));
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
   void sweep(int s) {
