@@ -58,6 +58,7 @@ class ib_solver {
     for (const auto& gi : init) add_group(gi);
     mk.resize(points_);
     sort_.resize(mk.count, buckets_, nt_);
+    order_ = buckets_.colors;  // sized once: largest_first only reorders
     planes_.resize(g_.n);
   }
 
@@ -279,8 +280,9 @@ class ib_solver {
   void spread_forces() {
     const T scale = T(cfg_.dt / cfg_.rho);
     const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
+    largest_first(buckets_, sort_, order_);
 #pragma omp parallel num_threads(nt_)
-    colored_spread(cfg_.simd, cfg_.kernel, markers(0, points_), f, buckets_, sort_, h_, scale,
+    colored_spread(cfg_.simd, cfg_.kernel, markers(0, points_), f, order_, sort_, h_, scale,
                    view(u));
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
@@ -347,6 +349,7 @@ class ib_solver {
   fourier_toeplitz<T> poisson_;
   scatter_buckets buckets_;
   marker_sort sort_;
+  std::vector<std::vector<int>> order_;  // the buckets of each color, largest first
   int points_ = 0;
   std::vector<int> pg_;                  // group of each fiber point
   std::vector<index_t> pq_;              // its element in the group's arrays

@@ -2,6 +2,9 @@
 #pragma once
 #include <omp.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "kernels/spread.hpp"
 #include "solver/markers.hpp"
 
@@ -12,11 +15,13 @@ namespace ff {
 // most one bucket per color, in marker order, colors in order: bitwise the same sum for any
 // thread count. Call it from inside a parallel region: the team shares the buckets (outside
 // one, a single thread spreads them all, in the same order).
+// colors: the buckets of each color, in the order the threads take them (bk.colors, or those
+// lists largest first, which balances the dynamic schedule better).
 template <class T>
 void colored_spread(bool simd, kernel_kind kind, const point_view<T>& X, const T* const f[3],
-                    const scatter_buckets& bk, const marker_sort& ms, T h, T scale,
-                    const vec_view<T>& F) {
-  for (const auto& color : bk.colors) {
+                    const std::vector<std::vector<int>>& colors, const marker_sort& ms, T h,
+                    T scale, const vec_view<T>& F) {
+  for (const auto& color : colors) {
 #pragma omp for schedule(dynamic, 1)
     for (size_t i = 0; i < color.size(); ++i) {
       const int m0 = ms.begin[color[i]], count = ms.begin[color[i] + 1] - m0;
@@ -29,6 +34,18 @@ void colored_spread(bool simd, kernel_kind kind, const point_view<T>& X, const T
         ref::spread(kind, Xb, fb, h, scale, F);
     }
   }
+}
+
+// The buckets of each color, largest first (ties by index): the order colored_spread's threads
+// take them in. Any order gives the same sums; this one balances the threads.
+inline void largest_first(const scatter_buckets& bk, const marker_sort& ms,
+                          std::vector<std::vector<int>>& colors) {
+  colors = bk.colors;
+  for (auto& c : colors)
+    std::sort(c.begin(), c.end(), [&](int a, int b) {
+      const int na = ms.begin[a + 1] - ms.begin[a], nb = ms.begin[b + 1] - ms.begin[b];
+      return na != nb ? na > nb : a < b;
+    });
 }
 
 }  // namespace ff
