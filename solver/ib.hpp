@@ -57,6 +57,13 @@ class ib_solver {
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
     for (const auto& gi : init) add_group(gi);
     mk.resize(points_);
+    x2_ = y2_ = z2_ = mk.x;
+    mpoint_.resize(points_), mpoint2_.resize(points_), pslot_.resize(points_);
+    for (int p = 0; p < points_; ++p) {  // markers start in point order
+      const fiber_group<T>& fg = groups[pg_[p]];
+      mk.x[p] = fg.X.x[pq_[p]], mk.y[p] = fg.X.y[pq_[p]], mk.z[p] = fg.X.z[pq_[p]];
+      mpoint_[p] = pslot_[p] = p;
+    }
     sort_.resize(mk.count, buckets_, nt_);
     order_ = buckets_.colors;  // sized once: largest_first only reorders
     planes_.resize(g_.n);
@@ -111,11 +118,23 @@ class ib_solver {
   }
   const scalar_field<T>& pressure() const { return p_; }
 
+  // The fiber groups, their positions X^n brought up to date from the markers.
+  const std::vector<fiber_group<T>>& fibers() {
+    if (stale_) {
+      for_markers([&](fiber_group<T>& fg, index_t q, int m) {
+        fg.X.x[q] = mk.x[m], fg.X.y[q] = mk.y[m], fg.X.z[q] = mk.z[m];
+      });
+      for (auto& fg : groups) fg.X.fill_padding();
+      stale_ = false;
+    }
+    return groups;
+  }
+
   vec_field<T> u;
-  std::vector<fiber_group<T>> groups;
   marker_set<T> mk;
 
  private:
+  std::vector<fiber_group<T>> groups;
   void add_group(const group_init& gi) {
     fiber_group<T> fg;
     fg.X = fg.X0 = fg.U = fg.f = fiber_block<T>(gi.nf, gi.np);
@@ -170,7 +189,7 @@ class ib_solver {
       fiber_group<T>& fg = groups[rows_[r].group];
       const int k = rows_[r].lane, nf = fg.X.nf, p0 = fg.offset + k * nf;
       const index_t q0 = index_t(k) * fg.X.ld;
-      const int* slot = sort_.slot.data() + p0;
+      const int* slot = pslot_.data() + p0;
       for (int l = 0; l < nf; ++l) fn(fg, q0 + l, slot[l], p0 + l);
     }
   }
@@ -180,38 +199,38 @@ class ib_solver {
   void for_markers(F&& fn) {
 #pragma omp parallel for schedule(static) num_threads(nt_)
     for (int m = 0; m < points_; ++m) {
-      const int p = sort_.point[m];
+      const int p = mpoint_[m];
       fn(groups[pg_[p]], pq_[p], m);
     }
   }
-  // Markers counting-sorted every step by bucket-major lattice cell: the buckets of the colored
-  // scatter are contiguous, and neighbours in the list are neighbours on the lattice.
+  // The markers hold X^n (in their order); every step they are counting-sorted again by
+  // bucket-major lattice cell, stably in their previous order: the buckets of the colored
+  // scatter are contiguous, neighbours in the list are neighbours on the lattice, and the
+  // permutation is nearly the identity (few points change cells), so it streams.
   void load_markers() {
     const int n = g_.n;
 #pragma omp parallel num_threads(nt_)
     {
       const int t = omp_get_thread_num();
-      const auto [p0, p1] = share(points_, t, nt_);
-      for (int p = p0; p < p1; ++p) {
-        const fiber_group<T>& fg = groups[pg_[p]];
-        const index_t q = pq_[p];
-        const int k = ref::plane_index(fg.X.z[q], h_, n), j = ref::plane_index(fg.X.y[q], h_, n);
-        sort_.key[p] = buckets_.rank[size_t(k) * n + j];
-      }
-      sort_.count(t, p0, p1);
+      const auto [m0, m1] = share(points_, t, nt_);
+      for (int m = m0; m < m1; ++m)
+        sort_.key[m] = buckets_.rank[size_t(ref::plane_index(mk.z[m], h_, n)) * n +
+                                     ref::plane_index(mk.y[m], h_, n)];
+      sort_.count(t, m0, m1);
 #pragma omp barrier
 #pragma omp single
       sort_.prefix(buckets_);
-      sort_.place(t, p0, p1);
+      sort_.place(t, m0, m1);
 #pragma omp barrier
-      for (int m = p0; m < p1; ++m) {  // the same share, now of the places
-        const int p = sort_.point[m];
-        const fiber_group<T>& fg = groups[pg_[p]];
-        const index_t q = pq_[p];
-        mk.x[m] = fg.X.x[q], mk.y[m] = fg.X.y[q], mk.z[m] = fg.X.z[q];
-        mk.plane[m] = ref::plane_index(mk.z[m], h_, n);
+      for (int m = m0; m < m1; ++m) {  // the same share, now of the new places
+        const int o = sort_.point[m], p = mpoint_[o];
+        x2_[m] = mk.x[o], y2_[m] = mk.y[o], z2_[m] = mk.z[o];
+        mpoint2_[m] = p, pslot_[p] = m;
+        mk.plane[m] = ref::plane_index(z2_[m], h_, n);
       }
     }
+    std::swap(mk.x, x2_), std::swap(mk.y, y2_), std::swap(mk.z, z2_);
+    std::swap(mpoint_, mpoint2_);
   }
   // The markers m0 <= m < m0 + count.
   point_view<T> markers(int m0, int count) const {
@@ -233,9 +252,9 @@ class ib_solver {
   }
   void predict() {
     for_points([&](fiber_group<T>& fg, index_t q, int m, int) {
-      fg.X0.x[q] = fg.X.x[q] + dt_ * mk.u[0][m];
-      fg.X0.y[q] = fg.X.y[q] + dt_ * mk.u[1][m];
-      fg.X0.z[q] = fg.X.z[q] + dt_ * mk.u[2][m];
+      fg.X0.x[q] = mk.x[m] + dt_ * mk.u[0][m];
+      fg.X0.y[q] = mk.y[m] + dt_ * mk.u[1][m];
+      fg.X0.z[q] = mk.z[m] + dt_ * mk.u[2][m];
     });
     for (auto& fg : groups) fg.X0.fill_padding();
   }
@@ -334,11 +353,14 @@ class ib_solver {
         ref::divergence(view(std::as_const(u)), h_, scale, rhs_.data(), k0, k1);
     });
   }
-  void advance() {
-    for_points([&](fiber_group<T>& fg, index_t q, int m, int) {
-      fg.X.x[q] += dt_ * mk.u[0][m], fg.X.y[q] += dt_ * mk.u[1][m], fg.X.z[q] += dt_ * mk.u[2][m];
-    });
-    for (auto& fg : groups) fg.X.fill_padding();
+  void advance() {  // in marker order, contiguous; the groups' X follow on demand (fibers())
+#pragma omp parallel num_threads(nt_)
+    {
+      const auto [m0, m1] = share(points_, omp_get_thread_num(), nt_);
+      for (int m = m0; m < m1; ++m)
+        mk.x[m] += dt_ * mk.u[0][m], mk.y[m] += dt_ * mk.u[1][m], mk.z[m] += dt_ * mk.u[2][m];
+    }
+    stale_ = true;
   }
 
   struct work_item {
@@ -351,6 +373,10 @@ class ib_solver {
   marker_sort sort_;
   std::vector<std::vector<int>> order_;  // the buckets of each color, largest first
   int points_ = 0;
+  aligned_vector<T> x2_, y2_, z2_;       // the markers' positions while they are re-sorted
+  std::vector<int> mpoint_, mpoint2_;    // the fiber point of each marker (and while re-sorted)
+  std::vector<int> pslot_;               // the marker of each fiber point
+  bool stale_ = false;                   // the groups' X behind the markers
   std::vector<int> pg_;                  // group of each fiber point
   std::vector<index_t> pq_;              // its element in the group's arrays
   std::vector<work_item> rows_;          // (group, point k): the fiber-point loops' items

@@ -37,15 +37,16 @@ struct torus_probe {
     z.assign(fg.X.z.begin(), fg.X.z.end());
   }
   // The bump every step (the period needs its whole series); the volumes on full rows only.
-  void measure(const ib_solver<T>& s, diag_row& r, bool full) {
+  void measure(ib_solver<T>& s, diag_row& r, bool full) {
     r.vout = r.vin = r.bump = NAN;
     if (sc.kind != "torus") return;
-    const int ld0 = s.groups[0].X.ld, ld1 = s.groups[1].X.ld;
-    load(s.groups[0]);
+    const auto& groups = s.fibers();
+    const int ld0 = groups[0].X.ld, ld1 = groups[1].X.ld;
+    load(groups[0]);
     r.bump = bump_amplitude(sc.torus, init[0], x.data(), y.data(), z.data(), ld0);
     if (!full) return;
     r.vout = layer_volume(init[0], x.data(), y.data(), z.data(), ld0);
-    load(s.groups[1]);
+    load(groups[1]);
     r.vin = layer_volume(init[1], x.data(), y.data(), z.data(), ld1);
   }
 };
@@ -105,13 +106,13 @@ step_config scene_config(const scene& sc, bool simd) {
 namespace {
 
 template <class T>
-std::string state_checksum(const ib_solver<T>& s) {
+std::string state_checksum(ib_solver<T>& s) {
   checksum c;
   const grid_shape& g = s.shape();
   for (int comp = 0; comp < 3; ++comp)
     for (int k = 0; k < g.n; ++k)
       for (int j = 0; j < g.n; ++j) c.add(s.u[comp] + g.at(0, j, k), sizeof(T) * g.n);
-  for (const auto& fg : s.groups)
+  for (const auto& fg : s.fibers())
     for (const auto* a : {&fg.X.x, &fg.X.y, &fg.X.z})
       for (int k = 0; k < fg.X.np; ++k) c.add(a->data() + size_t(k) * fg.X.ld, sizeof(T) * fg.X.nf);
   return c.hex();

@@ -39,10 +39,11 @@ TEST(Step, SimdMatchesRefOnTheTorus) {
   EXPECT_GT(umax, 0.1);  // the torus is moving
   EXPECT_LE(du, 1e-10 * umax);
   double dx = 0;
-  for (size_t g = 0; g < r.groups.size(); ++g)
-    for (const auto pair : {std::make_pair(&r.groups[g].X.x, &s.groups[g].X.x),
-                            std::make_pair(&r.groups[g].X.y, &s.groups[g].X.y),
-                            std::make_pair(&r.groups[g].X.z, &s.groups[g].X.z)})
+  const auto &rg = r.fibers(), &sg = s.fibers();
+  for (size_t g = 0; g < rg.size(); ++g)
+    for (const auto pair : {std::make_pair(&rg[g].X.x, &sg[g].X.x),
+                            std::make_pair(&rg[g].X.y, &sg[g].X.y),
+                            std::make_pair(&rg[g].X.z, &sg[g].X.z)})
       for (size_t q = 0; q < pair.first->size(); ++q)
         dx = std::max(dx, std::abs((*pair.first)[q] - (*pair.second)[q]));
   EXPECT_LE(dx, 1e-10);  // positions are O(1)
@@ -78,10 +79,9 @@ TEST(Step, BitwiseSameForOneTwoThreeThreads) {
     for (int c = 0; c < 3; ++c)
       EXPECT_EQ(0, std::memcmp(s[0]->u[c], s[nt - 1]->u[c], sizeof(double) * s[0]->shape().size()))
           << "threads " << nt;
-    for (size_t g = 0; g < s[0]->groups.size(); ++g)
-      EXPECT_TRUE(s[0]->groups[g].X.x == s[nt - 1]->groups[g].X.x &&
-                  s[0]->groups[g].X.y == s[nt - 1]->groups[g].X.y &&
-                  s[0]->groups[g].X.z == s[nt - 1]->groups[g].X.z)
+    const auto &a = s[0]->fibers(), &b = s[nt - 1]->fibers();
+    for (size_t g = 0; g < a.size(); ++g)
+      EXPECT_TRUE(a[g].X.x == b[g].X.x && a[g].X.y == b[g].X.y && a[g].X.z == b[g].X.z)
           << "threads " << nt;
   }
 }
