@@ -80,7 +80,7 @@ class ib_solver {
     const int its = implicit_forces();  // (44)-(47), (55): f* by Newton
     t.lap(ph_newton);
     if (its < 0) return its;
-    save_un();  // u^n convects all three sweeps: its copy is timed with the x-sweep
+    if (!un_valid_) save_un();  // u^n convects the sweeps (else kept by the last projection)
     t.lap(ph_adi_x);
     spread_forces();  // (48)-(49): u = u^n + dt/rho F*, the colored scatter
     t.lap(ph_spread);
@@ -130,7 +130,9 @@ class ib_solver {
     return groups;
   }
 
+  // The velocity. Set it before the first step, or call velocity_changed() after setting it.
   vec_field<T> u;
+  void velocity_changed() { un_valid_ = false; }
   marker_set<T> mk;
 
  private:
@@ -337,12 +339,17 @@ class ib_solver {
     by_planes([&](int, int k0, int k1) { poisson_.inverse(p_.data(), k0, k1); });
     t.lap(ph_fft);
     const T scale = T(cfg_.dt / cfg_.rho);
-    by_planes([&](int, int k0, int k1) {  // (51)-(52)
-      if (cfg_.simd)
-        simd::grad_correct(p_.data(), h_, scale, view(u), k0, k1);
-      else
-        ref::grad_correct(p_.data(), h_, scale, view(u), k0, k1);
+    by_planes([&](int, int k0, int k1) {  // (51)-(52), then u^{n+1} kept while in cache
+      for (int k = k0; k < k1; ++k) {
+        if (cfg_.simd)
+          simd::grad_correct(p_.data(), h_, scale, view(u), k, k + 1);
+        else
+          ref::grad_correct(p_.data(), h_, scale, view(u), k, k + 1);
+        for (int c = 0; c < 3; ++c)
+          std::copy(u[c] + k * g_.sz, u[c] + (k + 1) * g_.sz, un_[c] + k * g_.sz);
+      }
     });
+    un_valid_ = true;  // the next step's u^n
     t.lap(ph_project);
   }
   void divergence(T scale) {  // rhs = scale D.u
@@ -377,6 +384,7 @@ class ib_solver {
   std::vector<int> mpoint_, mpoint2_;    // the fiber point of each marker (and while re-sorted)
   std::vector<int> pslot_;               // the marker of each fiber point
   bool stale_ = false;                   // the groups' X behind the markers
+  bool un_valid_ = false;                // un_ holds u (saved by the last projection)
   std::vector<int> pg_;                  // group of each fiber point
   std::vector<index_t> pq_;              // its element in the group's arrays
   std::vector<work_item> rows_;          // (group, point k): the fiber-point loops' items
