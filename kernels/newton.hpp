@@ -13,7 +13,11 @@ template <class T>
 struct newton_params {
   T lam = 0;         // dt^2 * lambda of (46): lam = dt^2 beta dq ds (3/(8h))^3 / rho
   T tol = 0;         // stop when max_k |R_k| <= tol (a length)
-  int max_iter = 0;  // a fiber still above tol after max_iter solves fails the step
+  int max_iter = 0;  // a fiber still above tol after max_iter iterations fails the step
+  // Up to this many first iterations may be fixed-point steps X <- X0 + lam f(X) (one force
+  // evaluation, no solve), kept while each cuts the residual at least 10x; a fiber whose step
+  // does not is put back and goes on with Newton. 0: Newton only.
+  int fixed_point = 0;
 };
 
 namespace ref {
@@ -28,12 +32,13 @@ blocks3<T> newton_blocks(const mat3<T>* S, int k) {
 
 template <class T>
 struct newton_work {
-  std::vector<T> x, y, z, fx, fy, fz;
+  std::vector<T> x, y, z, fx, fy, fz, xs, ys, zs;  // xs..zs: X before a fixed-point step
   std::vector<vec3<T>> R, Z;
+  long solves = 0;         // block-tridiagonal solves so far (for tests and diagnostics)
   std::vector<mat3<T>> S;  // np + 1 segment blocks (see newton_blocks)
   block_work<T> bw;
   void resize(int np) {
-    for (auto* v : {&x, &y, &z, &fx, &fy, &fz}) v->assign(np, T(0));
+    for (auto* v : {&x, &y, &z, &fx, &fy, &fz, &xs, &ys, &zs}) v->assign(np, T(0));
     R.resize(np);
     Z.resize(np);
     S.resize(np + 1);
@@ -81,12 +86,27 @@ int newton_fiber(const tension_law<T>& law, T ds, const newton_params<T>& prm,
     w.x[k] = p.x, w.y[k] = p.y, w.z[k] = p.z;
   }
   int it = 0;
-  while (newton_residual(law, ds, prm.lam, X0, l, w) > prm.tol) {
+  bool fp = prm.fixed_point > 0;
+  for (T r = newton_residual(law, ds, prm.lam, X0, l, w); r > prm.tol;) {
     if (it == prm.max_iter) return -1;
-    newton_matrices(law, ds, prm.lam, w);
-    periodic_block_tridiag(
-        np, [&](int k) { return newton_blocks(w.S.data(), k); }, w.R.data(), w.Z.data(), w.bw);
-    for (int k = 0; k < np; ++k) w.x[k] += w.Z[k].x, w.y[k] += w.Z[k].y, w.z[k] += w.Z[k].z;
+    fp = fp && it < prm.fixed_point;
+    if (fp) {  // X <- X + R = X0 + lam f(X)
+      w.xs = w.x, w.ys = w.y, w.zs = w.z;
+      for (int k = 0; k < np; ++k) w.x[k] += w.R[k].x, w.y[k] += w.R[k].y, w.z[k] += w.R[k].z;
+    } else {
+      newton_matrices(law, ds, prm.lam, w);
+      periodic_block_tridiag(
+          np, [&](int k) { return newton_blocks(w.S.data(), k); }, w.R.data(), w.Z.data(), w.bw);
+      for (int k = 0; k < np; ++k) w.x[k] += w.Z[k].x, w.y[k] += w.Z[k].y, w.z[k] += w.Z[k].z;
+      ++w.solves;
+    }
+    const T rn = newton_residual(law, ds, prm.lam, X0, l, w);
+    if (fp && !(rn <= T(0.1) * r)) {  // not contracting: back, and Newton from there
+      w.x = w.xs, w.y = w.ys, w.z = w.zs, fp = false;
+      r = newton_residual(law, ds, prm.lam, X0, l, w);
+    } else {
+      r = rn;
+    }
     ++it;
   }
   for (int k = 0; k < np; ++k) {  // (47): f* = f(X*), computed by the last residual
@@ -118,12 +138,13 @@ namespace ff::simd {
 template <class T>
 struct newton_work {
   using V = vec<T>;
-  std::vector<V> x, y, z, fx, fy, fz;
+  std::vector<V> x, y, z, fx, fy, fz, xs, ys, zs;
   std::vector<vec3<V>> R, Z;
+  long solves = 0;         // lane-batch solves so far
   std::vector<mat3<V>> S;  // as ref::newton_work
   ref::block_work<V> bw;
   void resize(int np) {
-    for (auto* v : {&x, &y, &z, &fx, &fy, &fz}) v->assign(np, V(T(0)));
+    for (auto* v : {&x, &y, &z, &fx, &fy, &fz, &xs, &ys, &zs}) v->assign(np, V(T(0)));
     R.resize(np), Z.resize(np);
     S.resize(np + 1);
     bw.resize(np);
@@ -177,17 +198,40 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
     w.x[k] = p.x, w.y[k] = p.y, w.z[k] = p.z;
   }
   int it = 0;
+  using M = typename V::batch_bool_type;
+  M fp(prm.fixed_point > 0);  // lanes still taking fixed-point steps (as ref::newton_fiber)
+  V r = newton_residual(law, ds, prm.lam, X0, l0, w);
   for (;;) {
-    const auto active = newton_residual(law, ds, prm.lam, X0, l0, w) > V(prm.tol);
+    const M active = r > V(prm.tol);
     if (!xsimd::any(active)) break;
     if (it == prm.max_iter) return -1;
-    newton_matrices(law, ds, prm.lam, w);
-    ref::periodic_block_tridiag(
-        np, [&](int k) { return ref::newton_blocks(w.S.data(), k); }, w.R.data(), w.Z.data(), w.bw);
-    for (int k = 0; k < np; ++k) {
-      w.x[k] = xsimd::select(active, w.x[k] + w.Z[k].x, w.x[k]);
-      w.y[k] = xsimd::select(active, w.y[k] + w.Z[k].y, w.y[k]);
-      w.z[k] = xsimd::select(active, w.z[k] + w.Z[k].z, w.z[k]);
+    if (it >= prm.fixed_point) fp = M(false);
+    const M fpa = active & fp, nwa = active & !fp;
+    if (xsimd::any(nwa)) {
+      newton_matrices(law, ds, prm.lam, w);
+      ref::periodic_block_tridiag(
+          np, [&](int k) { return ref::newton_blocks(w.S.data(), k); }, w.R.data(), w.Z.data(),
+          w.bw);
+      ++w.solves;
+    }
+    if (xsimd::any(fpa)) w.xs = w.x, w.ys = w.y, w.zs = w.z;
+    for (int k = 0; k < np; ++k) {  // Newton lanes X + Z, fixed-point lanes X + R
+      w.x[k] = xsimd::select(nwa, w.x[k] + w.Z[k].x, xsimd::select(fpa, w.x[k] + w.R[k].x, w.x[k]));
+      w.y[k] = xsimd::select(nwa, w.y[k] + w.Z[k].y, xsimd::select(fpa, w.y[k] + w.R[k].y, w.y[k]));
+      w.z[k] = xsimd::select(nwa, w.z[k] + w.Z[k].z, xsimd::select(fpa, w.z[k] + w.R[k].z, w.z[k]));
+    }
+    const V rn = newton_residual(law, ds, prm.lam, X0, l0, w);
+    const M bad = fpa & !(rn <= V(T(0.1)) * r);  // not contracting: back, and Newton
+    if (xsimd::any(bad)) {
+      for (int k = 0; k < np; ++k) {
+        w.x[k] = xsimd::select(bad, w.xs[k], w.x[k]);
+        w.y[k] = xsimd::select(bad, w.ys[k], w.y[k]);
+        w.z[k] = xsimd::select(bad, w.zs[k], w.z[k]);
+      }
+      fp = fp & !bad;
+      r = newton_residual(law, ds, prm.lam, X0, l0, w);
+    } else {
+      r = rn;
     }
     ++it;
   }

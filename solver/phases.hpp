@@ -44,9 +44,10 @@ struct step_config {
   kernel_kind kernel = kernel_kind::cosine;
   double newton_tol = 0;  // in units of h; 0: by precision (1e-10 double, 1e-4 float)
   int newton_max_iter = 30;
-  bool simd = true;      // kernels: simd:: (vectorized) or ref:: (the scalar reference)
-  int threads = 0;       // OpenMP threads of every phase; 0: omp_get_max_threads()
-  bool y_blocks = true;  // colored scatter by (z-slab, y-block), 4 colors; else z-slabs, 2
+  int newton_fixed_point = 3;  // see newton_params::fixed_point
+  bool simd = true;            // kernels: simd:: (vectorized) or ref:: (the scalar reference)
+  int threads = 0;             // OpenMP threads of every phase; 0: omp_get_max_threads()
+  bool y_blocks = true;        // colored scatter by (z-slab, y-block), 4 colors; else z-slabs, 2
 };
 
 }  // namespace ff

@@ -99,6 +99,7 @@ step_config scene_config(const scene& sc, bool simd) {
   cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel;
   cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T
   cfg.newton_max_iter = sc.newton_max_iter;
+  cfg.newton_fixed_point = sc.newton_fixed_point;
   cfg.simd = simd;
   return cfg;
 }

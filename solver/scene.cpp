@@ -33,6 +33,9 @@ const key_info schema[] = {
      "Newton stop: max residual / h (> 0); default 1e-10 double, 1e-4 float"},
     {"newton.max_iter", ktype::integer,
      "Newton iterations before the step fails (>= 1), default 30"},
+    {"newton.fixed_point", ktype::integer,
+     "first iterations that may be fixed-point steps X <- X0 + lam f(X), kept while each cuts "
+     "the residual 10x (default 3; 0: Newton only)"},
     {"torus.major_radius", ktype::real, "R, default 0.25"},
     {"torus.minor_radius", ktype::real,
      "r of the outer layer; default sqrt(2) n R / m (equilibrium pitch)"},
@@ -285,6 +288,7 @@ void read_top(const toml::table& t, scene& sc) {
   require(!t.at_path("newton.tol") || sc.newton_tol > 0, "newton.tol must be > 0");
   sc.newton_max_iter = get_int(t, "newton.max_iter", sc.newton_max_iter, 1, 1000);
   require(sc.newton_max_iter >= 1, "newton.max_iter must be >= 1");
+  sc.newton_fixed_point = get_int(t, "newton.fixed_point", sc.newton_fixed_point, 0, 1000);
 }
 
 scene scene_from_table(const toml::table& t, const std::string& stem,

@@ -45,6 +45,7 @@ struct scene {
   kernel_kind kernel = kernel_kind::cosine;
   double newton_tol = 0;  // 0: by precision (1e-10 h in double, 1e-4 h in float)
   int newton_max_iter = 30;
+  int newton_fixed_point = 3;  // fixed-point first iterations (see newton_params)
   torus_spec torus;
   std::vector<fiber_file_spec> fibers;
   double h() const { return 1.0 / grid; }

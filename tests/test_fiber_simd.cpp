@@ -129,7 +129,12 @@ void check_newton(int nf, double lam_scale) {
 // iterations, all with non-zero forces, and with tol = 1e-6 a further step would still move a
 // converged lane by ~1e-7. Each lane must end exactly where its own scalar Newton ends (the
 // lanes run the same operations in the same order), not take the extra steps of its batch.
-TEST(FiberSimd, NewtonMaskedLanesMatchTheirOwnRun) {
+void check_masked_lanes(int fixed_point, double lam);
+TEST(FiberSimd, NewtonMaskedLanesMatchTheirOwnRun) { check_masked_lanes(0, 30); }
+// With fixed-point first steps the lanes take different paths (some converge by fixed-point
+// steps, some are put back and go on with Newton): each still ends where its own run ends.
+TEST(FiberSimd, FixedPointLanesMatchTheirOwnRun) { check_masked_lanes(3, 1); }
+void check_masked_lanes(int fixed_point, double lam) {
   const int nf = 16, np = 48;
   const double ds = 0.01;
   ff::fiber_block<double> X0(nf, np);
@@ -147,14 +152,22 @@ TEST(FiberSimd, NewtonMaskedLanesMatchTheirOwnRun) {
   X0.fill_padding();
   for (auto kind : {ff::law_kind::quadratic, ff::law_kind::slack}) {
     const ff::tension_law<double> law{kind, 1.0, 0.95};
-    const ff::newton_params<double> prm{30 * ds * ds, 1e-6, 30};
+    const ff::newton_params<double> prm{lam * ds * ds, 1e-6, 30, fixed_point};
     ff::fiber_block<double> fr(nf, np), fs(nf, np);
     ff::ref::newton_work<double> wr;
     ff::simd::newton_work<double> ws;
     wr.resize(np), ws.resize(np);
     std::vector<int> counts;
-    for (int l = 0; l < nf; ++l)
+    int by_fixed_point = 0, by_newton = 0;  // fibers converged without / with a solve
+    for (int l = 0; l < nf; ++l) {
+      const long s0 = wr.solves;
       counts.push_back(ff::ref::newton_fiber(law, ds, prm, X0.cview(), fr.view(), l, wr));
+      (wr.solves == s0 ? by_fixed_point : by_newton)++;
+    }
+    if (fixed_point > 0) {
+      EXPECT_GT(by_fixed_point, 0) << int(kind);
+      EXPECT_GT(by_newton, 0) << int(kind);
+    }
     ASSERT_GE(ff::simd::implicit_force(law, ds, prm, X0.cview(), fs.view(), ws), 0);
     const auto [lo, hi] = std::minmax_element(counts.begin(), counts.end());
     ASSERT_GE(*lo, 1);

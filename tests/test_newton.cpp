@@ -196,6 +196,41 @@ TEST(Newton, ResultSatisfiesTheFixedPointEquation) {
     }
 }
 
+// Fixed-point first steps (newton_params::fixed_point): where lam G is small they converge
+// with no block solve at all; where it is not (stiff 100: the step does not cut the residual
+// 10x) the fiber is put back and Newton takes over. Either way the same fixed point as Newton
+// alone, within what the tolerance allows.
+TEST(Newton, FixedPointStepsReachTheSameSolution) {
+  const int np = 40;
+  const double a = 0.1, ds = 2 * M_PI * a / np, tol = 1e-12;
+  const fiber_block<double> X0 = perturbed_circle(np, a);
+  for (const auto& law : test::all_laws())
+    for (double stiff : {1e-3, 100.0}) {
+      const double lam = lam_for(law, ds, stiff);
+      fiber_block<double> fn(1, np), ff(1, np);
+      ref::newton_work<double> wn, wf;
+      wn.resize(np), wf.resize(np);
+      const int in = ref::implicit_force(law, ds, newton_params<double>{lam, tol, 50, 0},
+                                         X0.cview(), fn.view(), wn);
+      const int iff = ref::implicit_force(law, ds, newton_params<double>{lam, tol, 50, 3},
+                                          X0.cview(), ff.view(), wf);
+      ASSERT_GT(in, 0);
+      ASSERT_GT(iff, 0);
+      if (stiff < 1) {
+        EXPECT_EQ(wf.solves, 0) << int(law.kind);  // fixed-point steps alone
+      } else {
+        EXPECT_GT(wf.solves, 0) << int(law.kind);  // rejected: Newton did it
+      }
+      double fmax = 0, err = 0;
+      for (int k = 0; k < np; ++k) {
+        fmax = std::max(fmax, norm(test::get_point(fn, k)));
+        err = std::max(err, norm(test::get_point(ff, k) - test::get_point(fn, k)));
+      }
+      // both within tol of X*: lam f differs by at most 2 tol (plus round-off)
+      EXPECT_LE(lam * err, 2 * tol + 1e-14 * lam * fmax) << int(law.kind) << " stiff " << stiff;
+    }
+}
+
 // An exact circle of radius a stays a circle: r* solves r = a - lam 2 sigma(2 r s/ds) s/ds,
 // s = sin(pi/np) (bisection in long double). Since I - lam J is SPD with eigenvalues >= 1, the
 // Newton error is at most |R|_2 <= sqrt(3 np) tol.
