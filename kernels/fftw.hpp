@@ -52,9 +52,12 @@ struct fftw_api;
     }                                                                                          \
     /* In-place 3D r2c (forward) or c2r of n^3 reals, rows padded to 2 (n/2 + 1): the */       \
     /* yardstick of the timing runs, on FFTW's own threads. */                                 \
-    static plan plan_3d(int n, T* a, bool forward, int threads, unsigned flags) {              \
+    static bool init_threads() { /* once, before any other FFTW call */                        \
       static const bool ready = P##_init_threads() != 0;                                       \
-      P##_plan_with_nthreads(ready ? threads : 1);                                             \
+      return ready;                                                                            \
+    }                                                                                          \
+    static plan plan_3d(int n, T* a, bool forward, int threads, unsigned flags) {              \
+      P##_plan_with_nthreads(init_threads() ? threads : 1);                                    \
       auto* c = reinterpret_cast<cpx*>(a);                                                     \
       plan p = forward ? P##_plan_dft_r2c_3d(n, n, n, a, c, flags)                             \
                        : P##_plan_dft_c2r_3d(n, n, n, c, a, flags);                            \
@@ -77,6 +80,13 @@ template <class T>
 bool shipped_wisdom() {  // imported once; false where this FFTW does not take it
   static const bool ok = fftw_api<T>::import_wisdom(sizeof(T) == 8 ? wisdom_double : wisdom_float);
   return ok;
+}
+// Back to the shipped wisdom alone (after other planning added to FFTW's global wisdom).
+template <class T>
+void restore_shipped_wisdom() {
+  if (!shipped_wisdom<T>()) return;
+  fftw_api<T>::forget_wisdom();
+  fftw_api<T>::import_wisdom(sizeof(T) == 8 ? wisdom_double : wisdom_float);
 }
 template <class T>
 typename fftw_api<T>::plan plane_plan(int n, int sy, T* r, std::complex<T>* c, bool forward) {

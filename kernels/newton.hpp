@@ -13,10 +13,11 @@ template <class T>
 struct newton_params {
   T lam = 0;         // dt^2 * lambda of (46): lam = dt^2 beta dq ds (3/(8h))^3 / rho
   T tol = 0;         // stop when max_k |R_k| <= tol (a length)
-  int max_iter = 0;  // a fiber still above tol after max_iter iterations fails the step
+  int max_iter = 0;  // a fiber above tol (or NaN) after max_iter + fixed_point iterations fails
   // Up to this many first iterations may be fixed-point steps X <- X0 + lam f(X) (one force
   // evaluation, no solve), kept while each cuts the residual at least 10x; a fiber whose step
-  // does not is put back and goes on with Newton. 0: Newton only.
+  // does not is put back and goes on with Newton. 0: Newton only. The iteration counts
+  // reported include the fixed-point steps.
   int fixed_point = 0;
 };
 
@@ -47,20 +48,21 @@ struct newton_work {
   blocks3<T> blocks(int k) const { return newton_blocks(S.data(), k); }
 };
 
-// (73): R_k = X0_k + lam f_k(X) - X_k; returns max_k |R_k|.
+// (73): R_k = X0_k + lam f_k(X) - X_k; returns max_k |R_k|, NaN if any |R_k| is (max drops NaN).
 template <class T>
 T newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<const T>& X0, int l,
                   newton_work<T>& w) {
   const int np = X0.np;
   fiber_view<const T> X{w.x.data(), w.y.data(), w.z.data(), np, 1, 1};
   fiber_force(law, ds, X, fiber_view<T>{w.fx.data(), w.fy.data(), w.fz.data(), np, 1, 1});
-  T res = 0;
+  T res = 0, sum = 0;
   for (int k = 0; k < np; ++k) {
     const vec3<T> x0 = point_of(X0, k, l);
     w.R[k] = x0 + lam * vec3<T>{w.fx[k], w.fy[k], w.fz[k]} - vec3<T>{w.x[k], w.y[k], w.z[k]};
-    res = std::max(res, norm(w.R[k]));
+    const T r = norm(w.R[k]);
+    res = std::max(res, r), sum += r;
   }
-  return res;
+  return std::isnan(sum) ? sum : res;
 }
 
 // (76)-(79) with erratum 2: A_k = lam G(X_{k-1}-X_k)/ds, C_k = lam G(X_{k+1}-X_k)/ds, B = I+A+C.
@@ -75,8 +77,8 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) 
   w.S[0] = w.S[np];
 }
 
-// Newton for fiber l from the guess X0; writes f(X*) into f. Returns the number of linear
-// solves, or -1 if the fiber did not reach tol within max_iter.
+// Newton for fiber l from the guess X0; writes f(X*) into f. Returns its iterations (fixed-point
+// steps and Newton solves), or -1 if it did not reach tol within max_iter + fixed_point.
 template <class T>
 int newton_fiber(const tension_law<T>& law, T ds, const newton_params<T>& prm,
                  const fiber_view<const T>& X0, const fiber_view<T>& f, int l, newton_work<T>& w) {
@@ -87,8 +89,8 @@ int newton_fiber(const tension_law<T>& law, T ds, const newton_params<T>& prm,
   }
   int it = 0;
   bool fp = prm.fixed_point > 0;
-  for (T r = newton_residual(law, ds, prm.lam, X0, l, w); r > prm.tol;) {
-    if (it == prm.max_iter) return -1;
+  for (T r = newton_residual(law, ds, prm.lam, X0, l, w); !(r <= prm.tol);) {
+    if (it == prm.max_iter + prm.fixed_point) return -1;
     fp = fp && it < prm.fixed_point;
     if (fp) {  // X <- X + R = X0 + lam f(X)
       w.xs = w.x, w.ys = w.y, w.zs = w.z;
@@ -151,7 +153,7 @@ struct newton_work {
   }
 };
 
-// (73) for the lanes: R = X0 + lam f(X) - X; returns max_k |R_k| per lane.
+// (73) for the lanes: R = X0 + lam f(X) - X; returns max_k |R_k| per lane (NaN as ref::).
 template <class T>
 vec<T> newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<const T>& X0,
                        int l0, newton_work<T>& w) {
@@ -160,16 +162,17 @@ vec<T> newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<
   const V inv(T(1) / ds), lv(lam);
   auto X = [&](int k) { return vec3<V>{w.x[k], w.y[k], w.z[k]}; };
   vec3<V> gprev = link_force(law, X(0) - X(np - 1), ds);
-  V res(T(0));
+  V res(T(0)), sum(T(0));
   for (int k = 0; k < np; ++k) {
     const vec3<V> g = link_force(law, X((k + 1) % np) - X(k), ds);
     const vec3<V> fk = inv * (g - gprev);
     w.fx[k] = fk.x, w.fy[k] = fk.y, w.fz[k] = fk.z;
     w.R[k] = load_point(X0, k, l0) + lv * fk - X(k);
-    res = xsimd::max(res, norm(w.R[k]));
+    const V r = norm(w.R[k]);
+    res = xsimd::max(res, r), sum += r;
     gprev = g;
   }
-  return res;
+  return xsimd::select(sum != sum, sum, res);
 }
 
 template <class T>
@@ -186,8 +189,8 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) 
 }
 
 // Newton on the fibers l0 .. l0 + width - 1 in lockstep, until every lane meets tol; converged
-// lanes are masked (their X, hence f, no longer change). Returns the max solves of a lane, or
-// -1 if a lane is still above tol after max_iter.
+// lanes are masked (their X, hence f, no longer change). Returns the max iterations of a lane,
+// or -1 if a lane is still above tol (or NaN) after max_iter + fixed_point.
 template <class T>
 int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
                  const fiber_view<const T>& X0, const fiber_view<T>& f, int l0, newton_work<T>& w) {
@@ -202,9 +205,9 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
   M fp(prm.fixed_point > 0);  // lanes still taking fixed-point steps (as ref::newton_fiber)
   V r = newton_residual(law, ds, prm.lam, X0, l0, w);
   for (;;) {
-    const M active = r > V(prm.tol);
+    const M active = !(r <= V(prm.tol));  // a NaN residual stays active, and fails
     if (!xsimd::any(active)) break;
-    if (it == prm.max_iter) return -1;
+    if (it == prm.max_iter + prm.fixed_point) return -1;
     if (it >= prm.fixed_point) fp = M(false);
     const M fpa = active & fp, nwa = active & !fp;
     if (xsimd::any(nwa)) {

@@ -52,6 +52,7 @@ double fft3d_seconds(int n, int threads, int reps) {
   std::lock_guard<std::mutex> lock(fftw_planner_mutex());
   api::destroy(fwd);
   api::destroy(inv);
+  restore_shipped_wisdom<T>();  // the 3D planning's wisdom must not steer the next plane plans
   return median(ts);
 }
 
@@ -74,7 +75,8 @@ nlohmann::json time_one(const scene& sc, const bench_options& o, int threads) {
   step_config cfg = scene_config(sc, true);
   cfg.threads = threads;
   ib_solver<T> s(cfg, init);
-  for (int i = 0; i < o.warmup; ++i) s.step();
+  for (int i = 0; i < o.warmup; ++i)
+    if (s.step() < 0) throw std::runtime_error("Newton failed during the warm-up");
   s.phase_seconds = {};
   const int steps = o.steps > 0 ? o.steps : default_steps(sc.grid);
   std::vector<double> ts;
@@ -108,6 +110,7 @@ void print_row(const nlohmann::json& r) {
 }  // namespace
 
 int bench_step_command(const bench_options& o) {
+  fftw_api<double>::init_threads(), fftw_api<float>::init_threads();  // before any FFTW call
   try {
     for (int n : o.grids)
       if (n < 8 || n % 2) throw input_error("--grid values must be even and >= 8");
@@ -139,6 +142,9 @@ int bench_step_command(const bench_options& o) {
   } catch (const input_error& e) {
     std::cerr << "fiberflow: error: " << e.what() << "\n";
     return exit_bad_input;
+  } catch (const std::runtime_error& e) {
+    std::cerr << "fiberflow: unstable: " << e.what() << "\n";
+    return exit_unstable;
   }
 }
 

@@ -1,7 +1,8 @@
 // The immersed-boundary time step of Peskin & McQueen (1989), Eqs. (44)-(54), on OpenMP threads.
 // Every phase is one parallel region over independent instances (points, fiber lanes, planes,
-// lines, Fourier rows); spreading runs colored buckets. The result is bitwise the same for any
-// thread count: no phase's arithmetic depends on how its instances are split.
+// lines, Fourier rows); spreading runs colored buckets. Shares are taken of the team actually
+// running (at most the configured threads, whose scratch is allocated). The result is bitwise the
+// same for any thread count: no phase's arithmetic depends on how its instances are split.
 #pragma once
 #include <omp.h>
 
@@ -214,14 +215,14 @@ class ib_solver {
 #pragma omp parallel num_threads(nt_)
     {
       const int t = omp_get_thread_num();
-      const auto [m0, m1] = share(points_, t, nt_);
+      const auto [m0, m1] = share(points_, t, omp_get_num_threads());
       for (int m = m0; m < m1; ++m)
         sort_.key[m] = buckets_.rank[size_t(ref::plane_index(mk.z[m], h_, n)) * n +
                                      ref::plane_index(mk.y[m], h_, n)];
       sort_.count(t, m0, m1);
 #pragma omp barrier
 #pragma omp single
-      sort_.prefix(buckets_);
+      sort_.prefix(buckets_, omp_get_num_threads());
       sort_.place(t, m0, m1);
 #pragma omp barrier
       for (int m = m0; m < m1; ++m) {  // the same share, now of the new places
@@ -242,7 +243,7 @@ class ib_solver {
     const int nb = mk.padded / batch_size;
 #pragma omp parallel num_threads(nt_)
     {
-      const auto [b0, b1] = share(nb, omp_get_thread_num(), nt_);
+      const auto [b0, b1] = share(nb, omp_get_thread_num(), omp_get_num_threads());
       const int m0 = b0 * batch_size, count = (b1 - b0) * batch_size;
       T* U[3] = {mk.u[0].data() + m0, mk.u[1].data() + m0, mk.u[2].data() + m0};
       for (T* c : U) std::fill(c, c + count, T(0));
@@ -294,7 +295,7 @@ class ib_solver {
     const index_t size = g_.size();
 #pragma omp parallel num_threads(nt_)
     {
-      const auto [q0, q1] = share(size, omp_get_thread_num(), nt_);
+      const auto [q0, q1] = share(size, omp_get_thread_num(), omp_get_num_threads());
       for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin() + q0, u.c[s].begin() + q1, un_[s] + q0);
     }
   }
@@ -312,7 +313,7 @@ class ib_solver {
 #pragma omp parallel num_threads(nt_)
     {
       const int t = omp_get_thread_num();
-      const auto [o0, o1] = share(g_.n, t, nt_);
+      const auto [o0, o1] = share(g_.n, t, omp_get_num_threads());
       if (cfg_.simd)
         simd::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
       else
@@ -325,7 +326,7 @@ class ib_solver {
 #pragma omp parallel num_threads(nt_)
     {
       const int t = omp_get_thread_num();
-      const auto [k0, k1] = share(g_.n, t, nt_);
+      const auto [k0, k1] = share(g_.n, t, omp_get_num_threads());
       fn(t, k0, k1);
     }
   }
@@ -363,7 +364,7 @@ class ib_solver {
   void advance() {  // in marker order, contiguous; the groups' X follow on demand (fibers())
 #pragma omp parallel num_threads(nt_)
     {
-      const auto [m0, m1] = share(points_, omp_get_thread_num(), nt_);
+      const auto [m0, m1] = share(points_, omp_get_thread_num(), omp_get_num_threads());
       for (int m = m0; m < m1; ++m)
         mk.x[m] += dt_ * mk.u[0][m], mk.y[m] += dt_ * mk.u[1][m], mk.z[m] += dt_ * mk.u[2][m];
     }

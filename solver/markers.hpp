@@ -66,21 +66,20 @@ struct marker_sort {
     std::fill(h.begin(), h.end(), 0);
     for (int p = p0; p < p1; ++p) ++h[key[p]];
   }
-  void prefix(const scatter_buckets& bk) {  // one thread, after every count
+  void prefix(const scatter_buckets& bk, int team) {  // one thread, after the team's counts
     int r = 0, b = 0;
     for (size_t c = 0; c < bk.rank.size(); ++c) {
       while (b < bk.count() && bk.first_rank[b] == int(c)) begin[b++] = r;
-      for (auto& h : hist) {
-        const int k = h[c];
-        h[c] = r, r += k;
+      for (int t = 0; t < team; ++t) {
+        const int k = hist[t][c];
+        hist[t][c] = r, r += k;
       }
     }
     while (b <= bk.count()) begin[b++] = r;
   }
   void sort_serial(const scatter_buckets& bk) {  // the same result, on one thread
-    for (auto& h : hist) std::fill(h.begin(), h.end(), 0);
     count(0, 0, int(key.size()));
-    prefix(bk);
+    prefix(bk, 1);
     place(0, 0, int(key.size()));
   }
   void place(int t, int p0, int p1) {

@@ -148,10 +148,10 @@ TEST(MarkerSort, TeamSortIsTheStableSort) {
   std::vector<int> order(P);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
-  for (int nt = 1; nt <= 4; ++nt) {
-    ff::marker_sort ms;
-    ms.resize(P, bk, nt);
-    ms.key = key;
+  ff::marker_sort ms;  // one sort reused by teams of every size, as the solver may
+  ms.resize(P, bk, 4);
+  ms.key = key;
+  for (int nt : {4, 1, 3, 2, 4}) {
 #pragma omp parallel num_threads(nt)
     {
       const int t = omp_get_thread_num(), team = omp_get_num_threads();
@@ -159,7 +159,7 @@ TEST(MarkerSort, TeamSortIsTheStableSort) {
       ms.count(t, p0, p1);
 #pragma omp barrier
 #pragma omp single
-      ms.prefix(bk);
+      ms.prefix(bk, team);
       ms.place(t, p0, p1);
     }
     for (int m = 0; m < P; ++m) ASSERT_EQ(ms.point[m], order[m]) << "threads " << nt;

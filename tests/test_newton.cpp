@@ -231,6 +231,33 @@ TEST(Newton, FixedPointStepsReachTheSameSolution) {
     }
 }
 
+// The fixed-point steps do not use up Newton's budget: with max_iter = 1 a linear fiber whose
+// fixed-point step is refused still gets its one exact Newton step. A fiber with a NaN point
+// never counts as converged: it fails.
+TEST(Newton, FixedPointBudgetAndNaN) {
+  const int np = 40;
+  const double a = 0.1, ds = 2 * M_PI * a / np, tol = 1e-12;
+  fiber_block<double> X0 = perturbed_circle(np, a);
+  const tension_law<double> lin{law_kind::linear, 1.0, 0.0};
+  const double lam = lam_for(lin, ds, 100.0);
+  fiber_block<double> f(1, np);
+  ref::newton_work<double> w;
+  w.resize(np);
+  EXPECT_GT(
+      ref::implicit_force(lin, ds, newton_params<double>{lam, tol, 1, 3}, X0.cview(), f.view(), w),
+      0);
+  EXPECT_EQ(w.solves, 1);
+  X0.x[X0.view().at(7, 0)] = std::nan("");
+  X0.fill_padding();
+  simd::newton_work<double> ws;
+  ws.resize(np);
+  for (int fp : {0, 3}) {
+    const newton_params<double> prm{lam, tol, 5, fp};
+    EXPECT_EQ(ref::implicit_force(lin, ds, prm, X0.cview(), f.view(), w), -1) << fp;
+    EXPECT_EQ(simd::implicit_force(lin, ds, prm, X0.cview(), f.view(), ws), -1) << fp;
+  }
+}
+
 // An exact circle of radius a stays a circle: r* solves r = a - lam 2 sigma(2 r s/ds) s/ds,
 // s = sin(pi/np) (bisection in long double). Since I - lam J is SPD with eigenvalues >= 1, the
 // Newton error is at most |R|_2 <= sqrt(3 np) tol.

@@ -22,11 +22,16 @@ std::vector<ff::group_init> torus(int n) {
   return ff::build_torus(t, n);
 }
 
-// 20 steps of the torus at 32^3: velocity and fiber positions agree to 1e-10 relative (double).
-TEST(Step, SimdMatchesRefOnTheTorus) {
+// 20 steps of the torus at 32^3: velocity and fiber positions agree to 1e-10 relative (double),
+// with the fixed-point Newton steps (the default) and with Newton's block solves every step.
+class StepKernels : public ::testing::TestWithParam<int> {};
+INSTANTIATE_TEST_SUITE_P(FixedPoint, StepKernels, ::testing::Values(3, 0));
+TEST_P(StepKernels, SimdMatchesRefOnTheTorus) {
   const int n = 32;
   const auto init = torus(n);
-  ff::ib_solver<double> r(torus_config(n, false), init), s(torus_config(n, true), init);
+  auto cr = torus_config(n, false), cs = torus_config(n, true);
+  cr.newton_fixed_point = cs.newton_fixed_point = GetParam();
+  ff::ib_solver<double> r(cr, init), s(cs, init);
   for (int i = 0; i < 20; ++i) {
     ASSERT_GE(r.step(), 0);
     ASSERT_GE(s.step(), 0);
@@ -41,9 +46,9 @@ TEST(Step, SimdMatchesRefOnTheTorus) {
   double dx = 0;
   const auto &rg = r.fibers(), &sg = s.fibers();
   for (size_t g = 0; g < rg.size(); ++g)
-    for (const auto pair : {std::make_pair(&rg[g].X.x, &sg[g].X.x),
-                            std::make_pair(&rg[g].X.y, &sg[g].X.y),
-                            std::make_pair(&rg[g].X.z, &sg[g].X.z)})
+    for (const auto pair :
+         {std::make_pair(&rg[g].X.x, &sg[g].X.x), std::make_pair(&rg[g].X.y, &sg[g].X.y),
+          std::make_pair(&rg[g].X.z, &sg[g].X.z)})
       for (size_t q = 0; q < pair.first->size(); ++q)
         dx = std::max(dx, std::abs((*pair.first)[q] - (*pair.second)[q]));
   EXPECT_LE(dx, 1e-10);  // positions are O(1)
@@ -81,7 +86,11 @@ TEST(Step, BitwiseSameForOneTwoThreeThreads) {
           << "threads " << nt;
     const auto &a = s[0]->fibers(), &b = s[nt - 1]->fibers();
     for (size_t g = 0; g < a.size(); ++g)
-      EXPECT_TRUE(a[g].X.x == b[g].X.x && a[g].X.y == b[g].X.y && a[g].X.z == b[g].X.z)
-          << "threads " << nt;
+      for (const auto pr :
+           {std::make_pair(&a[g].X.x, &b[g].X.x), std::make_pair(&a[g].X.y, &b[g].X.y),
+            std::make_pair(&a[g].X.z, &b[g].X.z)})
+        EXPECT_EQ(
+            0, std::memcmp(pr.first->data(), pr.second->data(), sizeof(double) * pr.first->size()))
+            << "threads " << nt;
   }
 }
