@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_util.hpp"
+#include "solver/markers.hpp"
 
 // One sweep along `axis` of an N^3 lattice; bytes = conv read + 3 components read and written.
 template <class T, bool Simd>
@@ -145,6 +146,56 @@ static void BM_Fft3d(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * n * n * n);
 }
 BENCHMARK(BM_Fft3d)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+
+// The plane transforms of the Poisson solve on 2 threads, two ways: the solver's (one plane
+// plan, planes shared out by OpenMP, new-array execute), and one FFTW plan over all n planes
+// on FFTW's own 2 threads (FFTW_MEASURE). Forward and inverse.
+static void BM_PlaneFft_OmpPlanes(benchmark::State& st) {
+  const int n = int(st.range(0));
+  const auto g = ff::make_shape<double>(n);
+  ff::scalar_field<double> rhs(g), p(g);
+  ff::fourier_toeplitz<double> ft(g, 1.0 / n, true, 2);
+  for (auto& v : rhs.v) v = 0.5;
+  for (auto _ : st) {
+#pragma omp parallel num_threads(2)
+    {
+      const auto [k0, k1] = ff::share(n, omp_get_thread_num(), 2);
+      ft.forward(rhs.data(), k0, k1);
+#pragma omp barrier
+      ft.inverse(p.data(), k0, k1);
+    }
+    benchmark::ClobberMemory();
+  }
+}
+static void BM_PlaneFft_FftwThreads(benchmark::State& st) {
+  const int n = int(st.range(0));
+  const auto g = ff::make_shape<double>(n);
+  ff::scalar_field<double> rhs(g), p(g);
+  ff::spectrum<double> sp(n);
+  ff::fftw_api<double>::init_threads();
+  int dims[2] = {n, n}, rem[2] = {n, int(g.sy)}, cem[2] = {n, n / 2 + 1};
+  auto* cc = reinterpret_cast<fftw_complex*>(sp.plane(0));
+  fftw_plan f, b;
+  {
+    std::lock_guard<std::mutex> lock(ff::fftw_planner_mutex());
+    fftw_plan_with_nthreads(2);
+    f = fftw_plan_many_dft_r2c(2, dims, n, rhs.data(), rem, 1, int(g.sz), cc, cem, 1,
+                               int(sp.cplane), FFTW_MEASURE);
+    b = fftw_plan_many_dft_c2r(2, dims, n, cc, cem, 1, int(sp.cplane), p.data(), rem, 1, int(g.sz),
+                               FFTW_MEASURE);
+    fftw_plan_with_nthreads(1);
+  }
+  for (auto& v : rhs.v) v = 0.5;
+  for (auto _ : st) {
+    fftw_execute(f), fftw_execute(b);
+    benchmark::ClobberMemory();
+  }
+  std::lock_guard<std::mutex> lock(ff::fftw_planner_mutex());
+  fftw_destroy_plan(f), fftw_destroy_plan(b);
+  ff::restore_shipped_wisdom<double>();
+}
+BENCHMARK(BM_PlaneFft_OmpPlanes)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PlaneFft_FftwThreads)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One whole step of the torus (44)-(54).
 template <class T, bool Simd>
