@@ -1,0 +1,170 @@
+// The fiber points in two orders: the groups (fiber index innermost: fiber forces, Newton) and
+// the markers (counting-sorted by lattice bucket every step: interpolation, spreading, the
+// colored scatter). The markers hold X^n; the groups' X are brought up to date on demand.
+#pragma once
+#include <omp.h>
+
+#include <utility>
+#include <vector>
+
+#include "kernels/newton.hpp"
+#include "layout/fibers.hpp"
+#include "solver/markers.hpp"
+#include "solver/setup.hpp"
+
+namespace ff {
+
+// A group of fibers: positions X^n, predictor X0 = X^n + dt U^n, velocity U, force f*; Newton
+// workspaces, one per thread.
+template <class T>
+struct fiber_group {
+  fiber_block<T> X, X0, U, f;
+  tension_law<T> law;
+  T ds, dq;
+  int offset = 0;  // its first fiber point in the solver's numbering (k * nf + l within)
+  std::vector<ref::newton_work<T>> work;
+  std::vector<simd::newton_work<T>> swork;
+};
+
+template <class T>
+class fiber_markers {
+ public:
+  fiber_markers(int n, bool y_blocks, int threads, bool simd, const std::vector<group_init>& init)
+      : buckets(n, y_blocks), nt_(threads) {
+    for (const auto& gi : init) add_group(gi, simd);
+    mk.resize(points_);
+    x2_ = y2_ = z2_ = mk.x;
+    mpoint_.resize(points_), mpoint2_.resize(points_), pslot_.resize(points_);
+    for (int p = 0; p < points_; ++p) {  // markers start in point order
+      const fiber_group<T>& fg = groups[pg_[p]];
+      mk.x[p] = fg.X.x[pq_[p]], mk.y[p] = fg.X.y[pq_[p]], mk.z[p] = fg.X.z[pq_[p]];
+      mpoint_[p] = pslot_[p] = p;
+    }
+    sorted.resize(mk.count, buckets, nt_);
+  }
+
+  // The fiber groups, their positions X^n brought up to date from the markers.
+  const std::vector<fiber_group<T>>& fibers() {
+    if (stale_) {
+      for_markers([&](fiber_group<T>& fg, index_t q, int m) {
+        fg.X.x[q] = mk.x[m], fg.X.y[q] = mk.y[m], fg.X.z[q] = mk.z[m];
+      });
+      for (auto& fg : groups) fg.X.fill_padding();
+      stale_ = false;
+    }
+    return groups;
+  }
+
+  // fn(group, its element q, the point's marker slot m, point p) for every fiber point, in
+  // parallel over the rows (point k of every fiber) of the groups.
+  template <class F>
+  void for_points(F&& fn) {
+    const int nr = int(rows_.size());
+#pragma omp parallel for schedule(static) num_threads(nt_)
+    for (int r = 0; r < nr; ++r) {
+      fiber_group<T>& fg = groups[rows_[r].group];
+      const int k = rows_[r].k, nf = fg.X.nf, p0 = fg.offset + k * nf;
+      const index_t q0 = index_t(k) * fg.X.ld;
+      const int* slot = pslot_.data() + p0;
+      for (int l = 0; l < nf; ++l) fn(fg, q0 + l, slot[l], p0 + l);
+    }
+  }
+  // fn(group, element q, marker m) in marker order: each thread writes its own stretch of the
+  // marker arrays (scattered writes from two threads would share cache lines).
+  template <class F>
+  void for_markers(F&& fn) {
+#pragma omp parallel for schedule(static) num_threads(nt_)
+    for (int m = 0; m < points_; ++m) {
+      const int p = mpoint_[m];
+      fn(groups[pg_[p]], pq_[p], m);
+    }
+  }
+  // The markers hold X^n (in their order); every step they are counting-sorted again by
+  // bucket-major lattice cell, stably in their previous order: the buckets of the colored
+  // scatter are contiguous, neighbours in the list are neighbours on the lattice, and the
+  // permutation is nearly the identity (few points change cells), so it streams.
+  void sort(T h) {
+    const int n = buckets.n;
+#pragma omp parallel num_threads(nt_)
+    {
+      const int t = omp_get_thread_num();
+      const auto [m0, m1] = share(points_, t, omp_get_num_threads());
+      for (int m = m0; m < m1; ++m)
+        sorted.key[m] = buckets.rank[size_t(ref::plane_index(mk.z[m], h, n)) * n +
+                                     ref::plane_index(mk.y[m], h, n)];
+      sorted.count(t, m0, m1);
+#pragma omp barrier
+#pragma omp single
+      sorted.prefix(buckets, omp_get_num_threads());
+      sorted.place(t, m0, m1);
+#pragma omp barrier
+      for (int m = m0; m < m1; ++m) {  // the same share, now of the new places
+        const int o = sorted.point[m], p = mpoint_[o];
+        x2_[m] = mk.x[o], y2_[m] = mk.y[o], z2_[m] = mk.z[o];
+        mpoint2_[m] = p, pslot_[p] = m;
+        mk.plane[m] = ref::plane_index(z2_[m], h, n);
+      }
+    }
+    std::swap(mk.x, x2_), std::swap(mk.y, y2_), std::swap(mk.z, z2_);
+    std::swap(mpoint_, mpoint2_);
+  }
+  // The markers m0 <= m < m0 + count.
+  point_view<T> markers(int m0, int count) const {
+    return {mk.x.data() + m0, mk.y.data() + m0, mk.z.data() + m0, count};
+  }
+  void advance(T dt) {  // in marker order, contiguous; the groups' X follow on demand (fibers())
+#pragma omp parallel num_threads(nt_)
+    {
+      const auto [m0, m1] = share(points_, omp_get_thread_num(), omp_get_num_threads());
+      for (int m = m0; m < m1; ++m)
+        mk.x[m] += dt * mk.u[0][m], mk.y[m] += dt * mk.u[1][m], mk.z[m] += dt * mk.u[2][m];
+    }
+    stale_ = true;
+  }
+
+  int points() const { return points_; }
+
+  std::vector<fiber_group<T>> groups;
+  marker_set<T> mk;
+  scatter_buckets buckets;
+  marker_sort sorted;
+
+ private:
+  void add_group(const group_init& gi, bool simd) {
+    fiber_group<T> fg;
+    fg.X = fg.X0 = fg.U = fg.f = fiber_block<T>(gi.nf, gi.np);
+    for (int k = 0; k < gi.np; ++k)
+      for (int l = 0; l < gi.nf; ++l) {
+        const size_t s = size_t(k) * gi.nf + l;
+        const index_t d = fg.X.view().at(k, l);
+        fg.X.x[d] = T(gi.x[s]), fg.X.y[d] = T(gi.y[s]), fg.X.z[d] = T(gi.z[s]);
+        pg_.push_back(int(groups.size())), pq_.push_back(d);
+      }
+    fg.offset = points_;
+    points_ += gi.nf * gi.np;
+    for (int k = 0; k < gi.np; ++k) rows_.push_back({int(groups.size()), k});
+    fg.X.fill_padding();
+    fg.law = {gi.law.kind, T(gi.law.k), T(gi.law.t0)};
+    fg.ds = T(gi.ds), fg.dq = T(gi.dq);
+    if (simd)  // only the workspaces of the kernels in use
+      fg.swork.resize(nt_);
+    else
+      fg.work.resize(nt_);
+    for (auto& w : fg.swork) w.resize(gi.np);
+    for (auto& w : fg.work) w.resize(gi.np);
+    groups.push_back(std::move(fg));
+  }
+  struct row {
+    int group, k;  // point k of every fiber of a group
+  };
+  int nt_, points_ = 0;
+  aligned_vector<T> x2_, y2_, z2_;     // the markers' positions while they are re-sorted
+  std::vector<int> mpoint_, mpoint2_;  // the fiber point of each marker (and while re-sorted)
+  std::vector<int> pslot_;             // the marker of each fiber point
+  bool stale_ = false;                 // the groups' X behind the markers
+  std::vector<int> pg_;                // group of each fiber point
+  std::vector<index_t> pq_;            // its element in the group's arrays
+  std::vector<row> rows_;              // the fiber-point loops' items
+};
+
+}  // namespace ff
