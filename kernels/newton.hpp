@@ -19,6 +19,8 @@ struct newton_params {
   // does not is put back and goes on with Newton. 0: Newton only. The iteration counts
   // reported include the fixed-point steps.
   int fixed_point = 0;
+  // Start from X0 + lam f with f as given on entry (the last step's f*: a warm start), else X0.
+  bool warm = false;
 };
 
 namespace ref {
@@ -77,14 +79,17 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) 
   w.S[0] = w.S[np];
 }
 
-// Newton for fiber l from the guess X0; writes f(X*) into f. Returns its iterations (fixed-point
+// Newton for fiber l from the guess X0 (or, prm.warm, X0 + lam f with f as given); writes
+// f(X*) into f. Returns its iterations (fixed-point
 // steps and Newton solves), or -1 if it did not reach tol within max_iter + fixed_point.
 template <class T>
 int newton_fiber(const tension_law<T>& law, T ds, const newton_params<T>& prm,
                  const fiber_view<const T>& X0, const fiber_view<T>& f, int l, newton_work<T>& w) {
   const int np = X0.np;
-  for (int k = 0; k < np; ++k) {
-    const vec3<T> p = point_of(X0, k, l);
+  const fiber_view<const T> f0{f.x, f.y, f.z, f.np, f.nf, f.ld};
+  for (int k = 0; k < np; ++k) {  // the guess X0 (+ lam f, warm)
+    const vec3<T> p =
+        prm.warm ? point_of(X0, k, l) + prm.lam * point_of(f0, k, l) : point_of(X0, k, l);
     w.x[k] = p.x, w.y[k] = p.y, w.z[k] = p.z;
   }
   int it = 0;
@@ -196,8 +201,10 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
                  const fiber_view<const T>& X0, const fiber_view<T>& f, int l0, newton_work<T>& w) {
   using V = vec<T>;
   const int np = X0.np;
-  for (int k = 0; k < np; ++k) {
-    const vec3<V> p = load_point(X0, k, l0);
+  const fiber_view<const T> f0{f.x, f.y, f.z, f.np, f.nf, f.ld};
+  for (int k = 0; k < np; ++k) {  // the guess, as ref::newton_fiber
+    const vec3<V> p = prm.warm ? load_point(X0, k, l0) + V(prm.lam) * load_point(f0, k, l0)
+                               : load_point(X0, k, l0);
     w.x[k] = p.x, w.y[k] = p.y, w.z[k] = p.z;
   }
   int it = 0;

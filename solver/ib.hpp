@@ -156,7 +156,7 @@ class ib_solver {
     const double c = 3.0 / (8.0 * h_);
     const double lam = cfg_.dt * cfg_.dt * cfg_.beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
     const double tol = cfg_.newton_tol > 0 ? cfg_.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
-    return {T(lam), T(tol * h_), cfg_.newton_max_iter, cfg_.newton_fixed_point};
+    return {T(lam), T(tol * h_), cfg_.newton_max_iter, cfg_.newton_fixed_point, true};
   }
   // Newton on the work items (a lane batch of a group, or one fiber with ref::) in parallel.
   int implicit_forces() {

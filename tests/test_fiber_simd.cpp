@@ -129,12 +129,14 @@ void check_newton(int nf, double lam_scale) {
 // iterations, all with non-zero forces, and with tol = 1e-6 a further step would still move a
 // converged lane by ~1e-7. Each lane must end exactly where its own scalar Newton ends (the
 // lanes run the same operations in the same order), not take the extra steps of its batch.
-void check_masked_lanes(int fixed_point, double lam);
+void check_masked_lanes(int fixed_point, double lam, bool warm = false);
 TEST(FiberSimd, NewtonMaskedLanesMatchTheirOwnRun) { check_masked_lanes(0, 30); }
 // With fixed-point first steps the lanes take different paths (some converge by fixed-point
 // steps, some are put back and go on with Newton): each still ends where its own run ends.
 TEST(FiberSimd, FixedPointLanesMatchTheirOwnRun) { check_masked_lanes(3, 1); }
-void check_masked_lanes(int fixed_point, double lam) {
+// Warm starts (from a previous f*, different per lane) take the same per-lane paths.
+TEST(FiberSimd, WarmStartLanesMatchTheirOwnRun) { check_masked_lanes(3, 1, true); }
+void check_masked_lanes(int fixed_point, double lam, bool warm) {
   const int nf = 16, np = 48;
   const double ds = 0.01;
   ff::fiber_block<double> X0(nf, np);
@@ -152,8 +154,11 @@ void check_masked_lanes(int fixed_point, double lam) {
   X0.fill_padding();
   for (auto kind : {ff::law_kind::quadratic, ff::law_kind::slack}) {
     const ff::tension_law<double> law{kind, 1.0, 0.95};
-    const ff::newton_params<double> prm{lam * ds * ds, 1e-6, 30, fixed_point};
+    const ff::newton_params<double> prm{lam * ds * ds, 1e-6, 30, fixed_point, warm};
     ff::fiber_block<double> fr(nf, np), fs(nf, np);
+    for (size_t q = 0; warm && q < fr.x.size(); ++q)  // a guess of f*, different in each lane
+      fr.x[q] = std::sin(0.7 * double(q)), fr.y[q] = std::cos(1.3 * double(q)), fr.z[q] = 0.1;
+    fs = fr;
     ff::ref::newton_work<double> wr;
     ff::simd::newton_work<double> ws;
     wr.resize(np), ws.resize(np);
@@ -164,7 +169,7 @@ void check_masked_lanes(int fixed_point, double lam) {
       counts.push_back(ff::ref::newton_fiber(law, ds, prm, X0.cview(), fr.view(), l, wr));
       (wr.solves == s0 ? by_fixed_point : by_newton)++;
     }
-    if (fixed_point > 0) {
+    if (fixed_point > 0 && !warm) {  // both paths in one batch
       EXPECT_GT(by_fixed_point, 0) << int(kind);
       EXPECT_GT(by_newton, 0) << int(kind);
     }

@@ -258,6 +258,39 @@ TEST(Newton, FixedPointBudgetAndNaN) {
   }
 }
 
+// A warm start from the last step's f* (newton_params::warm): on the same X0 it needs at most
+// a step; on a nearby X0 it reaches the cold start's solution in no more iterations.
+TEST(Newton, WarmStartFromTheLastForce) {
+  const int np = 40;
+  const double a = 0.1, ds = 2 * M_PI * a / np, tol = 1e-12;
+  const fiber_block<double> X0 = perturbed_circle(np, a);
+  fiber_block<double> X1 = X0;
+  for (size_t q = 0; q < X1.x.size(); ++q) X1.x[q] += 1e-5 * std::sin(3.0 * double(q));
+  for (const auto& law : test::all_laws())
+    for (double stiff : {1.0, 100.0})
+      for (int fp : {0, 3}) {
+        const double lam = lam_for(law, ds, stiff);
+        ref::newton_work<double> w;
+        w.resize(np);
+        fiber_block<double> f(1, np), cold(1, np);
+        const newton_params<double> c{lam, tol, 50, fp, false}, h{lam, tol, 50, fp, true};
+        ASSERT_GT(ref::implicit_force(law, ds, c, X0.cview(), f.view(), w), 0);
+        // from its own f*: the guess is X* up to the tolerance, so at most one more step (two
+        // when that step is a fixed-point step refused at round-off level)
+        EXPECT_LE(ref::implicit_force(law, ds, h, X0.cview(), f.view(), w), fp > 0 ? 2 : 1);
+        const int ic = ref::implicit_force(law, ds, c, X1.cview(), cold.view(), w);
+        const int iw = ref::implicit_force(law, ds, h, X1.cview(), f.view(), w);
+        ASSERT_GT(ic, 0);
+        EXPECT_LE(iw, ic) << int(law.kind) << " stiff " << stiff;
+        double err = 0, fmax = 0;
+        for (int k = 0; k < np; ++k) {
+          fmax = std::max(fmax, norm(test::get_point(cold, k)));
+          err = std::max(err, norm(test::get_point(f, k) - test::get_point(cold, k)));
+        }
+        EXPECT_LE(lam * err, 2 * tol + 1e-14 * lam * fmax) << int(law.kind) << " stiff " << stiff;
+      }
+}
+
 // An exact circle of radius a stays a circle: r* solves r = a - lam 2 sigma(2 r s/ds) s/ds,
 // s = sin(pi/np) (bisection in long double). Since I - lam J is SPD with eigenvalues >= 1, the
 // Newton error is at most |R|_2 <= sqrt(3 np) tol.
