@@ -111,7 +111,7 @@ void print_row(const nlohmann::json& r) {
 
 int bench_step_command(const bench_options& o) {
   fftw_api<double>::init_threads(), fftw_api<float>::init_threads();  // before any FFTW call
-  try {
+  return exit_status_of([&] {
     for (int n : o.grids)
       if (n < 8 || n % 2) throw input_error("--grid values must be even and >= 8");
     for (int t : o.threads)
@@ -138,14 +138,8 @@ int bench_step_command(const bench_options& o) {
       if (!f) throw input_error("cannot write '" + o.out + "'");
       f << out.dump(2) << "\n";
     }
-    return exit_ok;
-  } catch (const input_error& e) {
-    std::cerr << "fiberflow: error: " << e.what() << "\n";
-    return exit_bad_input;
-  } catch (const std::runtime_error& e) {
-    std::cerr << "fiberflow: unstable: " << e.what() << "\n";
-    return exit_unstable;
-  }
+    return int(exit_ok);
+  });
 }
 
 }  // namespace ff

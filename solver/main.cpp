@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "solver/bench_step.hpp"
+#include "solver/converge.hpp"
 #include "solver/run.hpp"
 #include "solver/scene.hpp"
 
@@ -50,6 +51,20 @@ int main(int argc, char** argv) {
       "Each entry: grid, threads, precision, seconds_per_step (median), phases {name: mean "
       "seconds}, fft3d_seconds (in-place r2c + c2r, FFTW_MEASURE, same threads), "
       "step_over_fft3d.");
+  ff::converge_options co;
+  CLI::App* conv = app.add_subcommand(
+      "converge", "Run a scene at doubling grids to one time; Tables I and II by injection");
+  conv->add_option("scene", co.scene, "Scene file (TOML)")->required();
+  conv->add_option("--grids", co.grids, "Grids, each twice the last, e.g. 32,64,128")
+      ->delimiter(',')
+      ->capture_default_str();
+  conv->add_option("--time", co.time, "Physical time (default: 44 steps at 64^3)")
+      ->capture_default_str();
+  conv->add_option("--out", co.out, "Output directory (default out/converge)");
+  conv->add_option("--threads", co.threads, "OpenMP threads (default: OpenMP's choice)");
+  conv->footer(
+      "Writes DIR/convergence.json (grids, time, table1, table2, shell, steps, dt, seconds) "
+      "and DIR/convergence.md. dt and beta follow the scene's scaling at each grid.");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -59,5 +74,6 @@ int main(int argc, char** argv) {
   }
   if (*run) return ff::run_command(ro);
   if (*bench) return ff::bench_step_command(bo);
+  if (*conv) return ff::converge_command(co);
   return 0;
 }

@@ -1,9 +1,12 @@
 // `fiberflow run`: a scene from its file to diagnostics.csv and summary.json.
 #pragma once
+#include <iostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "solver/phases.hpp"
+#include "solver/scene.hpp"
 #include "solver/setup.hpp"
 
 namespace ff {
@@ -23,6 +26,21 @@ struct run_options {
 };
 
 int run_command(const run_options& o);
+
+// A command's body, with input_error reported on one line as exit 2 and any other
+// runtime_error (a blow-up) as exit 3.
+template <class F>
+int exit_status_of(F&& body) {
+  try {
+    return body();
+  } catch (const input_error& e) {
+    std::cerr << "fiberflow: error: " << e.what() << "\n";
+    return exit_bad_input;
+  } catch (const std::runtime_error& e) {
+    std::cerr << "fiberflow: unstable: " << e.what() << "\n";
+    return exit_unstable;
+  }
+}
 
 // The scene's fibers, the step configuration it implies, and the check that it fits in memory
 // (input_error otherwise): shared by run and bench-step.

@@ -217,4 +217,44 @@ TEST(Cli, BenchStepBadOptionsAreOneLine) {
   }
 }
 
+// The fast version of the convergence study: three grids, one step of the coarsest; every key
+// written, and each ratio row the quotient of the two pair rows above it.
+TEST(Cli, ConvergeWritesBothTables) {
+  const fs::path d = scratch("converge");
+  const std::string scene = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
+  const std::string dt24 = "0.0017361111111111111";  // 2^-12 (64/24)^2: 1, 4 and 16 steps
+  const result r =
+      run(scene + " --grids 24,48,96 --time " + dt24 + " --out " + d.string(), d, "converge");
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_TRUE(fs::exists(d / "convergence.md"));
+  const auto j = nlohmann::json::parse(std::ifstream(d / "convergence.json"));
+  EXPECT_EQ(j["grids"], nlohmann::json({24, 48, 96}));
+  EXPECT_TRUE(j.contains("time") && j.contains("shell"));
+  EXPECT_EQ(j["steps"]["96"], 16);
+  for (const char* t : {"table1", "table2"}) {
+    const auto& rows = j[t];
+    ASSERT_EQ(rows.size(), 3u) << t;
+    EXPECT_EQ(rows[0]["pair"], nlohmann::json({24, 48}));
+    EXPECT_EQ(rows[1]["pair"], nlohmann::json({48, 96}));
+    EXPECT_TRUE(rows[2]["ratio"].get<bool>());
+    for (const char* k : {"L1", "L2", "Max"}) {
+      const double a = rows[0][k], b = rows[1][k];
+      EXPECT_GT(a, 0) << t << " " << k;
+      EXPECT_NEAR(rows[2][k].get<double>(), b / a, 1e-12 * b / a) << t << " " << k;
+    }
+  }
+}
+
+TEST(Cli, ConvergeBadOptionsAreOneLine) {
+  const fs::path d = scratch("converge_bad");
+  const std::string scene = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
+  for (const std::string& args :
+       {scene + " --grids 32,48", scene + " --grids 32", scene + " --time 0.001",
+        scene + " --time -1", std::string("nosuch.toml")}) {
+    const result r = run(args + " --out " + (d / "o").string(), d, "converge");
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+  }
+}
+
 }  // namespace
