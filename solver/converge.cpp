@@ -26,8 +26,11 @@ struct snapshot {
   std::vector<double> px, py, pz;  // the initial fiber points
 };
 
-snapshot run_to(const std::string& scene_file, int n, double time) {
-  const scene sc = load_scene(scene_file, {"grid=" + std::to_string(n)});
+snapshot run_to(const converge_options& o, int n) {
+  std::vector<std::string> sets = o.sets;
+  sets.push_back("grid=" + std::to_string(n));
+  const scene sc = load_scene(o.scene, sets);
+  const double time = o.time;
   const auto init = scene_fibers(sc);
   check_memory(sc, sizeof(double), init);
   snapshot s;
@@ -167,7 +170,7 @@ int converge_command(const converge_options& o) {
     if (out.empty()) out = fs::path("out") / "converge";
     std::vector<snapshot> s;
     for (int n : o.grids) {
-      s.push_back(run_to(o.scene, n, o.time));
+      s.push_back(run_to(o, n));
       std::cerr << "converge: grid " << n << ", " << s.back().steps << " steps of " << s.back().dt
                 << ", " << s.back().seconds << " s\n";
     }

@@ -7,6 +7,7 @@ namespace ff {
 
 struct converge_options {
   std::string scene;
+  std::vector<std::string> sets;        // --set key=value overrides (grid is set per run)
   std::vector<int> grids{32, 64, 128};  // each twice the last (injection)
   double time = 44.0 / 4096;            // the paper's comparison time: 44 steps at 64^3
   std::string out;                      // default out/converge

@@ -55,6 +55,9 @@ int main(int argc, char** argv) {
   CLI::App* conv = app.add_subcommand(
       "converge", "Run a scene at doubling grids to one time; Tables I and II by injection");
   conv->add_option("scene", co.scene, "Scene file (TOML)")->required();
+  conv->add_option("--set", co.sets, "Override a scene key (as for run; grid is set per run)")
+      ->take_all()
+      ->allow_extra_args(false);
   conv->add_option("--grids", co.grids, "Grids, each twice the last, e.g. 32,64,128")
       ->delimiter(',')
       ->capture_default_str();
