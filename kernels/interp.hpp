@@ -36,6 +36,7 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
   const grid_shape& g = u.g;
   if (k1 < 0) k1 = g.n;
   delta_batch<T> d;
+  const bool whole = k0 <= 0 && k1 >= g.n;  // every plane: no per-plane test
   for (int first = 0; first < X.count; first += batch_size) {
     delta_coefficients(kind, X, first, h, g, d);
     for (int p = 0; p < d.count; ++p) {
@@ -45,7 +46,7 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
         const T *u0 = u.c[0], *u1 = u.c[1], *u2 = u.c[2];
         quad<T> a0(T(0)), a1(T(0)), a2(T(0));
         for (int c = 0; c < 4; ++c) {
-          if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
+          if (!whole && (d.plane[c][p] < k0 || d.plane[c][p] >= k1)) continue;
           quad<T> c0(T(0)), c1(T(0)), c2(T(0));  // per plane: FMA chains of 4
           for (int b = 0; b < 4; ++b) {  // sum_b wy wz u(row); the x-weights are applied once
             const index_t q = d.row[4 * c + b][p];
