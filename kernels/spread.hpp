@@ -36,6 +36,7 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
   const grid_shape& g = F.g;
   if (k1 < 0) k1 = g.n;
   const T c0 = scale / (h * h * h);
+  const bool whole = k0 <= 0 && k1 >= g.n;  // every plane: no per-plane test
   delta_batch<T> d;
   for (int first = 0; first < X.count; first += batch_size) {
     delta_coefficients(kind, X, first, h, g, d);
@@ -46,7 +47,7 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
         const quad<T> f0 = wq * quad<T>(fp[0]), f1 = wq * quad<T>(fp[1]), f2 = wq * quad<T>(fp[2]);
         T *F0 = F.c[0], *F1 = F.c[1], *F2 = F.c[2];
         for (int c = 0; c < 4; ++c) {
-          if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
+          if (!whole && (d.plane[c][p] < k0 || d.plane[c][p] >= k1)) continue;
           for (int b = 0; b < 4; ++b) {  // F(row) += (wy wz) (wx f)
             const index_t q = d.row[4 * c + b][p];
             const quad<T> w(d.wyz[4 * c + b][p]);
