@@ -36,9 +36,7 @@ ff::marker_set<T> torus_markers(int n) {
   const ff::scatter_buckets bk(n, true);
   ff::marker_sort ms;
   ms.resize(total, bk, 1);
-  for (int p = 0; p < total; ++p)
-    ms.key[p] = bk.rank[size_t(ff::ref::plane_index(z[p], 1.0 / n, n)) * n +
-                        ff::ref::plane_index(y[p], 1.0 / n, n)];
+  for (int p = 0; p < total; ++p) ms.key[p] = bk.key(y[p], z[p], 1.0 / n);
   ms.sort_serial(bk);
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> d(-1, 1);

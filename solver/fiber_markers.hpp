@@ -89,9 +89,7 @@ class fiber_markers {
     {
       const int t = omp_get_thread_num();
       const auto [m0, m1] = share(points_, t, omp_get_num_threads());
-      for (int m = m0; m < m1; ++m)
-        sorted.key[m] = buckets.rank[size_t(ref::plane_index(mk.z[m], h, n)) * n +
-                                     ref::plane_index(mk.y[m], h, n)];
+      for (int m = m0; m < m1; ++m) sorted.key[m] = buckets.key(mk.y[m], mk.z[m], h);
       sorted.count(t, m0, m1);
 #pragma omp barrier
 #pragma omp single

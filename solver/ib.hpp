@@ -87,17 +87,16 @@ class ib_solver {
   // max |D.u| over the lattice.
   double max_divergence() {
     divergence(T(1));
-    return over_planes([&](index_t q, double& m) { m = std::max(m, double(std::abs(rhs_.v[q]))); },
-                       [](double a, double b) { return std::max(a, b); });
+    return over_nodes([&](index_t q) { return double(std::abs(rhs_.v[q])); }).max;
   }
   // Kinetic energy 1/2 rho sum |u|^2 h^3 and max |u|.
   void energy(double& ke, double& umax) {
-    const double s = over_planes([&](index_t q, double& a) { a += speed2(q); },
-                                 [](double a, double b) { return a + b; });
-    const double m = over_planes([&](index_t q, double& a) { a = std::max(a, speed2(q)); },
-                                 [](double a, double b) { return std::max(a, b); });
-    ke = 0.5 * cfg_.rho * s * double(h_) * h_ * h_;
-    umax = std::sqrt(m);
+    const sum_max s = over_nodes([&](index_t q) {
+      return double(u.c[0][q]) * u.c[0][q] + double(u.c[1][q]) * u.c[1][q] +
+             double(u.c[2][q]) * u.c[2][q];
+    });
+    ke = 0.5 * cfg_.rho * s.sum * double(h_) * h_ * h_;
+    umax = std::sqrt(s.max);
   }
   const scalar_field<T>& pressure() const { return p_; }
 
@@ -111,22 +110,25 @@ class ib_solver {
  private:
   fiber_markers<T> fm_;
   marker_set<T>& mk;  // fm_'s markers
-  double speed2(index_t q) const {
-    return double(u.c[0][q]) * u.c[0][q] + double(u.c[1][q]) * u.c[1][q] +
-           double(u.c[2][q]) * u.c[2][q];
-  }
-  // fn(q, acc) over every node, reduced per plane in parallel, then plane by plane in order.
-  template <class F, class R>
-  double over_planes(F&& fn, R&& reduce) {
+  struct sum_max {
+    double sum = 0, max = 0;
+  };
+  // Sum and max of value(q) >= 0 over every node: per plane in parallel, then plane by plane
+  // in order (the same result for any thread count).
+  template <class F>
+  sum_max over_nodes(F&& value) {
 #pragma omp parallel for schedule(static) num_threads(nt_)
     for (int k = 0; k < g_.n; ++k) {
-      double a = 0;
+      sum_max a;
       for (int j = 0; j < g_.n; ++j)
-        for (int i = 0; i < g_.n; ++i) fn(g_.at(i, j, k), a);
+        for (int i = 0; i < g_.n; ++i) {
+          const double v = value(g_.at(i, j, k));
+          a.sum += v, a.max = std::max(a.max, v);
+        }
       planes_[k] = a;
     }
-    double r = 0;
-    for (double v : planes_) r = reduce(r, v);
+    sum_max r;
+    for (const sum_max& a : planes_) r.sum += a.sum, r.max = std::max(r.max, a.max);
     return r;
   }
   void interpolate() {  // each thread its share of the batches of 64
@@ -261,7 +263,7 @@ class ib_solver {
   std::vector<std::vector<int>> order_;  // the buckets of each color, largest first
   std::vector<work_item> items_;         // Newton's
   std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread
-  std::vector<double> planes_;           // per-plane partial reductions
+  std::vector<sum_max> planes_;          // per-plane partial reductions
 };
 
 }  // namespace ff

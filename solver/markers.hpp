@@ -4,6 +4,8 @@
 #include <utility>
 #include <vector>
 
+#include "kernels/delta.hpp"
+
 namespace ff {
 
 // Thread t's share [b, e) of n items split into nt contiguous parts.
@@ -46,6 +48,11 @@ struct scatter_buckets {
     first_rank.push_back(r);
   }
   int count() const { return nz * ny; }
+  // The sort key of a point at height z, row coordinate y: the rank of its cell (K, J).
+  template <class T>
+  int key(T y, T z, T h) const {
+    return rank[size_t(ref::plane_index(z, h, n)) * n + ref::plane_index(y, h, n)];
+  }
 };
 
 // Counting sort of points by bucket-major cell rank: slot[p] is point p's place in the sorted

@@ -38,9 +38,7 @@ ff::vec_field<double> spread_with(int n, const cloud& c, int nt, bool simd, bool
   const int P = int(c.x.size());
   ms.resize(P, bk, 1);
   const double h = 1.0 / n;
-  for (int p = 0; p < P; ++p)
-    ms.key[p] = bk.rank[size_t(ff::ref::plane_index(c.z[p], h, n)) * n +
-                        ff::ref::plane_index(c.y[p], h, n)];
+  for (int p = 0; p < P; ++p) ms.key[p] = bk.key(c.y[p], c.z[p], h);
   ms.sort_serial(bk);
   cloud s = c;
   for (int p = 0; p < P; ++p) {
