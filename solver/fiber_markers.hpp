@@ -14,11 +14,11 @@
 
 namespace ff {
 
-// A group of fibers: positions X^n, predictor X0 = X^n + dt U^n, velocity U, force f*; Newton
-// workspaces, one per thread.
+// A group of fibers: positions X^n, predictor X0 = X^n + dt U^n, force f*; Newton workspaces,
+// one per thread. (The velocities U live in the markers.)
 template <class T>
 struct fiber_group {
-  fiber_block<T> X, X0, U, f;
+  fiber_block<T> X, X0, f;
   tension_law<T> law;
   T ds, dq;
   int offset = 0;  // its first fiber point in the solver's numbering (k * nf + l within)
@@ -34,6 +34,7 @@ class fiber_markers {
     for (const auto& gi : init) add_group(gi, simd);
     mk.resize(points_);
     x2_ = y2_ = z2_ = mk.x;
+    plane2_.resize(points_);
     mpoint_.resize(points_), mpoint2_.resize(points_), pslot_.resize(points_);
     for (int p = 0; p < points_; ++p) {  // markers start in point order
       const fiber_group<T>& fg = groups[pg_[p]];
@@ -89,7 +90,10 @@ class fiber_markers {
     {
       const int t = omp_get_thread_num();
       const auto [m0, m1] = share(points_, t, omp_get_num_threads());
-      for (int m = m0; m < m1; ++m) sorted.key[m] = buckets.key(mk.y[m], mk.z[m], h);
+      for (int m = m0; m < m1; ++m) {  // plane K in the old order, then the key
+        plane2_[m] = ref::plane_index(mk.z[m], h, n);
+        sorted.key[m] = buckets.key(plane2_[m], ref::plane_index(mk.y[m], h, n));
+      }
       sorted.count(t, m0, m1);
 #pragma omp barrier
 #pragma omp single
@@ -100,7 +104,7 @@ class fiber_markers {
         const int o = sorted.point[m], p = mpoint_[o];
         x2_[m] = mk.x[o], y2_[m] = mk.y[o], z2_[m] = mk.z[o];
         mpoint2_[m] = p, pslot_[p] = m;
-        mk.plane[m] = ref::plane_index(z2_[m], h, n);
+        mk.plane[m] = plane2_[o];
       }
     }
     std::swap(mk.x, x2_), std::swap(mk.y, y2_), std::swap(mk.z, z2_);
@@ -130,7 +134,7 @@ class fiber_markers {
  private:
   void add_group(const group_init& gi, bool simd) {
     fiber_group<T> fg;
-    fg.X = fg.X0 = fg.U = fg.f = fiber_block<T>(gi.nf, gi.np);
+    fg.X = fg.X0 = fg.f = fiber_block<T>(gi.nf, gi.np);
     for (int k = 0; k < gi.np; ++k)
       for (int l = 0; l < gi.nf; ++l) {
         const size_t s = size_t(k) * gi.nf + l;
@@ -158,6 +162,7 @@ class fiber_markers {
   int nt_, points_ = 0;
   aligned_vector<T> x2_, y2_, z2_;     // the markers' positions while they are re-sorted
   std::vector<int> mpoint_, mpoint2_;  // the fiber point of each marker (and while re-sorted)
+  std::vector<int> plane2_;            // the plane indices K while re-sorted
   std::vector<int> pslot_;             // the marker of each fiber point
   bool stale_ = false;                 // the groups' X behind the markers
   std::vector<int> pg_;                // group of each fiber point

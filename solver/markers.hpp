@@ -51,8 +51,9 @@ struct scatter_buckets {
   // The sort key of a point at height z, row coordinate y: the rank of its cell (K, J).
   template <class T>
   int key(T y, T z, T h) const {
-    return rank[size_t(ref::plane_index(z, h, n)) * n + ref::plane_index(y, h, n)];
+    return key(ref::plane_index(z, h, n), ref::plane_index(y, h, n));
   }
+  int key(int K, int J) const { return rank[size_t(K) * n + J]; }
 };
 
 // Counting sort of points by bucket-major cell rank: slot[p] is point p's place in the sorted
