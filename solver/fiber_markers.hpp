@@ -56,7 +56,7 @@ class fiber_markers {
     return groups;
   }
 
-  // fn(group, its element q, the point's marker slot m, point p) for every fiber point, in
+  // fn(group, its element q, the point's marker m) for every fiber point, in
   // parallel over the rows (point k of every fiber) of the groups.
   template <class F>
   void for_points(F&& fn) {
@@ -67,7 +67,7 @@ class fiber_markers {
       const int k = rows_[r].k, nf = fg.X.nf, p0 = fg.offset + k * nf;
       const index_t q0 = index_t(k) * fg.X.ld;
       const int* slot = pslot_.data() + p0;
-      for (int l = 0; l < nf; ++l) fn(fg, q0 + l, slot[l], p0 + l);
+      for (int l = 0; l < nf; ++l) fn(fg, q0 + l, slot[l]);
     }
   }
   // fn(group, element q, marker m) in marker order: each thread writes its own stretch of the

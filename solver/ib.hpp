@@ -146,7 +146,7 @@ class ib_solver {
     }
   }
   void predict() {
-    fm_.for_points([&](fiber_group<T>& fg, index_t q, int m, int) {
+    fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
       fg.X0.x[q] = mk.x[m] + dt_ * mk.u[0][m];
       fg.X0.y[q] = mk.y[m] + dt_ * mk.u[1][m];
       fg.X0.z[q] = mk.z[m] + dt_ * mk.u[2][m];
