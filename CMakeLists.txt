@@ -48,7 +48,8 @@ add_library(ffcore STATIC
   solver/summary.cpp
   solver/run.cpp
   solver/bench_step.cpp
-  solver/converge.cpp)
+  solver/converge.cpp
+  solver/frames.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
 target_include_directories(ffcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${xsimd_INCLUDE_DIRS})
 target_link_libraries(ffcore PUBLIC PkgConfig::FFTW ${FFTW_OMP} ${FFTWF_OMP}

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "solver/frames.hpp"
 #include "solver/ib.hpp"
 #include "solver/run.hpp"
 
@@ -26,7 +27,8 @@ struct snapshot {
   std::vector<double> px, py, pz;  // the initial fiber points
 };
 
-snapshot run_to(const converge_options& o, int n) {
+// Also writes DIR/planes_<n>.npy and DIR/fibers_<n>.npy (solver/frames.hpp) for Figs. 4 and 5.
+snapshot run_to(const converge_options& o, int n, const fs::path& out) {
   std::vector<std::string> sets = o.sets;
   sets.push_back("grid=" + std::to_string(n));
   const scene sc = load_scene(o.scene, sets);
@@ -50,6 +52,8 @@ snapshot run_to(const converge_options& o, int n) {
       throw std::runtime_error("Newton failed at step " + std::to_string(i + 1) + " of grid " +
                                std::to_string(n));
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_planes(out / ("planes_" + std::to_string(n) + ".npy"), solver);
+  write_fiber_points(out / ("fibers_" + std::to_string(n) + ".npy"), solver);
   const grid_shape& g = solver.shape();
   for (int c = 0; c < 3; ++c) {
     s.u[c].resize(size_t(n) * n * n);
@@ -168,9 +172,10 @@ int converge_command(const converge_options& o) {
     if (o.threads < 0) throw input_error("--threads must be >= 1");
     if (o.threads > 0) omp_set_num_threads(o.threads);
     if (out.empty()) out = fs::path("out") / "converge";
+    fs::create_directories(out);
     std::vector<snapshot> s;
     for (int n : o.grids) {
-      s.push_back(run_to(o, n));
+      s.push_back(run_to(o, n, out));
       std::cerr << "converge: grid " << n << ", " << s.back().steps << " steps of " << s.back().dt
                 << ", " << s.back().seconds << " s\n";
     }
@@ -185,7 +190,6 @@ int converge_command(const converge_options& o) {
       j["steps"][std::to_string(x.n)] = x.steps, j["dt"][std::to_string(x.n)] = x.dt;
       j["seconds"][std::to_string(x.n)] = x.seconds;
     }
-    fs::create_directories(out);
     std::ofstream(out / "convergence.json") << j.dump(2) << "\n";
     write_md(j, out / "convergence.md");
     return int(exit_ok);

@@ -29,6 +29,12 @@ int main(int argc, char** argv) {
   run->add_option("--diag-every", ro.diag_every, "Diagnostics row every K steps")
       ->capture_default_str();
   run->add_flag("--quiet", ro.quiet, "No progress line");
+  run->add_option("--planes", ro.planes_every,
+                  "Every K steps write DIR/frames/planes_STEP.npy (u, v, w, p on the three "
+                  "coordinate planes through the centre) and fibers_STEP.npy; 0: none")
+      ->capture_default_str();
+  run->add_option("--planes-start", ro.planes_start, "The first such frame's step")
+      ->capture_default_str();
   run->footer("Scene keys:\n" + ff::scene_keys_help() +
               "\nExit status: 0 ok, 2 bad input, 3 unstable run (blow-up detected).");
   ff::bench_options bo;

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "solver/frames.hpp"
 #include "solver/ib.hpp"
 #include "solver/progress.hpp"
 #include "solver/summary.hpp"
@@ -145,6 +146,16 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
     return r;
   };
   first = last = record(0, 0, true);
+  nlohmann::json frames = {{"grid", sc.grid},
+                           {"dt", cfg.dt},
+                           {"centre_index", sc.grid / 2},
+                           {"frames", nlohmann::json::array()}};
+  const fs::path fdir = out / "frames";
+  const auto frame_due = [&](int n) {
+    return o.planes_every > 0 &&
+           (n == 0 || (n >= o.planes_start && (n - o.planes_start) % o.planes_every == 0));
+  };
+  if (frame_due(0)) fs::create_directories(fdir), write_frame(fdir, 0, 0.0, s, frames);
   progress bar(steps, cfg.dt, o.quiet);
   std::string status = "ok", message;
   int done = 0, its_max = 0, failed = 0;
@@ -168,11 +179,13 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
       break;
     }
     its_max = std::max(its_max, its), done = n;
+    if (frame_due(n)) write_frame(fdir, n, n * cfg.dt, s, frames);
     if (!std::isnan(row.div)) last = row;  // the last full row: volume changes are taken to it
     bar.update(n);
   }
   bar.finish();
   csv.flush();
+  if (o.planes_every > 0) std::ofstream(fdir / "index.json") << frames.dump(1) << "\n";
 
   nlohmann::json j;
   j["scene"] = sc.name, j["kind"] = sc.kind, j["grid"] = sc.grid, j["steps"] = steps;
@@ -229,6 +242,8 @@ int run_command(const run_options& o) {
     if (o.kernels != "simd" && o.kernels != "ref")
       throw input_error("--kernels must be simd or ref, got '" + o.kernels + "'");
     if (o.diag_every < 1) throw input_error("--diag-every must be >= 1");
+    if (o.planes_every < 0 || o.planes_start < 0)
+      throw input_error("--planes and --planes-start must be >= 0");
     if (o.steps == 0 || o.steps < -1) throw input_error("--steps must be >= 1");
     if (o.threads < 0) throw input_error("--threads must be >= 1");
     scene sc = load_scene(o.scene, o.sets);

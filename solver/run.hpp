@@ -23,6 +23,8 @@ struct run_options {
   std::string kernels = "simd";  // "simd" or "ref": the implementation of every kernel
   int diag_every = 1;            // a diagnostics row every k steps (and the last)
   bool quiet = false;            // no progress line
+  int planes_every = 0;          // frames (solver/frames.hpp) every K steps; 0: none
+  int planes_start = 0;          // the first frame's step (step 0's is always written too)
 };
 
 int run_command(const run_options& o);

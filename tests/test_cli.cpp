@@ -227,6 +227,9 @@ TEST(Cli, ConvergeWritesBothTables) {
       run(scene + " --grids 24,48,96 --time " + dt24 + " --out " + d.string(), d, "converge");
   ASSERT_EQ(r.status, 0) << r.err;
   ASSERT_TRUE(fs::exists(d / "convergence.md"));
+  for (int n : {24, 48, 96})
+    EXPECT_GT(fs::file_size(d / ("planes_" + std::to_string(n) + ".npy")),
+              size_t(3 * 4 * n * n * 8));
   const auto j = nlohmann::json::parse(std::ifstream(d / "convergence.json"));
   EXPECT_EQ(j["grids"], nlohmann::json({24, 48, 96}));
   EXPECT_TRUE(j.contains("time") && j.contains("shell"));

@@ -1,0 +1,70 @@
+// Frames of a run for the paper's figures: the velocity and pressure on the three coordinate
+// planes through the box centre, and the fiber points, as NumPy .npy files.
+#pragma once
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "solver/ib.hpp"
+
+namespace ff {
+
+// An .npy file (format 1.0, little-endian float64, C order) of `shape` from `data`.
+void write_npy(const std::filesystem::path& file, const std::vector<int>& shape,
+               const double* data);
+
+// Shape (3, 4, N, N): the planes z = c ([a][b] = [y][x]), y = c ([z][x]) and x = c ([z][y]),
+// c = N/2 (the box centre), each with the fields u, v, w, p.
+template <class T>
+void write_planes(const std::filesystem::path& file, ib_solver<T>& s) {
+  const grid_shape& g = s.shape();
+  const int n = g.n, c = n / 2;
+  std::vector<double> planes(size_t(3) * 4 * n * n);
+  for (int plane = 0; plane < 3; ++plane)
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        const index_t q = plane == 0 ? g.at(b, a, c) : plane == 1 ? g.at(b, c, a) : g.at(c, b, a);
+        for (int f = 0; f < 4; ++f)
+          planes[((size_t(plane) * 4 + f) * n + a) * n + b] =
+              f < 3 ? double(s.u[f][q]) : double(s.pressure().data()[q]);
+      }
+  write_npy(file, {3, 4, n, n}, planes.data());
+}
+
+// Shape (3, points): the fiber points, group after group, point k of fiber l of a group at
+// k nf + l. Returns the groups' {fibers, points_per_fiber}.
+template <class T>
+nlohmann::json write_fiber_points(const std::filesystem::path& file, ib_solver<T>& s) {
+  std::vector<double> xyz[3];
+  nlohmann::json groups = nlohmann::json::array();
+  for (const auto& fg : s.fibers()) {
+    groups.push_back({{"fibers", fg.X.nf}, {"points_per_fiber", fg.X.np}});
+    const decltype(fg.X.x)* a[3] = {&fg.X.x, &fg.X.y, &fg.X.z};
+    for (int d = 0; d < 3; ++d)
+      for (int k = 0; k < fg.X.np; ++k)
+        for (int l = 0; l < fg.X.nf; ++l)
+          xyz[d].push_back(double((*a[d])[size_t(k) * fg.X.ld + l]));
+  }
+  const int np = int(xyz[0].size());
+  for (int d = 1; d < 3; ++d) xyz[0].insert(xyz[0].end(), xyz[d].begin(), xyz[d].end());
+  write_npy(file, {3, np}, xyz[0].data());
+  return groups;
+}
+
+// A run's frame: DIR/planes_<step>.npy and DIR/fibers_<step>.npy, listed in `index`
+// (written out as DIR/index.json by the run).
+template <class T>
+void write_frame(const std::filesystem::path& dir, int step, double t, ib_solver<T>& s,
+                 nlohmann::json& index) {
+  char tag[16];
+  std::snprintf(tag, sizeof tag, "%06d", step);
+  const std::string pf = std::string("planes_") + tag + ".npy";
+  const std::string ff = std::string("fibers_") + tag + ".npy";
+  write_planes(dir / pf, s);
+  index["groups"] = write_fiber_points(dir / ff, s);
+  index["frames"].push_back({{"step", step}, {"t", t}, {"planes", pf}, {"fibers", ff}});
+}
+
+}  // namespace ff
