@@ -23,6 +23,8 @@ if(FF_NATIVE)
   add_compile_options(-march=native)
 endif()
 if(FF_SANITIZE)
+  # -O1: the sanitized build compiles in a third of the time of -O3 and still inlines.
+  set(CMAKE_CXX_FLAGS_RELEASE "-O1 -DNDEBUG")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -49,8 +51,15 @@ add_library(ffcore STATIC
   solver/run.cpp
   solver/bench_step.cpp
   solver/converge.cpp
-  solver/frames.cpp)
+  solver/frames.cpp
+  solver/trial.cpp
+  solver/tradeoff.cpp
+  solver/stability.cpp
+  solver/checkpoint.cpp
+  solver/vtk.cpp
+  solver/scene_setup.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
+target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(ffcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${xsimd_INCLUDE_DIRS})
 target_link_libraries(ffcore PUBLIC PkgConfig::FFTW ${FFTW_OMP} ${FFTWF_OMP}
   OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

@@ -12,6 +12,7 @@ namespace {
 struct raw_fiber {
   long id;
   std::vector<double> x, y, z;
+  std::vector<long> line;  // each point's line in the file
   double length = 0;
 };
 
@@ -54,7 +55,7 @@ void check_fiber(const raw_fiber& f, const std::string& file, long line) {
   for (size_t k = 0; k < n; ++k) {
     const size_t k1 = (k + 1) % n;
     if (f.x[k] == f.x[k1] && f.y[k] == f.y[k1] && f.z[k] == f.z[k1])
-      bad(file, line,
+      bad(file, f.line[k1],
           "fiber " + std::to_string(f.id) + " repeats point " + std::to_string(k1) +
               (k1 == 0 ? " (the closing segment is implicit: do not repeat the first point)" : ""));
   }
@@ -95,10 +96,10 @@ std::vector<raw_fiber> parse(const std::string& file) {
       if (!fibers.empty()) check_fiber(fibers.back(), file, line - 1);
       if (seen[id]) bad(file, line, "rows of fiber " + std::to_string(id) + " are not consecutive");
       seen[id] = true;
-      fibers.push_back({id, {}, {}, {}});
+      fibers.push_back({id, {}, {}, {}, {}});
     }
     fibers.back().x.push_back(p[0]), fibers.back().y.push_back(p[1]),
-        fibers.back().z.push_back(p[2]);
+        fibers.back().z.push_back(p[2]), fibers.back().line.push_back(line);
   }
   if (fibers.empty()) bad(file, line, "no fibers in the file");
   check_fiber(fibers.back(), file, line);

@@ -26,6 +26,15 @@ struct fiber_group {
   std::vector<simd::newton_work<T>> swork;
 };
 
+// What a step hands the next besides the velocity: the markers' positions X^n and order (the
+// stable sort starts from it), and each group's last f* (Newton's warm start).
+template <class T>
+struct marker_state {
+  std::vector<T> x, y, z;  // in marker order
+  std::vector<int> point;  // the fiber point of each marker
+  std::vector<T> f;        // the groups' f*, x y z of each in turn, padding lanes included
+};
+
 template <class T>
 class fiber_markers {
  public:
@@ -125,6 +134,34 @@ class fiber_markers {
   }
 
   int points() const { return points_; }
+
+  // The state round-trips bit for bit (no allocation once s has been filled).
+  void save(marker_state<T>& s) const {
+    s.x.assign(mk.x.begin(), mk.x.begin() + points_);
+    s.y.assign(mk.y.begin(), mk.y.begin() + points_);
+    s.z.assign(mk.z.begin(), mk.z.begin() + points_);
+    s.point = mpoint_;
+    s.f.clear();
+    for (const auto& fg : groups)
+      for (const auto* a : {&fg.f.x, &fg.f.y, &fg.f.z}) s.f.insert(s.f.end(), a->begin(), a->end());
+  }
+  size_t f_size() const {
+    size_t n = 0;
+    for (const auto& fg : groups) n += 3 * fg.f.x.size();
+    return n;
+  }
+  void restore(const marker_state<T>& s) {  // s as save() fills it (sizes checked by the caller)
+    std::copy(s.x.begin(), s.x.end(), mk.x.begin());
+    std::copy(s.y.begin(), s.y.end(), mk.y.begin());
+    std::copy(s.z.begin(), s.z.end(), mk.z.begin());
+    mpoint_ = s.point;
+    for (int m = 0; m < points_; ++m) pslot_[mpoint_[m]] = m;
+    auto src = s.f.begin();
+    for (auto& fg : groups)
+      for (auto* a : {&fg.f.x, &fg.f.y, &fg.f.z})
+        std::copy(src, src + a->size(), a->begin()), src += a->size();
+    stale_ = true;
+  }
 
   std::vector<fiber_group<T>> groups;
   marker_set<T> mk;

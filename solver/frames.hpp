@@ -15,6 +15,24 @@ namespace ff {
 void write_npy(const std::filesystem::path& file, const std::vector<int>& shape,
                const double* data);
 
+// Reads an .npy file of float64 in C order (as write_npy writes them); its shape into `shape`.
+// Throws input_error when the file is not such a file.
+std::vector<double> read_npy(const std::filesystem::path& file, std::vector<int>& shape);
+
+// Shape (3, N, N, N): the velocity, [component][z][y][x], without the lattice's padding.
+template <class T>
+void write_velocity(const std::filesystem::path& file, ib_solver<T>& s) {
+  const grid_shape& g = s.shape();
+  const int n = g.n;
+  std::vector<double> u(size_t(3) * n * n * n);
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i)
+          u[((size_t(c) * n + k) * n + j) * n + i] = double(s.u[c][g.at(i, j, k)]);
+  write_npy(file, {3, n, n, n}, u.data());
+}
+
 // Shape (3, 4, N, N): the planes z = c ([a][b] = [y][x]), y = c ([z][x]) and x = c ([z][y]),
 // c = N/2 (the box centre), each with the fields u, v, w, p.
 template <class T>

@@ -103,6 +103,23 @@ class ib_solver {
   // The fiber groups, their positions X^n brought up to date from the markers.
   const std::vector<fiber_group<T>>& fibers() { return fm_.fibers(); }
 
+  // The whole state between steps (u^n and the markers'), saved and restored bit for bit.
+  struct state {
+    std::vector<T> u[3];  // the padded lattice arrays
+    marker_state<T> markers;
+  };
+  void save_state(state& s) const {
+    for (int c = 0; c < 3; ++c) s.u[c].assign(u.c[c].begin(), u.c[c].end());
+    fm_.save(s.markers);
+  }
+  void restore_state(const state& s) {
+    for (int c = 0; c < 3; ++c) std::copy(s.u[c].begin(), s.u[c].end(), u.c[c].begin());
+    fm_.restore(s.markers);
+    un_valid_ = false;
+  }
+  size_t marker_f_size() const { return fm_.f_size(); }
+  int points() const { return fm_.points(); }
+
   // The velocity. Set it before the first step, or call velocity_changed() after setting it.
   vec_field<T> u;
   void velocity_changed() { un_valid_ = false; }

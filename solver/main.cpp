@@ -6,6 +6,25 @@
 #include "solver/converge.hpp"
 #include "solver/run.hpp"
 #include "solver/scene.hpp"
+#include "solver/tradeoff.hpp"
+
+namespace {
+
+// The options `tradeoff` and `stability` share.
+CLI::App* add_study(CLI::App& app, const char* name, const char* what, ff::study_options& o) {
+  CLI::App* c = app.add_subcommand(name, what);
+  c->add_option("scene", o.scene, "Scene file (TOML)")->required();
+  c->add_option("--set", o.sets, "Override a scene key for every run (as for run)")
+      ->take_all()
+      ->allow_extra_args(false);
+  c->add_option("--out", o.out,
+                std::string("Output directory (default out/<scene name>-") + name + ")");
+  c->add_option("--threads", o.threads, "OpenMP threads of each run")->capture_default_str();
+  c->add_flag("--quick", o.quick, "The small version (a minute or less)");
+  return c;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -14,7 +33,7 @@ int main(int argc, char** argv) {
   ff::run_options ro;
   CLI::App* run =
       app.add_subcommand("run", "Run a scene; writes DIR/diagnostics.csv and DIR/summary.json");
-  run->add_option("scene", ro.scene, "Scene file (TOML)")->required();
+  run->add_option("scene", ro.scene, "Scene file (TOML); optional with --restart");
   run->add_option(
          "--set", ro.sets,
          "Override a scene key: --set grid=32 --set fluid.mu=0.1 --set fibers.0.stiffness=2")
@@ -35,6 +54,21 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_option("--planes-start", ro.planes_start, "The first such frame's step")
       ->capture_default_str();
+  run->add_option("--tolerance", ro.tolerance,
+                  "Run the cheapest configuration of the scene's tradeoff data (run first if "
+                  "absent) whose error_L2 is at most E");
+  run->add_option("--tradeoff", ro.tradeoff_dir,
+                  "The tradeoff data for --tolerance (default out/<scene name>-tradeoff)");
+  run->add_option("--frames", ro.frames_every,
+                  "Every K steps write ParaView frames into DIR/frames/: frame_STEP.vti (velocity, "
+                  "pressure), fibers_STEP.vtp (fibers with tension and force), frames.pvd");
+  run->add_option("--checkpoint-every", ro.checkpoint_every,
+                  "Every K steps write DIR/checkpoint_STEP.ck atomically (the last two are kept)");
+  run->add_option("--restart", ro.restart,
+                  "Continue from a checkpoint (the scene and parameters are the checkpoint's; "
+                  "--steps N: N more steps, else to the scene's steps)");
+  run->add_flag("--save-velocity", ro.save_velocity,
+                "At the end write DIR/velocity.npy (float64, shape (3, N, N, N), [c][z][y][x])");
   run->footer("Scene keys:\n" + ff::scene_keys_help() +
               "\nExit status: 0 ok, 2 bad input, 3 unstable run (blow-up detected).");
   ff::bench_options bo;
@@ -74,6 +108,15 @@ int main(int argc, char** argv) {
   conv->footer(
       "Writes DIR/convergence.json (grids, time, table1, table2, shell, steps, dt, seconds) "
       "and DIR/convergence.md. dt and beta follow the scene's scaling at each grid.");
+  ff::study_options to, so;
+  CLI::App* trade = add_study(app, "tradeoff",
+                              "Error against cost over grid, precision, dt, kernel and beta; "
+                              "writes DIR/tradeoff.json, .md and .png",
+                              to);
+  CLI::App* stab = add_study(app, "stability",
+                             "Stable and unstable runs over stiffness, dt and beta; writes "
+                             "DIR/stability.json, stability_fit.json and stability.png",
+                             so);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -84,5 +127,7 @@ int main(int argc, char** argv) {
   if (*run) return ff::run_command(ro);
   if (*bench) return ff::bench_step_command(bo);
   if (*conv) return ff::converge_command(co);
+  if (*trade) return ff::tradeoff_command(to);
+  if (*stab) return ff::stability_command(so);
   return 0;
 }

@@ -9,8 +9,15 @@ namespace ff {
 
 class progress {
  public:
-  progress(int total, double dt, bool quiet)
-      : total_(total), dt_(dt), quiet_(quiet), tty_(isatty(2)), t0_(clock::now()), last_(t0_) {}
+  // total steps to run after step `first` (a restart's), of dt each.
+  progress(int total, double dt, bool quiet, int first = 0)
+      : total_(total),
+        first_(first),
+        dt_(dt),
+        quiet_(quiet),
+        tty_(isatty(2)),
+        t0_(clock::now()),
+        last_(t0_) {}
   void update(int step) {
     if (quiet_) return;
     const auto now = clock::now();
@@ -19,8 +26,9 @@ class progress {
     last_ = now;
     const double el = std::chrono::duration<double>(now - t0_).count();
     const double rate = step / (el > 0 ? el : 1e-9), eta = (total_ - step) / rate;
-    std::fprintf(stderr, "%sstep %d/%d  t=%.6f  %.1f steps/s  ETA %.0fs%s", tty_ ? "\r" : "", step,
-                 total_, step * dt_, rate, eta, tty_ ? "   " : "\n");
+    std::fprintf(stderr, "%sstep %d/%d  t=%.6f  %.1f steps/s  ETA %.0fs%s", tty_ ? "\r" : "",
+                 first_ + step, first_ + total_, (first_ + step) * dt_, rate, eta,
+                 tty_ ? "   " : "\n");
     std::fflush(stderr);
   }
   void finish() {
@@ -29,7 +37,7 @@ class progress {
 
  private:
   using clock = std::chrono::steady_clock;
-  int total_;
+  int total_, first_;
   double dt_;
   bool quiet_, tty_;
   clock::time_point t0_, last_;

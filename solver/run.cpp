@@ -11,129 +11,62 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numeric>
 
+#include "solver/checkpoint.hpp"
+#include "solver/diagnostics.hpp"
 #include "solver/frames.hpp"
 #include "solver/ib.hpp"
 #include "solver/progress.hpp"
 #include "solver/summary.hpp"
+#include "solver/tradeoff.hpp"
+#include "solver/trial.hpp"
+#include "solver/vtk.hpp"
 
 namespace ff {
 namespace fs = std::filesystem;
+
 namespace {
 
-struct diag_row {
-  int step;
-  double t, ke, div, vout, vin, cfl, bump;
-  int its;
-};
-
-// The torus layers' volumes and the bump amplitude, from a solver's group positions.
+// One run: the loop of steps and everything it writes, in pieces.
 template <class T>
-struct torus_probe {
+struct runner {
+  using state = typename ib_solver<T>::state;
   const scene& sc;
+  const run_options& o;
+  const fs::path out;
   const std::vector<group_init>& init;
-  std::vector<double> x, y, z;
-  void load(const fiber_group<T>& fg) {  // positions in double (no allocation after the first)
-    x.assign(fg.X.x.begin(), fg.X.x.end()), y.assign(fg.X.y.begin(), fg.X.y.end());
-    z.assign(fg.X.z.begin(), fg.X.z.end());
-  }
-  // The bump every step (the period needs its whole series); the volumes on full rows only.
-  void measure(ib_solver<T>& s, diag_row& r, bool full) {
-    r.vout = r.vin = r.bump = NAN;
-    if (sc.kind != "torus") return;
-    const auto& groups = s.fibers();
-    const int ld0 = groups[0].X.ld, ld1 = groups[1].X.ld;
-    load(groups[0]);
-    r.bump = bump_amplitude(sc.torus, init[0], x.data(), y.data(), z.data(), ld0);
-    if (!full) return;
-    r.vout = layer_volume(init[0], x.data(), y.data(), z.data(), ld0);
-    load(groups[1]);
-    r.vin = layer_volume(init[1], x.data(), y.data(), z.data(), ld1);
-  }
-};
-
-void write_row(std::ofstream& f, const diag_row& r) {
-  auto num = [&](double v) {
-    if (std::isnan(v))
-      f << ",";
-    else
-      f << "," << v;
-  };
-  f << r.step;
-  num(r.t), num(r.ke), num(r.div), num(r.vout), num(r.vin), num(r.vout - r.vin);
-  f << "," << r.its;
-  num(r.cfl), num(r.bump);
-  f << "\n";
-}
-
-double rel_change(double a, double b) { return (b - a) / a; }
-
-}  // namespace
-
-void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init) {
-  size_t points = 0;
-  for (const auto& g : init) points += size_t(g.nf) * g.np;
-  const grid_shape g = elem == 4 ? make_shape<float>(sc.grid) : make_shape<double>(sc.grid);
-  const double words = 8.0 * g.size() + 1.0 * sc.grid * sc.grid * (sc.grid + 2) + 40.0 * points;
-  const double need = words * elem;
-  const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
-  if (need > 0.8 * have) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "grid %d needs about %.1f GiB, more than 80%% of this machine's %.1f GiB",
-                  sc.grid, need / (1 << 30), have / (1 << 30));
-    throw input_error(buf);
-  }
-}
-
-std::vector<group_init> scene_fibers(const scene& sc) {
-  if (sc.kind == "torus") return build_torus(sc.torus, sc.grid);
-  std::vector<group_init> init;
-  for (const auto& f : sc.fibers)
-    for (auto& g : read_fiber_file(f)) init.push_back(std::move(g));
-  return init;
-}
-
-step_config scene_config(const scene& sc, bool simd) {
-  step_config cfg;
-  cfg.n = sc.grid, cfg.dt = sc.dt_or_default(), cfg.beta = sc.beta_or_default();
-  cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel;
-  cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T
-  cfg.newton_max_iter = sc.newton_max_iter;
-  cfg.newton_fixed_point = sc.newton_fixed_point;
-  cfg.simd = simd;
-  return cfg;
-}
-
-namespace {
-
-template <class T>
-std::string state_checksum(ib_solver<T>& s) {
-  checksum c;
-  const grid_shape& g = s.shape();
-  for (int comp = 0; comp < 3; ++comp)
-    for (int k = 0; k < g.n; ++k)
-      for (int j = 0; j < g.n; ++j) c.add(s.u[comp] + g.at(0, j, k), sizeof(T) * g.n);
-  for (const auto& fg : s.fibers())
-    for (const auto* a : {&fg.X.x, &fg.X.y, &fg.X.z})
-      for (int k = 0; k < fg.X.np; ++k) c.add(a->data() + size_t(k) * fg.X.ld, sizeof(T) * fg.X.nf);
-  return c.hex();
-}
-
-template <class T>
-int run_typed(const scene& sc, const run_options& o, const fs::path& out,
-              const std::vector<group_init>& init) {
-  const step_config cfg = scene_config(sc, o.kernels == "simd");
-  ib_solver<T> s(cfg, init);
-  const int steps = o.steps >= 0 ? o.steps : sc.steps;
-
-  std::ofstream csv(out / "diagnostics.csv");
-  csv.precision(10);
-  csv << "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump\n";
-  torus_probe<T> probe{sc, init, {}, {}, {}};
+  const step_config cfg;
+  ib_solver<T> s;
+  std::ofstream csv;
+  torus_probe<T> probe;
   std::vector<double> ts, bumps, times;
   diag_row first{}, last{};
-  auto record = [&](int step, int its, bool full) {
+  nlohmann::json frames, vtk;  // the frames' indexes
+  state good;                  // the state before the step under way: the last good state
+  int n0 = 0, steps = 0, done = 0, its_max = 0, failed = 0;
+  std::string status = "ok", message;
+  std::vector<std::string> checkpoints;
+
+  runner(const scene& sc_, const run_options& o_, const fs::path& out_,
+         const std::vector<group_init>& init_)
+      : sc(sc_),
+        o(o_),
+        out(out_),
+        init(init_),
+        cfg(scene_config(sc_, o_.kernels == "simd")),
+        s(cfg, init_),
+        csv(out_ / "diagnostics.csv"),
+        probe{sc_, init_, {}, {}, {}} {
+    csv.precision(10);
+    csv << "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump\n";
+    frames = {{"grid", sc.grid},
+              {"dt", cfg.dt},
+              {"centre_index", sc.grid / 2},
+              {"frames", nlohmann::json::array()}};
+  }
+
+  diag_row record(int step, int its, bool full) {
     diag_row r{};
     r.step = step, r.t = step * cfg.dt, r.its = its;
     double umax;
@@ -144,106 +77,191 @@ int run_typed(const scene& sc, const run_options& o, const fs::path& out,
     if (full) write_row(csv, r);
     ts.push_back(r.t), bumps.push_back(r.bump);
     return r;
-  };
-  first = last = record(0, 0, true);
-  nlohmann::json frames = {{"grid", sc.grid},
-                           {"dt", cfg.dt},
-                           {"centre_index", sc.grid / 2},
-                           {"frames", nlohmann::json::array()}};
-  const fs::path fdir = out / "frames";
-  const auto frame_due = [&](int n) {
-    return o.planes_every > 0 &&
-           (n == 0 || (n >= o.planes_start && (n - o.planes_start) % o.planes_every == 0));
-  };
-  if (frame_due(0)) fs::create_directories(fdir), write_frame(fdir, 0, 0.0, s, frames);
-  progress bar(steps, cfg.dt, o.quiet);
-  std::string status = "ok", message;
-  int done = 0, its_max = 0, failed = 0;
-  for (int n = 1; n <= steps; ++n) {
+  }
+
+  // The state and step of a checkpoint; volume changes stay relative to the first run's start.
+  void resume(const resume_point& rp) {
+    state st;
+    read_state<T>(rp.header, rp.payload, s, st);
+    s.restore_state(st);
+    n0 = done = rp.header.value("step", 0);
+    first = last = record(n0, 0, true);
+    if (rp.header.contains("volumes_initial"))
+      first.vout = rp.header["volumes_initial"].value("outer", NAN),
+      first.vin = rp.header["volumes_initial"].value("inner", NAN);
+  }
+
+  nlohmann::json header(int step) const {
+    nlohmann::json h = {{"scene_path", fs::weakly_canonical(o.scene).string()},
+                        {"scene_fingerprint", file_fingerprint(o.scene)},
+                        {"scene_name", sc.name},
+                        {"sets", o.sets},
+                        {"kernels", o.kernels},
+                        {"grid", sc.grid},
+                        {"step", step},
+                        {"time", step * cfg.dt},
+                        {"dt", cfg.dt},
+                        {"beta", cfg.beta},
+                        {"rho", cfg.rho},
+                        {"mu", cfg.mu},
+                        {"kernel", kernel_name(cfg.kernel)},
+                        {"newton_tol", cfg.newton_tol},
+                        {"newton_max_iter", cfg.newton_max_iter},
+                        {"newton_fixed_point", cfg.newton_fixed_point}};
+    if (sc.kind == "torus") h["volumes_initial"] = {{"outer", first.vout}, {"inner", first.vin}};
+    return h;
+  }
+  // DIR/checkpoint_<step>.ck, atomically; the last two are kept.
+  std::string checkpoint(int step, const state& st) {
+    char name[40];
+    std::snprintf(name, sizeof name, "checkpoint_%08d.ck", step);
+    write_checkpoint<T>(out / name, header(step), st);
+    checkpoints.push_back((out / name).string());
+    std::vector<fs::path> all;
+    for (const auto& e : fs::directory_iterator(out))
+      if (e.path().extension() == ".ck" &&
+          e.path().filename().string().rfind("checkpoint_", 0) == 0)
+        all.push_back(e.path());
+    std::sort(all.begin(), all.end());
+    for (size_t i = 0; i + 2 < all.size(); ++i) fs::remove(all[i]);
+    return (out / name).string();
+  }
+
+  void frame(int n) {
+    const fs::path fdir = out / "frames";
+    const bool planes =
+        o.planes_every > 0 &&
+        (n == 0 || (n >= o.planes_start && (n - o.planes_start) % o.planes_every == 0));
+    const bool vtk_due = o.frames_every > 0 && n % o.frames_every == 0;
+    if (planes || vtk_due) fs::create_directories(fdir);
+    if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);
+    if (vtk_due) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
+  }
+
+  // Step n; false (status, message, failed set) when it blew up.
+  bool advance(int n, int last_step) {
+    s.save_state(good);
     const auto t0 = std::chrono::steady_clock::now();
     const int its = s.step();
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     if (its < 0) {
-      status = "unstable", failed = n;
       message = "Newton did not converge for the fiber forces at step " + std::to_string(n);
-      break;
+      return false;
     }
-    const diag_row row = record(n, its, n % o.diag_every == 0 || n == steps);
+    const diag_row row = record(n, its, n % o.diag_every == 0 || n == last_step);
     if (!std::isfinite(row.ke) || !std::isfinite(row.cfl) || row.cfl > 1) {
-      status = "unstable";
       message = (std::isfinite(row.ke) ? "CFL number " + std::to_string(row.cfl) + " > 1"
                                        : std::string("non-finite velocity")) +
                 " at step " + std::to_string(n);
-      if (n % o.diag_every != 0 && n != steps) write_row(csv, row);  // the failed step's row
-      failed = n;
-      break;
+      if (n % o.diag_every != 0 && n != last_step) write_row(csv, row);  // the failed step's row
+      return false;
     }
     its_max = std::max(its_max, its), done = n;
-    if (frame_due(n)) write_frame(fdir, n, n * cfg.dt, s, frames);
     if (!std::isnan(row.div)) last = row;  // the last full row: volume changes are taken to it
-    bar.update(n);
+    return true;
   }
-  bar.finish();
-  csv.flush();
-  if (o.planes_every > 0) std::ofstream(fdir / "index.json") << frames.dump(1) << "\n";
 
-  nlohmann::json j;
-  j["scene"] = sc.name, j["kind"] = sc.kind, j["grid"] = sc.grid, j["steps"] = steps;
-  j["steps_completed"] = done, j["dt"] = cfg.dt, j["beta"] = cfg.beta, j["t_end"] = done * cfg.dt;
-  j["rho"] = sc.rho, j["mu"] = sc.mu, j["kernel"] = kernel_name(sc.kernel);
-  j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
-  j["precision"] = sizeof(T) == 8 ? "double" : "float";
-  int fibers = 0, points = 0;
-  for (const auto& gi : init) fibers += gi.nf, points += gi.nf * gi.np;
-  j["fibers"] = fibers, j["fiber_points"] = points;
-  j["status"] = status;
-  if (!message.empty()) j["message"] = message;
-  if (failed) j["failed_step"] = failed;
-  j["volume_change"] = nlohmann::json::object();
-  if (sc.kind == "torus") {
-    j["volume_change"] = {{"outer", rel_change(first.vout, last.vout)},
-                          {"inner", rel_change(first.vin, last.vin)},
-                          {"between", rel_change(first.vout - first.vin, last.vout - last.vin)}};
-    j["volumes_initial"] = {
-        {"outer", first.vout}, {"inner", first.vin}, {"between", first.vout - first.vin}};
-    j["stiffness"] = sc.torus.stiffness, j["rest_length"] = sc.torus.rest_length;
-  }
-  double ke, umax;
-  s.energy(ke, umax);
-  j["max_divergence"] = umax > 0 ? s.max_divergence() * s.h() / umax : 0.0;
-  j["kinetic_energy"] = ke;
-  j["newton_iterations_max"] = its_max;
-  const auto period = sc.kind == "torus" ? estimate_period(ts, bumps) : std::nullopt;
-  j["period"] = period ? nlohmann::json(*period) : nlohmann::json(nullptr);
-  j["state_checksum"] = state_checksum(s);
-  j["seconds_per_step"] = {
-      {"median", median(times)},
-      {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};
-  j["peak_rss_mb"] = peak_rss_mb();
-  nlohmann::json phases;
-  for (int p = 0; p < ph_count; ++p) phases[phase_name(p)] = done ? s.phase_seconds[p] / done : 0.0;
-  j["phase_seconds_per_step"] = phases;
-  std::ofstream(out / "summary.json") << j.dump(2) << "\n";
-  if (status != "ok") {
+  int run(const resume_point* rp) {
+    if (rp)
+      resume(*rp);
+    else
+      first = last = record(0, 0, true), frame(0);
+    const int end = o.steps >= 0 ? n0 + o.steps : sc.steps;
+    if (end <= n0)
+      throw input_error("the checkpoint is at step " + std::to_string(n0) +
+                        ", the scene stops at " + std::to_string(sc.steps) +
+                        ": give --steps N to run N more");
+    steps = end;
+    progress bar(end - n0, cfg.dt, o.quiet, n0);
+    for (int n = n0 + 1; n <= end; ++n) {
+      if (!advance(n, end)) {
+        status = "unstable", failed = n;
+        message += "; the last good state (step " + std::to_string(n - 1) + ") is in " +
+                   checkpoint(n - 1, good);
+        break;
+      }
+      frame(n);
+      if (o.checkpoint_every > 0 && n % o.checkpoint_every == 0)
+        s.save_state(good), checkpoint(n, good);
+      bar.update(n - n0);
+    }
+    bar.finish();
+    csv.flush();
+    if (o.planes_every > 0) std::ofstream(out / "frames" / "index.json") << frames.dump(1) << "\n";
+    if (o.frames_every > 0) finish_pvd(out / "frames", vtk);
+    if (o.save_velocity) write_velocity(out / "velocity.npy", s);
+    std::ofstream(out / "summary.json") << summary(rp).dump(2) << "\n";
+    if (status == "ok") return exit_ok;
     std::cerr << "fiberflow: unstable: " << message << " (diagnostics so far in " << out.string()
               << ")\n";
     return exit_unstable;
   }
-  return exit_ok;
-}
+
+  nlohmann::json summary(const resume_point* rp) {
+    nlohmann::json j;
+    j["scene"] = sc.name, j["kind"] = sc.kind, j["grid"] = sc.grid, j["steps"] = steps;
+    j["steps_completed"] = done, j["dt"] = cfg.dt, j["beta"] = cfg.beta, j["t_end"] = done * cfg.dt;
+    j["rho"] = sc.rho, j["mu"] = sc.mu, j["kernel"] = kernel_name(sc.kernel);
+    j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
+    j["precision"] = sizeof(T) == 8 ? "double" : "float";
+    int fibers = 0, points = 0;
+    for (const auto& gi : init) fibers += gi.nf, points += gi.nf * gi.np;
+    j["fibers"] = fibers, j["fiber_points"] = points;
+    j["status"] = status;
+    if (!message.empty()) j["message"] = message;
+    if (failed) j["failed_step"] = failed;
+    if (rp) j["restarted_from"] = o.restart, j["first_step"] = n0;
+    if (!checkpoints.empty()) j["checkpoints"] = checkpoints;
+    j["volume_change"] = nlohmann::json::object();
+    if (sc.kind == "torus") {
+      j["volume_change"] = {{"outer", rel_change(first.vout, last.vout)},
+                            {"inner", rel_change(first.vin, last.vin)},
+                            {"between", rel_change(first.vout - first.vin, last.vout - last.vin)}};
+      j["volumes_initial"] = {
+          {"outer", first.vout}, {"inner", first.vin}, {"between", first.vout - first.vin}};
+      j["stiffness"] = sc.torus.stiffness, j["rest_length"] = sc.torus.rest_length;
+    }
+    double ke, umax;
+    s.energy(ke, umax);
+    j["max_divergence"] = umax > 0 ? s.max_divergence() * s.h() / umax : 0.0;
+    j["kinetic_energy"] = ke;
+    j["newton_iterations_max"] = its_max;
+    const auto period = sc.kind == "torus" ? estimate_period(ts, bumps) : std::nullopt;
+    j["period"] = period ? nlohmann::json(*period) : nlohmann::json(nullptr);
+    j["state_checksum"] = state_checksum(s);
+    j["seconds_per_step"] = {
+        {"median", median(times)},
+        {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};
+    if (!o.chosen.empty()) j["tolerance_choice"] = o.chosen;
+    j["wall_seconds"] = std::accumulate(times.begin(), times.end(), 0.0);
+    j["peak_rss_mb"] = peak_rss_mb();
+    nlohmann::json phases;
+    const int ran = done - n0;
+    for (int p = 0; p < ph_count; ++p) phases[phase_name(p)] = ran ? s.phase_seconds[p] / ran : 0.0;
+    j["phase_seconds_per_step"] = phases;
+    return j;
+  }
+};
 
 }  // namespace
 
-int run_command(const run_options& o) {
+int run_command(const run_options& given) {
+  run_options o = given;
   fs::path out = o.out;
   try {
+    if (o.scene.empty() && o.restart.empty())
+      throw input_error("a scene file (or --restart CHECKPOINT) is needed");
+    resume_point rp;
+    if (!o.restart.empty()) rp = open_restart(o);
+    if (o.tolerance != 0)
+      if (const int rc = apply_tolerance(o)) return rc;
     if (o.precision != "double" && o.precision != "float")
       throw input_error("--precision must be double or float, got '" + o.precision + "'");
     if (o.kernels != "simd" && o.kernels != "ref")
       throw input_error("--kernels must be simd or ref, got '" + o.kernels + "'");
     if (o.diag_every < 1) throw input_error("--diag-every must be >= 1");
-    if (o.planes_every < 0 || o.planes_start < 0)
-      throw input_error("--planes and --planes-start must be >= 0");
+    if (o.planes_every < 0 || o.planes_start < 0 || o.frames_every < 0 || o.checkpoint_every < 0)
+      throw input_error("--planes, --planes-start, --frames and --checkpoint-every must be >= 0");
     if (o.steps == 0 || o.steps < -1) throw input_error("--steps must be >= 1");
     if (o.threads < 0) throw input_error("--threads must be >= 1");
     scene sc = load_scene(o.scene, o.sets);
@@ -252,8 +270,9 @@ int run_command(const run_options& o) {
     check_memory(sc, o.precision == "float" ? 4 : 8, init);
     if (o.threads > 0) omp_set_num_threads(o.threads);
     fs::create_directories(out);
-    return o.precision == "float" ? run_typed<float>(sc, o, out, init)
-                                  : run_typed<double>(sc, o, out, init);
+    const resume_point* from = o.restart.empty() ? nullptr : &rp;
+    if (o.precision == "float") return runner<float>(sc, o, out, init).run(from);
+    return runner<double>(sc, o, out, init).run(from);
   } catch (const input_error& e) {
     std::cerr << "fiberflow: error: " << e.what() << "\n";
     if (!out.empty()) {

@@ -25,6 +25,13 @@ struct run_options {
   bool quiet = false;            // no progress line
   int planes_every = 0;          // frames (solver/frames.hpp) every K steps; 0: none
   int planes_start = 0;          // the first frame's step (step 0's is always written too)
+  bool save_velocity = false;    // DIR/velocity.npy at the end (solver/frames.hpp)
+  double tolerance = 0;          // > 0: pick the configuration from the tradeoff data
+  std::string tradeoff_dir;      // default out/<scene name>-tradeoff
+  int frames_every = 0;          // VTK frames (solver/vtk.hpp) every K steps; 0: none
+  int checkpoint_every = 0;      // a checkpoint every K steps (the last two kept); 0: none
+  std::string restart;           // continue from this checkpoint
+  std::string chosen;            // set by --tolerance: the configuration run, and why
 };
 
 int run_command(const run_options& o);

@@ -21,7 +21,9 @@ struct key_info {
 
 const key_info schema[] = {
     {"name", ktype::string, "scene name (default: the file's stem); output goes to out/<name>"},
-    {"scene", ktype::string, "\"torus\" (the paper's test problem) or \"fibers\" (CSV files)"},
+    {"scene", ktype::string,
+     "\"torus\" (the paper's test problem) or \"fibers\" (CSV files); default fibers when "
+     "there are [[fibers]] tables, else torus"},
     {"grid", ktype::integer, "lattice points per axis N (even, >= 8); h = 1/N"},
     {"steps", ktype::integer, "time steps to run (>= 1)"},
     {"dt", ktype::real, "time step (> 0); default the paper's 2^-12 (64/N)^2"},
@@ -62,19 +64,23 @@ const key_info* find_key(const std::string& p) {
   return nullptr;
 }
 
+// Edits (insert, delete, substitute, swap two neighbours) from a to b: "gird" is 1 from "grid".
 std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
-      diag = up;
+  const std::size_t m = b.size() + 1;
+  std::vector<std::size_t> d((a.size() + 1) * m);
+  for (std::size_t i = 0; i <= a.size(); ++i)
+    for (std::size_t j = 0; j <= b.size(); ++j) {
+      std::size_t& v = d[i * m + j];
+      if (i == 0 || j == 0) {
+        v = i + j;
+        continue;
+      }
+      v = std::min({d[(i - 1) * m + j] + 1, d[i * m + j - 1] + 1,
+                    d[(i - 1) * m + j - 1] + (a[i - 1] != b[j - 1])});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        v = std::min(v, d[(i - 2) * m + j - 2] + 1);
     }
-  }
-  return row[b.size()];
+  return d.back();
 }
 
 std::string display(std::string p) {  // fibers[].file -> fibers.file for messages
@@ -263,10 +269,9 @@ void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& 
 }
 
 void read_top(const toml::table& t, scene& sc) {
-  sc.kind = get_or<std::string>(t, "scene", "");
+  sc.kind = get_or<std::string>(t, "scene", t.contains("fibers") ? "fibers" : "torus");
   require(sc.kind == "torus" || sc.kind == "fibers",
-          sc.kind.empty() ? "missing key 'scene' (\"torus\" or \"fibers\")"
-                          : "unknown scene '" + sc.kind + "' (torus, fibers)");
+          "unknown scene '" + sc.kind + "' (torus, fibers)");
   sc.grid = get_int(t, "grid", sc.grid, -1000000000, 1000000000);
   require(sc.grid >= 8 && sc.grid % 2 == 0,
           "grid must be even and >= 8, got " + std::to_string(sc.grid));

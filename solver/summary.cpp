@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 namespace ff {
 
@@ -96,7 +97,13 @@ std::string checksum::hex() const {
   return buf;
 }
 
+// VmHWM of this process's own address space: unlike getrusage's ru_maxrss it does not carry
+// over, through exec, the parent's resident size (a process spawned by a large one).
 double peak_rss_mb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // kB
   rusage r{};
   getrusage(RUSAGE_SELF, &r);
   return r.ru_maxrss / 1024.0;

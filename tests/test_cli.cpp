@@ -7,31 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "tests/cli_util.hpp"
+
 namespace {
 namespace fs = std::filesystem;
-
-struct result {
-  int status;
-  std::string err;
-};
-
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "ff_test_cli" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-result run(const std::string& args, const fs::path& dir, const std::string& sub = "run") {
-  const std::string cmd = std::string(FF_BINARY) + " " + sub + " " + args + " >" +
-                          (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
-  const int rc = std::system(cmd.c_str());
-  std::stringstream ss;
-  ss << std::ifstream(dir / "stderr").rdbuf();
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
-}
-
-void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
 
 const char* fibers_scene =
     "scene = \"fibers\"\ngrid = 16\nsteps = 2\n[[fibers]]\nfile = \"ring.csv\"\n"

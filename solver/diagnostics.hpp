@@ -1,0 +1,76 @@
+// What `run` measures of a state: the diagnostics row (energy, divergence, the torus chambers'
+// volumes and bump), and the state checksum that restart and thread-count tests compare.
+#pragma once
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "solver/ib.hpp"
+#include "solver/scene.hpp"
+#include "solver/setup.hpp"
+#include "solver/summary.hpp"
+
+namespace ff {
+
+struct diag_row {
+  int step;
+  double t, ke, div, vout, vin, cfl, bump;
+  int its;
+};
+
+// The torus layers' volumes and the bump amplitude, from a solver's group positions.
+template <class T>
+struct torus_probe {
+  const scene& sc;
+  const std::vector<group_init>& init;
+  std::vector<double> x, y, z;
+  void load(const fiber_group<T>& fg) {  // positions in double (no allocation after the first)
+    x.assign(fg.X.x.begin(), fg.X.x.end()), y.assign(fg.X.y.begin(), fg.X.y.end());
+    z.assign(fg.X.z.begin(), fg.X.z.end());
+  }
+  // The bump every step (the period needs its whole series); the volumes on full rows only.
+  void measure(ib_solver<T>& s, diag_row& r, bool full) {
+    r.vout = r.vin = r.bump = NAN;
+    if (sc.kind != "torus") return;
+    const auto& groups = s.fibers();
+    const int ld0 = groups[0].X.ld, ld1 = groups[1].X.ld;
+    load(groups[0]);
+    r.bump = bump_amplitude(sc.torus, init[0], x.data(), y.data(), z.data(), ld0);
+    if (!full) return;
+    r.vout = layer_volume(init[0], x.data(), y.data(), z.data(), ld0);
+    load(groups[1]);
+    r.vin = layer_volume(init[1], x.data(), y.data(), z.data(), ld1);
+  }
+};
+
+void write_row(std::ofstream& f, const diag_row& r) {
+  auto num = [&](double v) {
+    if (std::isnan(v))
+      f << ",";
+    else
+      f << "," << v;
+  };
+  f << r.step;
+  num(r.t), num(r.ke), num(r.div), num(r.vout), num(r.vin), num(r.vout - r.vin);
+  f << "," << r.its;
+  num(r.cfl), num(r.bump);
+  f << "\n";
+}
+
+double rel_change(double a, double b) { return (b - a) / a; }
+
+template <class T>
+std::string state_checksum(ib_solver<T>& s) {
+  checksum c;
+  const grid_shape& g = s.shape();
+  for (int comp = 0; comp < 3; ++comp)
+    for (int k = 0; k < g.n; ++k)
+      for (int j = 0; j < g.n; ++j) c.add(s.u[comp] + g.at(0, j, k), sizeof(T) * g.n);
+  for (const auto& fg : s.fibers())
+    for (const auto* a : {&fg.X.x, &fg.X.y, &fg.X.z})
+      for (int k = 0; k < fg.X.np; ++k) c.add(a->data() + size_t(k) * fg.X.ld, sizeof(T) * fg.X.nf);
+  return c.hex();
+}
+
+}  // namespace ff

@@ -1,0 +1,282 @@
+// `fiberflow tradeoff`: each configuration to the comparison time in a child process, its
+// velocity against a finer reference, its cost; the Pareto front of error against seconds.
+#include "solver/tradeoff.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "solver/frames.hpp"
+#include "solver/run.hpp"
+#include "solver/trial.hpp"
+
+namespace ff {
+namespace {
+namespace fs = std::filesystem;
+
+const double comparison_time = 44.0 / 4096;  // the paper's: 44 steps at 64^3
+
+struct config {
+  int grid;
+  std::string precision, scaling, kernel;  // scaling: "h^2" (the paper's) or "h"
+  double beta_over_dt;                     // 1: the paper's beta = dt
+  // The scaling's dt (2^-12 at 64^3), shortened where needed to reach the time in whole steps.
+  int steps() const {
+    const double r = 64.0 / grid, base = scaling == "h^2" ? r * r / 4096 : r / 4096;
+    return int(std::ceil(comparison_time / base - 1e-9));
+  }
+  double dt() const { return comparison_time / steps(); }
+  std::vector<std::string> args(const study_options& o) const {
+    std::vector<std::string> a = {o.scene,
+                                  "--precision",
+                                  precision,
+                                  "--steps",
+                                  std::to_string(steps()),
+                                  "--threads",
+                                  std::to_string(o.threads),
+                                  "--save-velocity"};
+    for (const std::string& s : o.sets) a.insert(a.end(), {"--set", s});
+    for (const std::string& s : {"grid=" + std::to_string(grid), "dt=" + exact(dt()),
+                                 "beta=" + exact(beta_over_dt * dt()), "kernel=" + kernel})
+      a.insert(a.end(), {"--set", s});
+    return a;
+  }
+  std::string id() const {
+    return std::to_string(grid) + "_" + precision + "_dt" + (scaling == "h" ? "h" : "h2") + "_" +
+           kernel + "_beta" + exact(beta_over_dt);
+  }
+};
+
+std::vector<config> configurations(bool quick) {
+  const std::vector<int> grids =
+      quick ? std::vector<int>{16, 32} : std::vector<int>{32, 48, 64, 96, 128};
+  std::vector<config> c;
+  for (int n : grids)
+    for (const char* p : {"double", "float"})
+      for (const char* s : {"h^2", "h"})
+        for (const char* k : {"cosine", "peskin4"})
+          if (n != 64 || s[1] == '^') c.push_back({n, p, s, k, 1.0});  // at 64^3 h = h^2's dt
+  const std::vector<int> beta_grids = quick ? grids : std::vector<int>{32, 64, 128};
+  for (int n : beta_grids)
+    for (double b : {4.0, 16.0}) c.push_back({n, "double", "h^2", "cosine", b});
+  return c;
+}
+
+struct field {
+  int n = 0;
+  std::vector<double> u;  // [c][z][y][x]
+  double at(int c, int i, int j, int k) const {
+    const auto w = [&](int v) { return ((v % n) + n) % n; };
+    return u[((size_t(c) * n + w(k)) * n + w(j)) * n + w(i)];
+  }
+  // Trilinear (periodic) at (x, y, z); exact at the lattice's own nodes.
+  double sample(int c, double x, double y, double z) const {
+    const double X[3] = {x * n, y * n, z * n};
+    int I[3];
+    double f[3];
+    for (int a = 0; a < 3; ++a) {
+      I[a] = int(std::floor(X[a] + 1e-9));
+      f[a] = std::max(0.0, X[a] - I[a]);
+    }
+    double v = 0;
+    for (int d = 0; d < 8; ++d) {
+      const int b[3] = {d & 1, (d >> 1) & 1, d >> 2};
+      double wt = 1;
+      for (int a = 0; a < 3; ++a) wt *= b[a] ? f[a] : 1 - f[a];
+      if (wt != 0) v += wt * at(c, I[0] + b[0], I[1] + b[1], I[2] + b[2]);
+    }
+    return v;
+  }
+};
+
+field load_velocity(const fs::path& file) {
+  field f;
+  std::vector<int> shape;
+  f.u = read_npy(file, shape);
+  if (shape.size() != 4 || shape[0] != 3 || shape[1] != shape[2] || shape[2] != shape[3])
+    throw std::runtime_error(file.string() + ": not a velocity field");
+  f.n = shape[1];
+  return f;
+}
+
+// |u - u_ref| / |u_ref| on u's nodes, in L2 (h^3 weights cancel) and Max.
+std::pair<double, double> relative_error(const field& u, const field& ref) {
+  const int n = u.n;
+  double d2 = 0, r2 = 0, dm = 0, rm = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        double e = 0, g = 0;
+        for (int c = 0; c < 3; ++c) {
+          const double r = ref.sample(c, double(i) / n, double(j) / n, double(k) / n);
+          e += (u.at(c, i, j, k) - r) * (u.at(c, i, j, k) - r), g += r * r;
+        }
+        d2 += e, r2 += g, dm = std::max(dm, std::sqrt(e)), rm = std::max(rm, std::sqrt(g));
+      }
+  return {std::sqrt(d2 / r2), dm / rm};
+}
+
+// A run is on the Pareto front when no run costs less and errs less or as little.
+void mark_pareto(nlohmann::json& runs) {
+  for (auto& r : runs) {
+    bool front = r["status"] == "ok";
+    for (const auto& q : runs)
+      if (front && &q != &r && q["status"] == "ok" && q["seconds"] <= r["seconds"] &&
+          q["error_L2"] <= r["error_L2"] &&
+          (q["seconds"] < r["seconds"] || q["error_L2"] < r["error_L2"]))
+        front = false;
+    r["pareto"] = front;
+  }
+}
+
+nlohmann::json run_config(const config& c, const study_options& o, const fs::path& out,
+                          const field& ref) {
+  const trial_result t = run_trial(c.args(o), out / "runs" / c.id());
+  nlohmann::json r = {{"grid", c.grid},
+                      {"precision", c.precision},
+                      {"dt", c.dt()},
+                      {"dt_scaling", c.scaling},
+                      {"steps", c.steps()},
+                      {"kernel", c.kernel},
+                      {"beta", c.beta_over_dt * c.dt()},
+                      {"beta_over_dt", c.beta_over_dt},
+                      {"status", trial_status(t)},
+                      {"peak_rss_mb", t.peak_rss_mb}};
+  // The median step times the steps: one slow step of a busy machine does not count.
+  r["seconds"] =
+      t.summary.is_object() ? t.summary["seconds_per_step"].value("median", 0.0) * c.steps() : 0.0;
+  r["error_L2"] = r["error_max"] = nullptr;
+  if (t.summary.is_object() && t.summary.contains("failed_step"))
+    r["failed_step"] = t.summary["failed_step"];
+  const fs::path v = out / "runs" / c.id() / "velocity.npy";
+  if (t.exit_status == 0 && fs::exists(v)) {
+    const auto [l2, mx] = relative_error(load_velocity(v), ref);
+    r["error_L2"] = l2, r["error_max"] = mx;
+    fs::remove(v);
+  }
+  return r;
+}
+
+void write_md(const nlohmann::json& runs, const nlohmann::json& ref, const fs::path& file) {
+  std::ofstream md(file);
+  md << "# Speed against accuracy\n\nEvery run to t = " << comparison_time
+     << " (the paper's comparison time). Error: |u - u_ref| / |u_ref| on the run's nodes (L2 "
+        "and Max), u_ref trilinear from the reference (exact at shared nodes). Reference: "
+     << ref["grid"].get<int>() << "^3, double, cosine kernel, dt " << ref["dt"].get<double>()
+     << ", beta = dt (" << ref["seconds"].get<double>() << " s).\n\n"
+     << "| grid | precision | dt (scaling) | kernel | beta/dt | seconds | peak RSS MB | error L2 "
+        "| error Max | status | Pareto |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : runs) {
+    md << "| " << r["grid"] << " | " << r["precision"].get<std::string>() << " | "
+       << r["dt"].get<double>() << " (" << r["dt_scaling"].get<std::string>() << ") | "
+       << r["kernel"].get<std::string>() << " | " << r["beta_over_dt"] << " | "
+       << r["seconds"].get<double>() << " | " << r["peak_rss_mb"].get<double>() << " | "
+       << (r["error_L2"].is_null() ? std::string("-")
+                                   : exact(r["error_L2"].get<double>()).substr(0, 6))
+       << " | "
+       << (r["error_max"].is_null() ? std::string("-")
+                                    : exact(r["error_max"].get<double>()).substr(0, 6))
+       << " | " << r["status"].get<std::string>() << " | " << (r["pareto"] ? "yes" : "") << " |\n";
+  }
+}
+
+}  // namespace
+
+std::string default_tradeoff_dir(const std::string& scene, const std::vector<std::string>& sets) {
+  return (fs::path("out") / (load_scene(scene, sets).name + "-tradeoff")).string();
+}
+
+int tradeoff_command(const study_options& o) {
+  return exit_status_of([&] {
+    if (o.threads < 1) throw input_error("--threads must be >= 1");
+    const fs::path out =
+        o.out.empty() ? fs::path(default_tradeoff_dir(o.scene, o.sets)) : fs::path(o.out);
+    load_scene(o.scene, o.sets);  // bad input stops here, before any run
+    fs::create_directories(out);
+    const config rc{o.quick ? 64 : 256, "double", "h^2", "cosine", 1.0};
+    std::cerr << "tradeoff: reference " << rc.id() << " (" << rc.steps() << " steps)\n";
+    const trial_result t = run_trial(rc.args(o), out / "reference");
+    if (t.exit_status != 0)
+      throw std::runtime_error("the reference run failed: " + trial_status(t) + " (see " +
+                               (out / "reference" / "run.log").string() + ")");
+    const field ref = load_velocity(out / "reference" / "velocity.npy");
+    const nlohmann::json rj = {{"grid", rc.grid},
+                               {"dt", rc.dt()},
+                               {"steps", rc.steps()},
+                               {"seconds", t.summary.value("wall_seconds", 0.0)},
+                               {"peak_rss_mb", t.peak_rss_mb},
+                               {"time", comparison_time}};
+    nlohmann::json runs = nlohmann::json::array();
+    for (const config& c : configurations(o.quick)) {
+      runs.push_back(run_config(c, o, out, ref));
+      std::cerr << "tradeoff: " << c.id() << ": " << runs.back()["status"].get<std::string>()
+                << ", " << runs.back()["seconds"].get<double>() << " s\n";
+    }
+    mark_pareto(runs);
+    std::ofstream(out / "tradeoff.json") << runs.dump(1) << "\n";
+    std::ofstream(out / "reference.json") << rj.dump(1) << "\n";
+    write_md(runs, rj, out / "tradeoff.md");
+    draw_with("plot_tradeoff.py", out);
+    std::cout << "tradeoff: " << runs.size() << " configurations in " << (out / "tradeoff.json")
+              << "\n";
+    return int(exit_ok);
+  });
+}
+
+nlohmann::json pick_configuration(const nlohmann::json& runs, double tol, std::string& why) {
+  const nlohmann::json* best = nullptr;
+  int below = 0;
+  double closest = INFINITY;
+  for (const auto& r : runs) {
+    if (r.value("status", "") != "ok" || !r["error_L2"].is_number()) continue;
+    closest = std::min(closest, r["error_L2"].get<double>());
+    if (r["error_L2"].get<double>() > tol) continue;
+    ++below;
+    if (!best || r["seconds"].get<double>() < (*best)["seconds"].get<double>()) best = &r;
+  }
+  if (!best)
+    throw input_error("no configuration of the tradeoff data reaches error " + exact(tol) +
+                      " (the smallest is " + exact(closest) + ")");
+  const auto& b = *best;
+  why = "grid " + std::to_string(b["grid"].get<int>()) + ", " + b["precision"].get<std::string>() +
+        ", dt " + exact(b["dt"].get<double>()) + " (proportional to " +
+        b["dt_scaling"].get<std::string>() + "), " + b["kernel"].get<std::string>() +
+        " kernel, beta = " + exact(b["beta_over_dt"].get<double>()) + " dt: error_L2 " +
+        exact(b["error_L2"].get<double>()).substr(0, 6) + " in " +
+        exact(b["seconds"].get<double>()).substr(0, 6) + " s, the cheapest of " +
+        std::to_string(below) + " configurations within " + exact(tol) + " (of " +
+        std::to_string(runs.size()) + ")";
+  return b;
+}
+
+// --tolerance E: the cheapest configuration of the tradeoff data within E, as overrides.
+// Runs the tradeoff first when its data are absent; returns its exit status if it fails.
+int apply_tolerance(run_options& o) {
+  if (!(o.tolerance > 0)) throw input_error("--tolerance must be > 0");
+  const fs::path dir =
+      o.tradeoff_dir.empty() ? default_tradeoff_dir(o.scene, o.sets) : o.tradeoff_dir;
+  if (!fs::exists(dir / "tradeoff.json")) {
+    std::cerr << "fiberflow: no tradeoff data in " << dir
+              << ": running `fiberflow tradeoff` first\n";
+    study_options so{o.scene, o.sets, dir.string(), false, o.threads > 0 ? o.threads : 2};
+    if (const int rc = tradeoff_command(so)) return rc;
+  }
+  const nlohmann::json runs =
+      nlohmann::json::parse(std::ifstream(dir / "tradeoff.json"), nullptr, false);
+  if (!runs.is_array())
+    throw input_error((dir / "tradeoff.json").string() + " is not a list of runs");
+  std::string why;
+  const nlohmann::json c = pick_configuration(runs, o.tolerance, why);
+  o.chosen = "tolerance " + exact(o.tolerance) + ": " + why;
+  std::cout << "fiberflow: " << o.chosen << "\n";
+  for (const std::string& s :
+       {"grid=" + std::to_string(c["grid"].get<int>()), "dt=" + exact(c["dt"].get<double>()),
+        "beta=" + exact(c["beta"].get<double>()), "kernel=" + c["kernel"].get<std::string>()})
+    o.sets.push_back(s);
+  o.precision = c["precision"].get<std::string>();
+  return 0;
+}
+
+}  // namespace ff

@@ -1,0 +1,41 @@
+// The VTK XML envelope: appended raw data with UInt64 headers, and the .pvd collection.
+#include "solver/vtk.hpp"
+
+#include <cstdint>
+#include <fstream>
+#include <stdexcept>
+
+namespace ff {
+
+std::size_t vtk_appended::add(const void* p, std::size_t bytes) {
+  const std::size_t off = data.size();
+  const std::uint64_t n = bytes;
+  data.append(reinterpret_cast<const char*>(&n), sizeof n);
+  data.append(static_cast<const char*>(p), bytes);
+  return off;
+}
+
+void write_vtk_file(const std::filesystem::path& file, const std::string& type,
+                    const std::string& body, const vtk_appended& a) {
+  std::ofstream o(file, std::ios::binary | std::ios::trunc);
+  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"" << type
+    << "\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+    << body << "<AppendedData encoding=\"raw\">\n_";
+  o.write(a.data.data(), std::streamsize(a.data.size()));
+  o << "\n</AppendedData>\n</VTKFile>\n";
+  if (!o) throw std::runtime_error("cannot write " + file.string());
+}
+
+void finish_pvd(const std::filesystem::path& dir, const nlohmann::json& index) {
+  std::ofstream o(dir / "frames.pvd", std::ios::trunc);
+  o.precision(17);
+  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" "
+       "byte_order=\"LittleEndian\">\n<Collection>\n";
+  for (const auto& f : index)
+    for (const char* k : {"vti", "vtp"})
+      o << "<DataSet timestep=\"" << f["t"].get<double>() << "\" part=\"" << (k[2] == 'i' ? 0 : 1)
+        << "\" file=\"" << f[k].get<std::string>() << "\"/>\n";
+  o << "</Collection>\n</VTKFile>\n";
+}
+
+}  // namespace ff

@@ -1,0 +1,37 @@
+// Running the fiberflow binary from the tests: a scratch directory, the status and stderr.
+#pragma once
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct result {
+  int status;
+  std::string err;
+};
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / "ff_test_cli" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+result run(const std::string& args, const fs::path& dir, const std::string& sub = "run") {
+  const std::string cmd = "timeout 300 " + std::string(FF_BINARY) + " " + sub + " " + args + " >" +
+                          (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
+  const int rc = std::system(cmd.c_str());
+  std::stringstream ss;
+  ss << std::ifstream(dir / "stderr").rdbuf();
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+}  // namespace

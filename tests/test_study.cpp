@@ -1,0 +1,110 @@
+// `fiberflow tradeoff`, `stability` and `run --tolerance`: the quick versions' files and keys,
+// the Pareto front checked independently, blow-ups reported as such, the cheapest choice.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "tests/cli_util.hpp"
+
+namespace {
+
+const std::string torus = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
+
+nlohmann::json read_json(const fs::path& f) { return nlohmann::json::parse(std::ifstream(f)); }
+
+TEST(Study, QuickTradeoffHasEveryKeyAndATrueParetoFront) {
+  const fs::path d = scratch("tradeoff");
+  const result r = run(torus + " --quick --out " + (d / "t").string(), d, "tradeoff");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "t" / "tradeoff.png"));
+  const auto runs = read_json(d / "t" / "tradeoff.json");
+  ASSERT_TRUE(runs.is_array());
+  EXPECT_GE(runs.size(), 20u);
+  std::set<std::string> precisions;
+  for (const auto& x : runs) {
+    for (const char* k : {"grid", "precision", "dt", "kernel", "beta", "seconds", "peak_rss_mb",
+                          "error_L2", "error_max", "status", "pareto"})
+      EXPECT_TRUE(x.contains(k)) << k;
+    precisions.insert(x["precision"].get<std::string>());
+    if (x["status"] != "ok") continue;
+    EXPECT_GT(x["peak_rss_mb"].get<double>(), 1.0);
+    EXPECT_TRUE(std::isfinite(x["error_L2"].get<double>()));
+    // Independently: on the front iff no other run is at least as cheap and as accurate, and
+    // strictly better in one.
+    bool dominated = false;
+    for (const auto& y : runs)
+      dominated |= y["status"] == "ok" && &y != &x && y["seconds"] <= x["seconds"] &&
+                   y["error_L2"] <= x["error_L2"] &&
+                   (y["seconds"] < x["seconds"] || y["error_L2"] < x["error_L2"]);
+    EXPECT_EQ(x["pareto"].get<bool>(), !dominated) << x.dump();
+  }
+  EXPECT_EQ(precisions, (std::set<std::string>{"double", "float"}));
+  // The error falls with the grid: 32^3 against the 64^3 reference is better than 16^3.
+  auto err = [&](int n) {
+    for (const auto& x : runs)
+      if (x["grid"] == n && x["precision"] == "double" && x["dt_scaling"] == "h^2" &&
+          x["kernel"] == "cosine" && x["beta_over_dt"] == 1.0)
+        return x["error_L2"].get<double>();
+    return std::nan("");
+  };
+  EXPECT_LT(err(32), 0.5 * err(16));
+}
+
+TEST(Study, QuickStabilityReportsEachBlowUpAsUnstable) {
+  const fs::path d = scratch("stability");
+  const result r = run(torus + " --quick --out " + (d / "s").string(), d, "stability");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "s" / "stability.png"));
+  const auto runs = read_json(d / "s" / "stability.json");
+  int ok = 0, unstable = 0;
+  for (const auto& x : runs) {
+    for (const char* k : {"stiffness", "dt", "beta", "status", "steps_survived"})
+      EXPECT_TRUE(x.contains(k)) << k;
+    if (x["status"] == "ok") {
+      ++ok;
+      EXPECT_EQ(x["steps_survived"], x["steps"]);
+      EXPECT_EQ(x["exit_status"], 0);
+    } else {
+      ++unstable;
+      EXPECT_EQ(x["status"], "unstable") << x.dump();  // never a crash
+      EXPECT_EQ(x["exit_status"], 3);
+      EXPECT_EQ(x["failed_step"].get<int>(), x["steps_survived"].get<int>() + 1);
+      EXPECT_FALSE(x["reason"].get<std::string>().empty());
+    }
+  }
+  EXPECT_GT(ok, 0);
+  EXPECT_GT(unstable, 0);
+}
+
+// A made-up tradeoff table: the choice is the cheapest run within the tolerance, whatever its
+// order in the file, and a tolerance no run meets is refused with status 2.
+TEST(Study, ToleranceRunsTheCheapestConfigurationWithinIt) {
+  const fs::path d = scratch("tolerance");
+  auto row = [](int grid, const char* prec, double err, double sec, const char* status) {
+    return nlohmann::json{{"grid", grid},        {"precision", prec},   {"dt", 1.0 / 1024},
+                          {"dt_scaling", "h^2"}, {"kernel", "peskin4"}, {"beta", 1.0 / 1024},
+                          {"beta_over_dt", 1.0}, {"seconds", sec},      {"peak_rss_mb", 10.0},
+                          {"error_L2", err},     {"error_max", err},    {"status", status}};
+  };
+  const nlohmann::json runs = {row(32, "double", 0.05, 5, "ok"), row(16, "double", 0.5, 1, "ok"),
+                               row(24, "float", 0.1, 3, "ok"),
+                               row(16, "float", 0.08, 2, "unstable"),
+                               row(32, "float", 0.08, 4, "ok")};
+  fs::create_directories(d / "t");
+  std::ofstream(d / "t" / "tradeoff.json") << runs.dump();
+  const std::string base = torus + " --tradeoff " + (d / "t").string() + " --steps 2 --quiet";
+  const result r = run(base + " --tolerance 0.2 --out " + (d / "a").string(), d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s = read_json(d / "a" / "summary.json");
+  EXPECT_EQ(s["grid"], 24);
+  EXPECT_EQ(s["precision"], "float");
+  EXPECT_EQ(s["kernel"], "peskin4");
+  EXPECT_NE(s["tolerance_choice"].get<std::string>().find("cheapest of 3"), std::string::npos)
+      << s["tolerance_choice"];
+  const result bad = run(base + " --tolerance 0.01 --out " + (d / "b").string(), d);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("no configuration"), std::string::npos) << bad.err;
+}
+
+}  // namespace

@@ -1,0 +1,58 @@
+#!/usr/bin/python3
+"""Error against cost from `fiberflow tradeoff`: DIR/tradeoff.json -> DIR/tradeoff.png.
+Log axes; marker by kernel and dt scaling, colour by precision, size by grid; the Pareto front
+(no run both cheaper and more accurate) joined by a line.
+
+usage: tools/plot_tradeoff.py DIR
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    d = sys.argv[1]
+    with open(os.path.join(d, "tradeoff.json")) as f:
+        runs = json.load(f)
+    ok = [r for r in runs if r["status"] == "ok" and r["error_L2"] is not None]
+    fig, ax = plt.subplots(figsize=(8, 6))
+    markers = {("cosine", "h^2"): "o", ("peskin4", "h^2"): "s", ("cosine", "h"): "^",
+               ("peskin4", "h"): "D"}
+    colours = {"double": "tab:blue", "float": "tab:orange"}
+    seen = set()
+    for r in ok:
+        key = (r["kernel"], r["dt_scaling"], r["precision"])
+        label = "%s, dt ~ %s, %s" % key if key not in seen else None
+        seen.add(key)
+        face = colours[r["precision"]] if r["beta_over_dt"] == 1 else "none"
+        ax.scatter(r["seconds"], r["error_L2"], marker=markers[(r["kernel"], r["dt_scaling"])],
+                   s=12 + r["grid"] / 2, facecolors=face, edgecolors=colours[r["precision"]],
+                   label=label)
+        ax.annotate(str(r["grid"]), (r["seconds"], r["error_L2"]), fontsize=6,
+                    xytext=(3, 3), textcoords="offset points")
+    front = sorted((r for r in ok if r.get("pareto")), key=lambda r: r["seconds"])
+    ax.plot([r["seconds"] for r in front], [r["error_L2"] for r in front], "k--", lw=1,
+            label="Pareto front")
+    bad = [r for r in runs if r["status"] != "ok"]
+    ax.set_xscale("log"), ax.set_yscale("log")
+    ax.set_xlabel("wall seconds to the comparison time")
+    ax.set_ylabel("relative L2 error of the velocity against the reference")
+    title = "speed against accuracy: %d runs" % len(runs)
+    if bad:
+        title += " (%d unstable or failed, not drawn)" % len(bad)
+    ax.set_title(title + "\nhollow: beta larger than dt; label: grid", fontsize=10)
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "tradeoff.png"), dpi=100)
+
+
+if __name__ == "__main__":
+    main()
