@@ -173,11 +173,9 @@ void write_md(const nlohmann::json& runs, const nlohmann::json& ref, const fs::p
        << r["dt"].get<double>() << " (" << r["dt_scaling"].get<std::string>() << ") | "
        << r["kernel"].get<std::string>() << " | " << r["beta_over_dt"] << " | "
        << r["seconds"].get<double>() << " | " << r["peak_rss_mb"].get<double>() << " | "
-       << (r["error_L2"].is_null() ? std::string("-")
-                                   : exact(r["error_L2"].get<double>()).substr(0, 6))
+       << (r["error_L2"].is_null() ? std::string("-") : readable(r["error_L2"].get<double>()))
        << " | "
-       << (r["error_max"].is_null() ? std::string("-")
-                                    : exact(r["error_max"].get<double>()).substr(0, 6))
+       << (r["error_max"].is_null() ? std::string("-") : readable(r["error_max"].get<double>()))
        << " | " << r["status"].get<std::string>() << " | " << (r["pareto"] ? "yes" : "") << " |\n";
   }
 }
@@ -237,17 +235,16 @@ nlohmann::json pick_configuration(const nlohmann::json& runs, double tol, std::s
     if (!best || r["seconds"].get<double>() < (*best)["seconds"].get<double>()) best = &r;
   }
   if (!best)
-    throw input_error("no configuration of the tradeoff data reaches error " + exact(tol) +
-                      " (the smallest is " + exact(closest) + ")");
+    throw input_error("no configuration of the tradeoff data reaches error " + readable(tol) +
+                      " (the smallest is " + readable(closest) + ")");
   const auto& b = *best;
   why = "grid " + std::to_string(b["grid"].get<int>()) + ", " + b["precision"].get<std::string>() +
-        ", dt " + exact(b["dt"].get<double>()) + " (proportional to " +
+        ", dt " + readable(b["dt"].get<double>()) + " (proportional to " +
         b["dt_scaling"].get<std::string>() + "), " + b["kernel"].get<std::string>() +
-        " kernel, beta = " + exact(b["beta_over_dt"].get<double>()) + " dt: error_L2 " +
-        exact(b["error_L2"].get<double>()).substr(0, 6) + " in " +
-        exact(b["seconds"].get<double>()).substr(0, 6) + " s, the cheapest of " +
-        std::to_string(below) + " configurations within " + exact(tol) + " (of " +
-        std::to_string(runs.size()) + ")";
+        " kernel, beta = " + readable(b["beta_over_dt"].get<double>()) + " dt: error_L2 " +
+        readable(b["error_L2"].get<double>()) + " in " + readable(b["seconds"].get<double>()) +
+        " s, the cheapest of " + std::to_string(below) + " configurations within " + readable(tol) +
+        " (of " + std::to_string(runs.size()) + ")";
   return b;
 }
 
@@ -269,7 +266,7 @@ int apply_tolerance(run_options& o) {
     throw input_error((dir / "tradeoff.json").string() + " is not a list of runs");
   std::string why;
   const nlohmann::json c = pick_configuration(runs, o.tolerance, why);
-  o.chosen = "tolerance " + exact(o.tolerance) + ": " + why;
+  o.chosen = "tolerance " + readable(o.tolerance) + ": " + why;
   std::cout << "fiberflow: " << o.chosen << "\n";
   for (const std::string& s :
        {"grid=" + std::to_string(c["grid"].get<int>()), "dt=" + exact(c["dt"].get<double>()),

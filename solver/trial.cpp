@@ -65,6 +65,13 @@ std::string exact(double v) {
   return s.str();
 }
 
+std::string readable(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
 bool draw_with(const std::string& script, const std::filesystem::path& dir) {
   const std::string cmd = "/usr/bin/python3 '" FF_SOURCE_DIR "/tools/" + script + "' '" +
                           dir.string() + "' >'" + (dir / (script + ".log")).string() + "' 2>&1";

@@ -29,6 +29,8 @@ namespace ff {
 
 // A number as `--set` takes it, to the last bit.
 std::string exact(double v);
+// A number for a message: 4 significant digits.
+std::string readable(double v);
 
 // Draws `tools/<script> DIR` with the system's Python (Debian's matplotlib); false when it
 // could not (the data are written regardless).

@@ -8,10 +8,9 @@
 namespace ff {
 
 std::size_t vtk_appended::add(const void* p, std::size_t bytes) {
-  const std::size_t off = data.size();
-  const std::uint64_t n = bytes;
-  data.append(reinterpret_cast<const char*>(&n), sizeof n);
-  data.append(static_cast<const char*>(p), bytes);
+  const std::size_t off = end;
+  arrays.push_back({p, bytes});
+  end += sizeof(std::uint64_t) + bytes;
   return off;
 }
 
@@ -21,7 +20,11 @@ void write_vtk_file(const std::filesystem::path& file, const std::string& type,
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"" << type
     << "\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
     << body << "<AppendedData encoding=\"raw\">\n_";
-  o.write(a.data.data(), std::streamsize(a.data.size()));
+  for (const auto& [p, bytes] : a.arrays) {
+    const std::uint64_t n = bytes;
+    o.write(reinterpret_cast<const char*>(&n), sizeof n);
+    o.write(static_cast<const char*>(p), std::streamsize(bytes));
+  }
   o << "\n</AppendedData>\n</VTKFile>\n";
   if (!o) throw std::runtime_error("cannot write " + file.string());
 }

@@ -12,9 +12,11 @@
 
 namespace ff {
 
-// The appended-data writer: arrays are added, then the XML names them by offset.
+// The appended-data block: the arrays (kept where they are, not copied), each to be written
+// with a UInt64 byte count before it; the XML names them by offset.
 struct vtk_appended {
-  std::string data;                                   // the raw block, each array UInt64-prefixed
+  std::vector<std::pair<const void*, std::size_t>> arrays;
+  std::size_t end = 0;                                // the block's size so far
   std::size_t add(const void* p, std::size_t bytes);  // returns the array's offset
 };
 
