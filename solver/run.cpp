@@ -281,6 +281,9 @@ int run_command(const run_options& given) {
       std::ofstream(out / "error.txt") << e.what() << "\n";
     }
     return exit_bad_input;
+  } catch (const std::runtime_error& e) {  // a blow-up before the first step (the relaxation)
+    std::cerr << "fiberflow: unstable: " << e.what() << "\n";
+    return exit_unstable;
   }
 }
 

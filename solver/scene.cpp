@@ -51,6 +51,9 @@ const key_info schema[] = {
     {"torus.rest_length", ktype::real, "slack law: rest stretch t0 (0 <= t0 < 2), default 0.93"},
     {"torus.layer_gap", ktype::real, "distance between the layers in h, default 0.5"},
     {"torus.spacing", ktype::real, "fiber and point spacing in h, default 0.5"},
+    {"torus.relax_time", ktype::real,
+     "> 0: first relax the unperturbed torus this long (fluid then set to rest), then add the "
+     "bump to the relaxed shape; default 0 (the bump on the approximate equilibrium)"},
     {"fibers[].file", ktype::string, "CSV with header fiber,x,y,z (path relative to the scene)"},
     {"fibers[].law", ktype::string, "\"linear\", \"quadratic\" or \"slack\""},
     {"fibers[].stiffness", ktype::real, "k of the law (> 0)"},
@@ -231,6 +234,8 @@ void read_torus(const toml::table& t, torus_spec& s) {
   s.rest_length = get_or(t, "torus.rest_length", s.rest_length);
   s.layer_gap = get_or(t, "torus.layer_gap", s.layer_gap);
   s.spacing = get_or(t, "torus.spacing", s.spacing);
+  s.relax_time = get_or(t, "torus.relax_time", s.relax_time);
+  require(std::isfinite(s.relax_time) && s.relax_time >= 0, "torus.relax_time must be >= 0");
   require(s.major_radius > 0 && s.major_radius < 0.5, "torus.major_radius must be in (0, 0.5)");
   require(s.m >= 1 && s.n >= 1, "torus.m and torus.n must be >= 1");
   if (s.minor_radius == 0) s.minor_radius = std::sqrt(2.0) * s.n * s.major_radius / s.m;

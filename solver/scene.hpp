@@ -25,6 +25,7 @@ struct torus_spec {
   double rest_length = 0.93;  // slack law: rest stretch t0
   double layer_gap = 0.5;     // between the two layers, in mesh widths h
   double spacing = 0.5;       // between fibers in a layer and points on a fiber, in h
+  double relax_time = 0;      // > 0: start from the unperturbed torus relaxed this long
 };
 
 struct fiber_file_spec {

@@ -1,8 +1,10 @@
 // From a scene to what a run needs: its fibers, its step configuration, the memory check.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 
+#include "solver/ib.hpp"
 #include "solver/run.hpp"
 
 namespace ff {
@@ -23,8 +25,40 @@ void check_memory(const scene& sc, std::size_t elem, const std::vector<group_ini
   }
 }
 
+// The unperturbed torus run for torus.relax_time, its fibers' positions taken, and the bump
+// r (1 - eps cos(w phi)) applied to each point's offset from the tube's centre circle.
+std::vector<group_init> relaxed_torus(const scene& sc) {
+  torus_spec flat = sc.torus;
+  flat.amplitude = 0;
+  std::vector<group_init> init = build_torus(flat, sc.grid);
+  ib_solver<double> s(scene_config(sc, true), init);
+  const int steps = int(std::lround(sc.torus.relax_time / sc.dt_or_default()));
+  for (int i = 0; i < steps; ++i) {
+    double ke = 0, umax = 0;
+    const bool newton = s.step() >= 0;
+    if (newton) s.energy(ke, umax);
+    if (!newton || !std::isfinite(ke) || umax * sc.dt_or_default() * sc.grid > 1)
+      throw std::runtime_error("the torus blew up while relaxing (torus.relax_time), at step " +
+                               std::to_string(i + 1));
+  }
+  const auto& groups = s.fibers();
+  const double R = sc.torus.major_radius, eps = sc.torus.amplitude;
+  for (size_t g = 0; g < init.size(); ++g)
+    for (int k = 0; k < init[g].np; ++k)
+      for (int l = 0; l < init[g].nf; ++l) {
+        const size_t q = size_t(k) * init[g].nf + l, Q = size_t(k) * groups[g].X.ld + l;
+        const double dx = groups[g].X.x[Q] - 0.5, dy = groups[g].X.y[Q] - 0.5;
+        const double phi = std::atan2(dy, dx), f = 1 - eps * std::cos(sc.torus.wavenumber * phi);
+        const double w = R + f * (std::hypot(dx, dy) - R);
+        init[g].x[q] = 0.5 + w * std::cos(phi), init[g].y[q] = 0.5 + w * std::sin(phi);
+        init[g].z[q] = 0.5 + f * (groups[g].X.z[Q] - 0.5);
+      }
+  return init;
+}
+
 std::vector<group_init> scene_fibers(const scene& sc) {
-  if (sc.kind == "torus") return build_torus(sc.torus, sc.grid);
+  if (sc.kind == "torus")
+    return sc.torus.relax_time > 0 ? relaxed_torus(sc) : build_torus(sc.torus, sc.grid);
   std::vector<group_init> init;
   for (const auto& f : sc.fibers)
     for (auto& g : read_fiber_file(f)) init.push_back(std::move(g));
