@@ -57,7 +57,8 @@ add_library(ffcore STATIC
   solver/stability.cpp
   solver/checkpoint.cpp
   solver/vtk.cpp
-  solver/scene_setup.cpp)
+  solver/scene_setup.cpp
+  solver/field.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
 target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(ffcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${xsimd_INCLUDE_DIRS})

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "solver/field.hpp"
 #include "solver/frames.hpp"
 #include "solver/ib.hpp"
 #include "solver/run.hpp"
@@ -23,7 +24,7 @@ namespace fs = std::filesystem;
 struct snapshot {
   int n = 0, steps = 0;
   double dt = 0, seconds = 0;
-  std::vector<double> u[3];        // node (i, j, k) at i + n (j + n k)
+  velocity_field v;
   std::vector<double> px, py, pz;  // the initial fiber points
 };
 
@@ -54,18 +55,10 @@ snapshot run_to(const converge_options& o, int n, const fs::path& out) {
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_planes(out / ("planes_" + std::to_string(n) + ".npy"), solver);
   write_fiber_points(out / ("fibers_" + std::to_string(n) + ".npy"), solver);
-  const grid_shape& g = solver.shape();
-  for (int c = 0; c < 3; ++c) {
-    s.u[c].resize(size_t(n) * n * n);
-    for (int k = 0; k < n; ++k)
-      for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-          const double v = solver.u[c][g.at(i, j, k)];
-          if (!std::isfinite(v))
-            throw std::runtime_error("non-finite velocity at grid " + std::to_string(n));
-          s.u[c][i + size_t(n) * (j + size_t(n) * k)] = v;
-        }
-  }
+  s.v = unpadded_velocity(solver);
+  for (double x : s.v.u)
+    if (!std::isfinite(x))
+      throw std::runtime_error("non-finite velocity at grid " + std::to_string(n));
   return s;
 }
 
@@ -91,29 +84,10 @@ std::vector<char> shell_mask(const snapshot& fine, int n, double width) {
   return m;
 }
 
-// Relative differences |u_N - u_2N| / |u_2N| by injection, over the nodes not masked out.
+// Relative differences |u_N - u_2N| / |u_2N| by injection, over the nodes not cut out.
 nlohmann::json compare(const snapshot& a, const snapshot& b, const std::vector<char>* cut) {
-  const int n = a.n;
-  const double h3 = 1.0 / (double(n) * n * n);
-  double d1 = 0, d2 = 0, dm = 0, r1 = 0, r2 = 0, rm = 0;
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const size_t q = i + size_t(n) * (j + size_t(n) * k);
-        if (cut && (*cut)[q]) continue;
-        const size_t Q = 2 * i + size_t(2 * n) * (2 * j + size_t(2 * n) * 2 * k);
-        double e = 0, f = 0;
-        for (int c = 0; c < 3; ++c) {
-          const double du = a.u[c][q] - b.u[c][Q];
-          e += du * du, f += b.u[c][Q] * b.u[c][Q];
-        }
-        d1 += std::sqrt(e) * h3, d2 += e * h3, dm = std::max(dm, std::sqrt(e));
-        r1 += std::sqrt(f) * h3, r2 += f * h3, rm = std::max(rm, std::sqrt(f));
-      }
-  return {{"pair", {a.n, b.n}},
-          {"L1", d1 / r1},
-          {"L2", std::sqrt(d2) / std::sqrt(r2)},
-          {"Max", dm / rm}};
+  const rel_norms r = relative_difference(a.v, b.v, cut);
+  return {{"pair", {a.n, b.n}}, {"L1", r.L1}, {"L2", r.L2}, {"Max", r.Max}};
 }
 
 // The pair rows, then a ratio row for each two successive pair rows. width > 0: the nodes

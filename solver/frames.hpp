@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/field.hpp"
 #include "solver/ib.hpp"
 
 namespace ff {
@@ -22,15 +23,8 @@ std::vector<double> read_npy(const std::filesystem::path& file, std::vector<int>
 // Shape (3, N, N, N): the velocity, [component][z][y][x], without the lattice's padding.
 template <class T>
 void write_velocity(const std::filesystem::path& file, ib_solver<T>& s) {
-  const grid_shape& g = s.shape();
-  const int n = g.n;
-  std::vector<double> u(size_t(3) * n * n * n);
-  for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < n; ++k)
-      for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i)
-          u[((size_t(c) * n + k) * n + j) * n + i] = double(s.u[c][g.at(i, j, k)]);
-  write_npy(file, {3, n, n, n}, u.data());
+  const velocity_field f = unpadded_velocity(s);
+  write_npy(file, {3, f.n, f.n, f.n}, f.u.data());
 }
 
 // Shape (3, 4, N, N): the planes z = c ([a][b] = [y][x]), y = c ([z][x]) and x = c ([z][y]),

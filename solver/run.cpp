@@ -47,6 +47,7 @@ struct runner {
   int n0 = 0, steps = 0, done = 0, its_max = 0, failed = 0;
   std::string status = "ok", message;
   std::vector<std::string> checkpoints;
+  std::string fingerprint;  // of the scene file, for the checkpoints (read once)
 
   runner(const scene& sc_, const run_options& o_, const fs::path& out_,
          const std::vector<group_init>& init_)
@@ -58,6 +59,7 @@ struct runner {
         s(cfg, init_),
         csv(out_ / "diagnostics.csv"),
         probe{sc_, init_, {}, {}, {}} {
+    fingerprint = file_fingerprint(o.scene);
     csv.precision(10);
     csv << "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump\n";
     frames = {{"grid", sc.grid},
@@ -93,7 +95,7 @@ struct runner {
 
   nlohmann::json header(int step) const {
     nlohmann::json h = {{"scene_path", fs::weakly_canonical(o.scene).string()},
-                        {"scene_fingerprint", file_fingerprint(o.scene)},
+                        {"scene_fingerprint", fingerprint},
                         {"scene_name", sc.name},
                         {"sets", o.sets},
                         {"kernels", o.kernels},
@@ -266,7 +268,8 @@ int run_command(const run_options& given) {
     if (o.threads < 0) throw input_error("--threads must be >= 1");
     scene sc = load_scene(o.scene, o.sets);
     if (out.empty()) out = fs::path("out") / sc.name;
-    const std::vector<group_init> init = scene_fibers(sc);
+    // A restart's fibers are overwritten by the checkpoint: no relaxation for them.
+    const std::vector<group_init> init = scene_fibers(sc, o.restart.empty());
     check_memory(sc, o.precision == "float" ? 4 : 8, init);
     if (o.threads > 0) omp_set_num_threads(o.threads);
     fs::create_directories(out);

@@ -56,9 +56,11 @@ std::vector<group_init> relaxed_torus(const scene& sc) {
   return init;
 }
 
-std::vector<group_init> scene_fibers(const scene& sc) {
+// relax = false: the torus as built, whatever torus.relax_time says (a restart, whose positions
+// come from the checkpoint, needs only the fibers' layout).
+std::vector<group_init> scene_fibers(const scene& sc, bool relax) {
   if (sc.kind == "torus")
-    return sc.torus.relax_time > 0 ? relaxed_torus(sc) : build_torus(sc.torus, sc.grid);
+    return relax && sc.torus.relax_time > 0 ? relaxed_torus(sc) : build_torus(sc.torus, sc.grid);
   std::vector<group_init> init;
   for (const auto& f : sc.fibers)
     for (auto& g : read_fiber_file(f)) init.push_back(std::move(g));

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <iostream>
 
-#include "solver/frames.hpp"
+#include "solver/field.hpp"
 #include "solver/run.hpp"
 #include "solver/trial.hpp"
 
@@ -64,60 +64,6 @@ std::vector<config> configurations(bool quick) {
   return c;
 }
 
-struct field {
-  int n = 0;
-  std::vector<double> u;  // [c][z][y][x]
-  double at(int c, int i, int j, int k) const {
-    const auto w = [&](int v) { return ((v % n) + n) % n; };
-    return u[((size_t(c) * n + w(k)) * n + w(j)) * n + w(i)];
-  }
-  // Trilinear (periodic) at (x, y, z); exact at the lattice's own nodes.
-  double sample(int c, double x, double y, double z) const {
-    const double X[3] = {x * n, y * n, z * n};
-    int I[3];
-    double f[3];
-    for (int a = 0; a < 3; ++a) {
-      I[a] = int(std::floor(X[a] + 1e-9));
-      f[a] = std::max(0.0, X[a] - I[a]);
-    }
-    double v = 0;
-    for (int d = 0; d < 8; ++d) {
-      const int b[3] = {d & 1, (d >> 1) & 1, d >> 2};
-      double wt = 1;
-      for (int a = 0; a < 3; ++a) wt *= b[a] ? f[a] : 1 - f[a];
-      if (wt != 0) v += wt * at(c, I[0] + b[0], I[1] + b[1], I[2] + b[2]);
-    }
-    return v;
-  }
-};
-
-field load_velocity(const fs::path& file) {
-  field f;
-  std::vector<int> shape;
-  f.u = read_npy(file, shape);
-  if (shape.size() != 4 || shape[0] != 3 || shape[1] != shape[2] || shape[2] != shape[3])
-    throw std::runtime_error(file.string() + ": not a velocity field");
-  f.n = shape[1];
-  return f;
-}
-
-// |u - u_ref| / |u_ref| on u's nodes, in L2 (h^3 weights cancel) and Max.
-std::pair<double, double> relative_error(const field& u, const field& ref) {
-  const int n = u.n;
-  double d2 = 0, r2 = 0, dm = 0, rm = 0;
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        double e = 0, g = 0;
-        for (int c = 0; c < 3; ++c) {
-          const double r = ref.sample(c, double(i) / n, double(j) / n, double(k) / n);
-          e += (u.at(c, i, j, k) - r) * (u.at(c, i, j, k) - r), g += r * r;
-        }
-        d2 += e, r2 += g, dm = std::max(dm, std::sqrt(e)), rm = std::max(rm, std::sqrt(g));
-      }
-  return {std::sqrt(d2 / r2), dm / rm};
-}
-
 // A run is on the Pareto front when no run costs less and errs less or as little.
 void mark_pareto(nlohmann::json& runs) {
   for (auto& r : runs) {
@@ -132,7 +78,7 @@ void mark_pareto(nlohmann::json& runs) {
 }
 
 nlohmann::json run_config(const config& c, const study_options& o, const fs::path& out,
-                          const field& ref) {
+                          const velocity_field& ref) {
   const trial_result t = run_trial(c.args(o), out / "runs" / c.id());
   nlohmann::json r = {{"grid", c.grid},
                       {"precision", c.precision},
@@ -152,8 +98,8 @@ nlohmann::json run_config(const config& c, const study_options& o, const fs::pat
     r["failed_step"] = t.summary["failed_step"];
   const fs::path v = out / "runs" / c.id() / "velocity.npy";
   if (t.exit_status == 0 && fs::exists(v)) {
-    const auto [l2, mx] = relative_error(load_velocity(v), ref);
-    r["error_L2"] = l2, r["error_max"] = mx;
+    const rel_norms e = relative_difference(load_velocity(v), ref);
+    r["error_L2"] = e.L2, r["error_max"] = e.Max;
     fs::remove(v);
   }
   return r;
@@ -199,7 +145,7 @@ int tradeoff_command(const study_options& o) {
     if (t.exit_status != 0)
       throw std::runtime_error("the reference run failed: " + trial_status(t) + " (see " +
                                (out / "reference" / "run.log").string() + ")");
-    const field ref = load_velocity(out / "reference" / "velocity.npy");
+    const velocity_field ref = load_velocity(out / "reference" / "velocity.npy");
     const nlohmann::json rj = {{"grid", rc.grid},
                                {"dt", rc.dt()},
                                {"steps", rc.steps()},

@@ -3,7 +3,6 @@
 
 #include <fcntl.h>
 #include <spawn.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -34,8 +33,7 @@ trial_result run_trial(const std::vector<std::string>& args, const std::filesyst
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error("cannot start a child fiberflow run");
   int status = 0;
-  rusage ru{};
-  if (wait4(pid, &status, 0, &ru) != pid) throw std::runtime_error("lost a child fiberflow run");
+  if (waitpid(pid, &status, 0) != pid) throw std::runtime_error("lost a child fiberflow run");
   trial_result r;
   if (WIFEXITED(status)) r.exit_status = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
