@@ -16,7 +16,7 @@ option(FF_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra)
 # No silent FMA contraction (g++ contracts a*b + c by default in C++): the scalar reference
-# rounds exactly as written, the SIMD kernels fuse where they say xsimd::fma, and results do
+# rounds exactly as written, the SIMD kernels fuse where they say fmadd, and results do
 # not depend on the compiler's choices.
 add_compile_options(-ffp-contract=off)
 if(FF_NATIVE)

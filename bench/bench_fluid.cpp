@@ -151,15 +151,15 @@ BENCHMARK(BM_Fft3d)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 // plan, planes shared out by OpenMP, new-array execute), and one FFTW plan over all n planes
 // on FFTW's own 2 threads (FFTW_MEASURE). Forward and inverse.
 static void BM_PlaneFft_OmpPlanes(benchmark::State& st) {
-  const int n = int(st.range(0));
+  const int n = int(st.range(0)), nt = int(st.range(1));
   const auto g = ff::make_shape<double>(n);
   ff::scalar_field<double> rhs(g), p(g);
-  ff::fourier_toeplitz<double> ft(g, 1.0 / n, true, 2);
+  ff::fourier_toeplitz<double> ft(g, 1.0 / n, true, nt);
   for (auto& v : rhs.v) v = 0.5;
   for (auto _ : st) {
-#pragma omp parallel num_threads(2)
+#pragma omp parallel num_threads(nt)
     {
-      const auto [k0, k1] = ff::share(n, omp_get_thread_num(), 2);
+      const auto [k0, k1] = ff::share(n, omp_get_thread_num(), nt);
       ft.forward(rhs.data(), k0, k1);
 #pragma omp barrier
       ft.inverse(p.data(), k0, k1);
@@ -168,7 +168,7 @@ static void BM_PlaneFft_OmpPlanes(benchmark::State& st) {
   }
 }
 static void BM_PlaneFft_FftwThreads(benchmark::State& st) {
-  const int n = int(st.range(0));
+  const int n = int(st.range(0)), nt = int(st.range(1));
   const auto g = ff::make_shape<double>(n);
   ff::scalar_field<double> rhs(g), p(g);
   ff::spectrum<double> sp(n);
@@ -178,7 +178,7 @@ static void BM_PlaneFft_FftwThreads(benchmark::State& st) {
   fftw_plan f, b;
   {
     std::lock_guard<std::mutex> lock(ff::fftw_planner_mutex());
-    fftw_plan_with_nthreads(2);
+    fftw_plan_with_nthreads(nt);
     f = fftw_plan_many_dft_r2c(2, dims, n, rhs.data(), rem, 1, int(g.sz), cc, cem, 1,
                                int(sp.cplane), FFTW_MEASURE);
     b = fftw_plan_many_dft_c2r(2, dims, n, cc, cem, 1, int(sp.cplane), p.data(), rem, 1, int(g.sz),
@@ -194,8 +194,16 @@ static void BM_PlaneFft_FftwThreads(benchmark::State& st) {
   fftw_destroy_plan(f), fftw_destroy_plan(b);
   ff::restore_shipped_wisdom<double>();
 }
-BENCHMARK(BM_PlaneFft_OmpPlanes)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_PlaneFft_FftwThreads)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PlaneFft_OmpPlanes)
+    ->ArgsProduct({{64, 128}, {1, 2}})
+    ->ArgNames({"n", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_PlaneFft_FftwThreads)
+    ->ArgsProduct({{64, 128}, {1, 2}})
+    ->ArgNames({"n", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // One whole step of the torus (44)-(54).
 template <class T, bool Simd>

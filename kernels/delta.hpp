@@ -128,8 +128,8 @@ std::pair<vec<T>, vec<T>> sincos_quarter(const vec<T>& f) {
   const auto hi = f > V(T(0.5));
   const V t = V(T(M_PI / 2)) * xsimd::select(hi, V(T(1)) - f, f), t2 = t * t;
   V ps = V(T(cs[ns - 1])), pc = V(T(cc[ns]));
-  for (int k = ns - 2; k >= 0; --k) ps = xsimd::fma(ps, t2, V(T(cs[k])));
-  for (int k = ns - 1; k >= 0; --k) pc = xsimd::fma(pc, t2, V(T(cc[k])));
+  for (int k = ns - 2; k >= 0; --k) ps = fmadd(ps, t2, V(T(cs[k])));
+  for (int k = ns - 1; k >= 0; --k) pc = fmadd(pc, t2, V(T(cc[k])));
   const V sn = ps * t;
   return {xsimd::select(hi, pc, sn), xsimd::select(hi, sn, pc)};
 }

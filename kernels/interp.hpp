@@ -51,9 +51,9 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
           for (int b = 0; b < 4; ++b) {  // sum_b wy wz u(row); the x-weights are applied once
             const index_t q = d.row[4 * c + b][p];
             const quad<T> w(d.wyz[4 * c + b][p]);
-            c0 = xsimd::fma(w, qload(u0 + q), c0);
-            c1 = xsimd::fma(w, qload(u1 + q), c1);
-            c2 = xsimd::fma(w, qload(u2 + q), c2);
+            c0 = fmadd(w, qload(u0 + q), c0);
+            c1 = fmadd(w, qload(u1 + q), c1);
+            c2 = fmadd(w, qload(u2 + q), c2);
           }
           a0 += c0, a1 += c1, a2 += c2;
         }
@@ -100,7 +100,7 @@ void interp_gather(kernel_kind kind, const vec_view<const T>& u, T h, const poin
       for (int M = 0; M < 64; ++M) {
         const ivec<T> ix = xsimd::load_aligned(index[M] + p);
         const vec<T> w = load_a(delta[M] + p);
-        for (int s = 0; s < 3; ++s) acc[s] = xsimd::fma(w, vec<T>::gather(u.c[s], ix), acc[s]);
+        for (int s = 0; s < 3; ++s) acc[s] = fmadd(w, vec<T>::gather(u.c[s], ix), acc[s]);
       }
       alignas(64) T out[W];
       for (int s = 0; s < 3; ++s) {

@@ -26,6 +26,26 @@ static_assert(quad<double>::size == 4 && quad<float>::size == 4, "quad must hold
 template <class T>
 using ivec = xsimd::batch<std::conditional_t<sizeof(T) == 8, std::int64_t, std::int32_t>>;
 
+// x y + z rounded once, on every width. xsimd 8.1's fma is a multiply and an add (two
+// roundings, twice the latency) on AVX-512 batches and on the SSE quads of float; this calls
+// the fused instruction of the register's width.
+template <class T, class A>
+xsimd::batch<T, A> fmadd(const xsimd::batch<T, A>& x, const xsimd::batch<T, A>& y,
+                         const xsimd::batch<T, A>& z) {
+  using R = typename xsimd::batch<T, A>::register_type;
+#if defined(__AVX512F__)
+  if constexpr (std::is_same_v<R, __m512d>) return _mm512_fmadd_pd(x, y, z);
+  if constexpr (std::is_same_v<R, __m512>) return _mm512_fmadd_ps(x, y, z);
+#endif
+#if defined(__FMA__)
+  if constexpr (std::is_same_v<R, __m256d>) return _mm256_fmadd_pd(x, y, z);
+  if constexpr (std::is_same_v<R, __m256>) return _mm256_fmadd_ps(x, y, z);
+  if constexpr (std::is_same_v<R, __m128d>) return _mm_fmadd_pd(x, y, z);
+  if constexpr (std::is_same_v<R, __m128>) return _mm_fmadd_ps(x, y, z);
+#endif
+  return xsimd::fma(x, y, z);
+}
+
 template <class T>
 vec<T> load(const T* p) {
   return xsimd::load_unaligned(p);

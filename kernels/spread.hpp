@@ -51,9 +51,9 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
           for (int b = 0; b < 4; ++b) {  // F(row) += (wy wz) (wx f)
             const index_t q = d.row[4 * c + b][p];
             const quad<T> w(d.wyz[4 * c + b][p]);
-            xsimd::fma(w, f0, qload(F0 + q)).store_unaligned(F0 + q);
-            xsimd::fma(w, f1, qload(F1 + q)).store_unaligned(F1 + q);
-            xsimd::fma(w, f2, qload(F2 + q)).store_unaligned(F2 + q);
+            fmadd(w, f0, qload(F0 + q)).store_unaligned(F0 + q);
+            fmadd(w, f1, qload(F1 + q)).store_unaligned(F1 + q);
+            fmadd(w, f2, qload(F2 + q)).store_unaligned(F2 + q);
           }
         }
       } else {

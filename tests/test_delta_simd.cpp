@@ -76,3 +76,22 @@ TEST(DeltaSimd, SinCosQuarterIsWithinTwoUlp) {
   check_sincos_quarter<double>();
   check_sincos_quarter<float>();
 }
+
+namespace {
+// simd::fmadd rounds once: (1 + e)(1 - e) - 1 = -e^2 exactly, which a multiply then an add
+// rounds to 0. Full-width batches (AVX-512 here, where xsimd 8.1's fma is not fused) and quads.
+template <class V>
+void expect_fused() {
+  using T = typename V::value_type;
+  const T e = T(1) / T(1 << (sizeof(T) == 8 ? 30 : 14));
+  const V r = ff::simd::fmadd(V(T(1) + e), V(T(1) - e), V(T(-1)));
+  for (std::size_t l = 0; l < V::size; ++l) EXPECT_EQ(r.get(l), -e * e) << "lane " << l;
+}
+}  // namespace
+
+TEST(Fmadd, RoundsOnce) {
+  expect_fused<ff::simd::vec<double>>();
+  expect_fused<ff::simd::vec<float>>();
+  expect_fused<ff::simd::quad<double>>();
+  expect_fused<ff::simd::quad<float>>();
+}
