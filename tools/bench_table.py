@@ -1,23 +1,34 @@
 #!/usr/bin/env python3
 """Per-kernel table (ref, simd, ratio, bandwidth) from Google Benchmark JSON (tools/bench)."""
+import glob
 import json
 import sys
 
 if len(sys.argv) > 1 and sys.argv[1] == "--floors":
-    # The issue's floors from a run of just those benchmarks (bench/results_floors.json).
-    d = json.load(open(sys.argv[2] if len(sys.argv) > 2 else "bench/results_floors.json"))
-    med = {b["run_name"]: b for b in d["benchmarks"] if b.get("aggregate_name") == "median"}
+    # The issue's floors from runs of just those benchmarks (tools/bench_floors): each run's
+    # median of 7 repetitions, ratios within the run, then the median over the runs.
+    paths = sys.argv[2:] or sorted(glob.glob("bench/results_floors_*.json"))
     unit = {"ns": 1e-6, "us": 1e-3, "ms": 1.0}
-    tri = med["BM_Triad/16"]["bytes_per_second"]
-    print("| floor | measured (median of 7, one run) | floor |\n|---|---|---|")
-    for ax, name in ((0, "x"), (1, "y"), (2, "z")):
-        bw = med[f"BM_Adi_Simd<double>/n:128/axis:{ax}"]["bytes_per_second"]
-        print(f"| ADI {name}-lines at 128^3, of the triad ({tri / 1e9:.1f} GB/s) | "
-              f"{bw / 1e9:.1f} GB/s = {bw / tri:.0%} | >= 40% |")
-    for k, fl in (("Interp", 25), ("Spread", 35)):
-        b, r = med[f"BM_{k}_Simd<double>/64"], med[f"BM_{k}_Ref<double>/64"]
-        t, tr = b["real_time"] * unit[b["time_unit"]], r["real_time"] * unit[r["time_unit"]]
-        print(f"| {k} at 64^3, per point | {t * 1e6 / 36924:.1f} ns ({tr / t:.1f}x the reference) | <= {fl} ns |")
+    rows = {}  # floor -> (values of each run, how to print one, floor text)
+    for path in paths:
+        d = json.load(open(path))
+        med = {b["run_name"]: b for b in d["benchmarks"] if b.get("aggregate_name") == "median"}
+        tri = med["BM_Triad/16"]["bytes_per_second"]
+        for ax, name in ((0, "x"), (1, "y"), (2, "z")):
+            bw = med[f"BM_Adi_Simd<double>/n:128/axis:{ax}"]["bytes_per_second"]
+            rows.setdefault(f"ADI {name}-lines at 128^3, of the triad", ([], "{:.0%}", ">= 40%"))[0].append(bw / tri)
+        for k, fl in (("Interp", 25), ("Spread", 35)):
+            b, r = med[f"BM_{k}_Simd<double>/64"], med[f"BM_{k}_Ref<double>/64"]
+            t = b["real_time"] * unit[b["time_unit"]]
+            tr = r["real_time"] * unit[r["time_unit"]]
+            rows.setdefault(f"{k} at 64^3, ns per point", ([], "{:.1f}", f"<= {fl} ns"))[0].append(t * 1e6 / 36924)
+            rows.setdefault(f"{k} at 64^3, simd over ref", ([], "{:.1f}x", ">= 3x"))[0].append(tr / t)
+        rows.setdefault("triad, GB/s", ([], "{:.1f}", ""))[0].append(tri / 1e9)
+    runs = " | ".join(f"run {i + 1}" for i in range(len(paths)))
+    print(f"| floor | {runs} | median | floor |\n|---|" + "---|" * (len(paths) + 2))
+    for name, (v, fmt, fl) in rows.items():
+        cells = " | ".join(fmt.format(x) for x in v)
+        print(f"| {name} | {cells} | {fmt.format(sorted(v)[len(v) // 2])} | {fl} |")
     sys.exit(0)
 path = sys.argv[1] if len(sys.argv) > 1 else "bench/results.json"
 d = json.load(open(path))
