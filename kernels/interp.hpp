@@ -58,7 +58,7 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
           a0 += c0, a1 += c1, a2 += c2;
         }
         a0 *= wq, a1 *= wq, a2 *= wq;
-        acc[0] = xsimd::hadd(a0), acc[1] = xsimd::hadd(a1), acc[2] = xsimd::hadd(a2);
+        hadd3(a0, a1, a2, acc);
       } else {
         for_rows_of(d, p, k0, k1, [&](int, int, T w, index_t q) {
           const index_t row = q - d.i0[p];

@@ -46,6 +46,21 @@ xsimd::batch<T, A> fmadd(const xsimd::batch<T, A>& x, const xsimd::batch<T, A>& 
   return xsimd::fma(x, y, z);
 }
 
+// s[c] = the sum of the four lanes of a_c, c < 3: the three horizontal sums of one point's
+// gathered components at once (two pairwise adds across the quads, one across halves).
+inline void hadd3(const quad<double>& a0, const quad<double>& a1, const quad<double>& a2,
+                  double s[3]) {
+  const __m256d h01 = _mm256_hadd_pd(a0, a1), h22 = _mm256_hadd_pd(a2, a2);
+  const __m256d t =
+      _mm256_add_pd(_mm256_permute2f128_pd(h01, h22, 0x20), _mm256_permute2f128_pd(h01, h22, 0x31));
+  alignas(32) double o[4];
+  _mm256_store_pd(o, t);
+  s[0] = o[0], s[1] = o[1], s[2] = o[2];
+}
+inline void hadd3(const quad<float>& a0, const quad<float>& a1, const quad<float>& a2, float s[3]) {
+  s[0] = xsimd::hadd(a0), s[1] = xsimd::hadd(a1), s[2] = xsimd::hadd(a2);
+}
+
 template <class T>
 vec<T> load(const T* p) {
   return xsimd::load_unaligned(p);
