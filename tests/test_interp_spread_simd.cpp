@@ -3,6 +3,7 @@
 // every face, many points in one cell (scatter collisions), plane ranges, both kernels.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -34,7 +35,11 @@ points<T> awkward_points(int n, std::mt19937& r) {
   for (int i = 0; i < 20; ++i) P.add(double(i % n) / n, double((3 * i) % n) / n, 0.0, r);  // nodes
   const double c = 0.37;
   for (int i = 0; i < 70; ++i) P.add(c + 0.2 * u(r) / n, c + 0.2 * u(r) / n, c + 0.2 * u(r) / n, r);
-  return P;  // 500 points: the last batch of 64 is partial
+  // One row of cells, x stepping by 0.31 h through the face x = 1: successive points that share
+  // their 16 rows and overlap along x, as in the solver's marker order, and boxes that wrap.
+  const double y = (5.5 + 0.1 * u(r)) / n, z = (2.25 + 0.1 * u(r)) / n;
+  for (int i = 0; i < 48; ++i) P.add(std::fmod(0.8 + 0.31 * i / n, 1.0), y, z, r);
+  return P;  // 548 points: the last batch of 64 is partial
 }
 
 template <class T>
