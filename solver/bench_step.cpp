@@ -10,11 +10,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
 
 #include "solver/ib.hpp"
+#include "solver/markers.hpp"
 #include "solver/run.hpp"
 #include "solver/summary.hpp"
 
@@ -26,35 +28,39 @@ double since(clock_type::time_point t0) {
   return std::chrono::duration<double>(clock_type::now() - t0).count();
 }
 
-// Median seconds of one in-place 3D r2c + c2r of n^3 (FFTW_MEASURE plans, `threads` threads).
+// One in-place 3D r2c + c2r of n^3 on `threads` threads (FFTW_MEASURE plans), timed on demand:
+// the yardstick of this machine's speed.
 template <class T>
-double fft3d_seconds(int n, int threads, int reps) {
+class fft3d_yardstick {
   using api = fftw_api<T>;
-  const size_t size = size_t(n) * n * 2 * (n / 2 + 1);
-  aligned_vector<T> a(size), a0(size);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<T> dist(-1, 1);
-  for (auto& v : a0) v = dist(rng);
-  typename api::plan fwd, inv;
-  {
+  aligned_vector<T> a_, a0_;
+  typename api::plan fwd_, inv_;
+
+ public:
+  fft3d_yardstick(int n, int threads) : a_(size_t(n) * n * 2 * (n / 2 + 1)), a0_(a_.size()) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<T> dist(-1, 1);
+    for (auto& v : a0_) v = dist(rng);
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    fwd = api::plan_3d(n, a.data(), true, threads, FFTW_MEASURE);
-    inv = api::plan_3d(n, a.data(), false, threads, FFTW_MEASURE);
+    fwd_ = api::plan_3d(n, a_.data(), true, threads, FFTW_MEASURE);
+    inv_ = api::plan_3d(n, a_.data(), false, threads, FFTW_MEASURE);
+    restore_shipped_wisdom<T>();  // the 3D planning's wisdom must not steer later plane plans
   }
-  std::vector<double> ts;
-  for (int r = 0; r < reps; ++r) {
-    std::copy(a0.begin(), a0.end(), a.begin());  // c2r is unnormalized: start afresh each time
+  fft3d_yardstick(const fft3d_yardstick&) = delete;
+  fft3d_yardstick& operator=(const fft3d_yardstick&) = delete;
+  ~fft3d_yardstick() {
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+    api::destroy(fwd_);
+    api::destroy(inv_);
+  }
+  double seconds() {
+    std::copy(a0_.begin(), a0_.end(), a_.begin());  // c2r is unnormalized: start afresh
     const auto t0 = clock_type::now();
-    api::execute(fwd);
-    api::execute(inv);
-    ts.push_back(since(t0));
+    api::execute(fwd_);
+    api::execute(inv_);
+    return since(t0);
   }
-  std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-  api::destroy(fwd);
-  api::destroy(inv);
-  restore_shipped_wisdom<T>();  // the 3D planning's wisdom must not steer the next plane plans
-  return median(ts);
-}
+};
 
 scene bench_scene(const std::string& name, int grid) {
   const std::vector<std::string> sets = {"grid=" + std::to_string(grid)};
@@ -67,37 +73,69 @@ scene bench_scene(const std::string& name, int grid) {
 // Steps timed by default: about half a second at 2 threads, never fewer than 8.
 int default_steps(int n) { return std::max(8, int(60.0 * std::pow(64.0 / n, 3))); }
 
+// A solver per thread count and its FFT yardstick, timed in turns: `rounds` rounds, each a run
+// of about steps / rounds steps, then as many 3D transforms, on every thread count in turn. The
+// machine's speed drifts by tens of percent from one second to the next; taking turns puts the
+// drift into every thread count and into the yardstick alike, so their ratios are measured in
+// one run.
 template <class T>
-nlohmann::json time_one(const scene& sc, const bench_options& o, int threads) {
-  const std::vector<group_init> init = scene_fibers(sc);
-  check_memory(sc, sizeof(T), init);
-  omp_set_num_threads(threads);
-  step_config cfg = scene_config(sc, true);
-  cfg.threads = threads;
-  ib_solver<T> s(cfg, init);
-  for (int i = 0; i < o.warmup; ++i)
-    if (s.step() < 0) throw std::runtime_error("Newton failed during the warm-up");
-  s.phase_seconds = {};
-  const int steps = o.steps > 0 ? o.steps : default_steps(sc.grid);
-  std::vector<double> ts;
-  for (int i = 0; i < steps; ++i) {
-    const auto t0 = clock_type::now();
-    if (s.step() < 0) throw std::runtime_error("Newton failed during the timing run");
-    ts.push_back(since(t0));
+struct timed_turns {
+  std::vector<std::unique_ptr<ib_solver<T>>> solver;
+  std::vector<std::unique_ptr<fft3d_yardstick<T>>> fft;
+  std::vector<std::vector<double>> step_s, fft_s;
+
+  void run(int steps, int ffts, int rounds) {
+    step_s.assign(solver.size(), {}), fft_s.assign(solver.size(), {});
+    for (int r = 0; r < rounds; ++r)
+      for (size_t i = 0; i < solver.size(); ++i) {
+        omp_set_num_threads(solver[i]->threads());
+        for (int k = share(steps, r, rounds).first; k < share(steps, r, rounds).second; ++k) {
+          const auto t0 = clock_type::now();
+          if (solver[i]->step() < 0)
+            throw std::runtime_error("Newton failed during the timing run");
+          step_s[i].push_back(since(t0));
+        }
+        for (int k = share(ffts, r, rounds).first; k < share(ffts, r, rounds).second; ++k)
+          fft_s[i].push_back(fft[i]->seconds());
+      }
   }
-  nlohmann::json r;
-  r["grid"] = sc.grid, r["threads"] = threads, r["precision"] = sizeof(T) == 8 ? "double" : "float";
-  r["steps"] = steps, r["seconds_per_step"] = median(ts);
-  r["seconds_per_step_min"] = *std::min_element(ts.begin(), ts.end());
-  nlohmann::json ph;
-  for (int p = 0; p < ph_count; ++p) ph[phase_name(p)] = s.phase_seconds[p] / steps;
-  r["phases"] = ph;
-  const double fft = fft3d_seconds<T>(sc.grid, threads, std::max(5, steps));
-  r["fft3d_seconds"] = fft, r["step_over_fft3d"] = median(ts) / fft;
-  int points = 0;
-  for (const auto& g : init) points += g.nf * g.np;
-  r["fiber_points"] = points;
-  return r;
+};
+
+// One entry per thread count of o, all timed on one grid in turns.
+template <class T>
+std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
+  const std::vector<group_init> init = scene_fibers(sc);
+  check_memory(sc, sizeof(T), init, int(o.threads.size()));
+  timed_turns<T> tt;
+  for (int threads : o.threads) {
+    omp_set_num_threads(threads);
+    step_config cfg = scene_config(sc, true);
+    cfg.threads = threads;
+    auto& s = *tt.solver.emplace_back(std::make_unique<ib_solver<T>>(cfg, init));
+    for (int i = 0; i < o.warmup; ++i)
+      if (s.step() < 0) throw std::runtime_error("Newton failed during the warm-up");
+    s.phase_seconds = {};
+  }
+  for (int threads : o.threads)
+    tt.fft.push_back(std::make_unique<fft3d_yardstick<T>>(sc.grid, threads));
+  const int steps = o.steps > 0 ? o.steps : default_steps(sc.grid);
+  tt.run(steps, std::max(6, steps), std::min(steps, 6));
+  std::vector<nlohmann::json> out;
+  for (size_t i = 0; i < o.threads.size(); ++i) {
+    const std::vector<double>& ts = tt.step_s[i];
+    nlohmann::json r, ph;
+    r["grid"] = sc.grid, r["threads"] = o.threads[i];
+    r["precision"] = sizeof(T) == 8 ? "double" : "float";
+    r["steps"] = steps, r["seconds_per_step"] = median(ts);
+    r["seconds_per_step_min"] = *std::min_element(ts.begin(), ts.end());
+    for (int p = 0; p < ph_count; ++p) ph[phase_name(p)] = tt.solver[i]->phase_seconds[p] / steps;
+    r["phases"] = ph;
+    const double fft = median(tt.fft_s[i]);
+    r["fft3d_seconds"] = fft, r["step_over_fft3d"] = median(ts) / fft;
+    r["fiber_points"] = tt.solver[i]->points();
+    out.push_back(r);
+  }
+  return out;
 }
 
 void print_row(const nlohmann::json& r) {
@@ -127,10 +165,9 @@ int bench_step_command(const bench_options& o) {
     for (const auto& p : o.precision)
       for (int n : o.grids) {
         const scene sc = bench_scene(o.scene, n);
-        for (int t : o.threads) {
-          out["results"].push_back(p == "float" ? time_one<float>(sc, o, t)
-                                                : time_one<double>(sc, o, t));
-          print_row(out["results"].back());
+        for (const auto& r : p == "float" ? time_grid<float>(sc, o) : time_grid<double>(sc, o)) {
+          out["results"].push_back(r);
+          print_row(r);
         }
       }
     if (!o.out.empty()) {

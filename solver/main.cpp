@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
   bench->footer(
       "Each entry: grid, threads, precision, seconds_per_step (median), phases {name: mean "
       "seconds}, fft3d_seconds (in-place r2c + c2r, FFTW_MEASURE, same threads), "
-      "step_over_fft3d.");
+      "step_over_fft3d. The thread counts of a grid are timed in turns (a solver each).");
   ff::converge_options co;
   CLI::App* conv = app.add_subcommand(
       "converge", "Run a scene at doubling grids to one time; Tables I and II by injection");

@@ -52,9 +52,10 @@ int exit_status_of(F&& body) {
 }
 
 // The scene's fibers, the step configuration it implies, and the check that it fits in memory
-// (input_error otherwise): shared by run and bench-step.
+// (input_error otherwise; `copies` solvers at once): shared by run and bench-step.
 std::vector<group_init> scene_fibers(const scene& sc, bool relax = true);
 step_config scene_config(const scene& sc, bool simd);
-void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init);
+void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init,
+                  int copies = 1);
 
 }  // namespace ff

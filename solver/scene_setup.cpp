@@ -9,18 +9,21 @@
 
 namespace ff {
 
-void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init) {
+void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init,
+                  int copies) {
   size_t points = 0;
   for (const auto& g : init) points += size_t(g.nf) * g.np;
   const grid_shape g = elem == 4 ? make_shape<float>(sc.grid) : make_shape<double>(sc.grid);
   const double words = 8.0 * g.size() + 1.0 * sc.grid * sc.grid * (sc.grid + 2) + 40.0 * points;
-  const double need = words * elem;
+  const double need = words * elem * copies;
   const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
   if (need > 0.8 * have) {
     char buf[200];
     std::snprintf(buf, sizeof buf,
-                  "grid %d needs about %.1f GiB, more than 80%% of this machine's %.1f GiB",
-                  sc.grid, need / (1 << 30), have / (1 << 30));
+                  "grid %d needs about %.1f GiB%s, more than 80%% of this machine's %.1f GiB",
+                  sc.grid, need / (1 << 30),
+                  copies > 1 ? " (a solver per thread count, timed in turns)" : "",
+                  have / (1 << 30));
     throw input_error(buf);
   }
 }
