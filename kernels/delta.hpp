@@ -93,14 +93,15 @@ namespace ff::simd {
 // contiguous, for the 4-wide x-run.
 template <class T>
 struct delta_batch {
+  using idx = typename ivec<T>::value_type;
   alignas(64) T wx[4][batch_size], wy[4][batch_size], wz[4][batch_size];
   alignas(64) T wq[batch_size][4];
   alignas(64) int i0[batch_size];  // wrapped base node along x
-  // Row (b, c) = 4 c + b of point p: weight wy[b] wz[c], first node (i0, j0 + b, k0 + c)
-  // wrapped in y and z, and its plane.
-  alignas(64) T wyz[16][batch_size];
-  alignas(64) typename ivec<T>::value_type row[16][batch_size], plane[4][batch_size];
+  // Row (b, c) of point p, nodes (i0 + a, j0 + b, k0 + c) wrapped in y and z, starts at node
+  // zoff[c][p] + yoff[b][p] (row()); plane[c][p] = k0 + c wrapped.
+  alignas(64) idx yoff[4][batch_size], zoff[4][batch_size], plane[4][batch_size];
   int count;
+  index_t row(int b, int c, int p) const { return index_t(zoff[c][p] + yoff[b][p]); }
 };
 
 // Taylor coefficients (-1)^k / (2k + odd)!, k < N.
@@ -180,31 +181,24 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
     axis_weights(kind, load_a(py + p), T(n), d.wy, by, p);
     axis_weights(kind, load_a(pz + p), T(n), d.wz, bz, p);
   }
-  for (int r = 0; r < 16; ++r)
-    for (int p = 0; p < batch_size; p += W)
-      store_a(d.wyz[r] + p, load_a(d.wy[r % 4] + p) * load_a(d.wz[r / 4] + p));
   using I = ivec<T>;
   using ii = typename I::value_type;
   const I nI = I(ii(n)), sy = I(ii(g.sy)), sz = I(ii(g.sz)), wy = I(ii(n * g.sy)),
           wz = I(ii(n * g.sz));
-  for (int p = 0; p < batch_size; p += W) {  // the rows' first nodes, wrapped in y and z
+  for (int p = 0; p < batch_size; p += W) {  // the rows' offsets, wrapped in y and z
     const I bi = xsimd::batch_cast<ii>(load_a(bx + p)), bj = xsimd::batch_cast<ii>(load_a(by + p));
     const I bk = xsimd::batch_cast<ii>(load_a(bz + p));
-    const I yo0 = bj * sy, zo0 = bk * sz;  // one multiply per axis; the rest adds and wraps
-    for (int c = 0; c < 4; ++c) {
-      const I kk = bk + I(ii(c));
-      xsimd::select(kk >= nI, kk - nI, kk).store_aligned(d.plane[c] + p);
-      const I zo = bi + xsimd::select(kk >= nI, zo0 + I(ii(c)) * sz - wz, zo0 + I(ii(c)) * sz);
-      for (int b = 0; b < 4; ++b) {
-        const I jj = bj + I(ii(b)), yo = yo0 + I(ii(b)) * sy;
-        (zo + xsimd::select(jj >= nI, yo - wy, yo)).store_aligned(d.row[4 * c + b] + p);
-      }
+    const I yo0 = bj * sy, zo0 = bi + bk * sz;  // one multiply per axis; the rest adds and wraps
+    for (int a = 0; a < 4; ++a) {               // y-row b = a and plane c = a
+      const I jj = bj + I(ii(a)), kk = bk + I(ii(a));
+      const I yo = yo0 + I(ii(a)) * sy, zo = zo0 + I(ii(a)) * sz;
+      xsimd::select(jj >= nI, yo - wy, yo).store_aligned(d.yoff[a] + p);
+      xsimd::select(kk >= nI, zo - wz, zo).store_aligned(d.zoff[a] + p);
+      xsimd::select(kk >= nI, kk - nI, kk).store_aligned(d.plane[a] + p);
     }
   }
-  for (int p = 0; p < batch_size; ++p) {
-    d.i0[p] = int(bx[p]);
-    for (int a = 0; a < 4; ++a) d.wq[p][a] = d.wx[a][p];
-  }
+  for (int p = 0; p < batch_size; ++p) d.i0[p] = int(bx[p]);
+  transpose_4xn(d.wx[0], d.wx[1], d.wx[2], d.wx[3], d.wq[0], batch_size);
 }
 
 // fn(b, c, w_bc, q): the 16 rows (b, c) of point p's box inside planes [k0, k1): q is the node
@@ -213,7 +207,7 @@ template <class T, class F>
 void for_rows_of(const delta_batch<T>& d, int p, int k0, int k1, F&& fn) {
   for (int c = 0; c < 4; ++c) {
     if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
-    for (int b = 0; b < 4; ++b) fn(b, c, d.wyz[4 * c + b][p], index_t(d.row[4 * c + b][p]));
+    for (int b = 0; b < 4; ++b) fn(b, c, d.wy[b][p] * d.wz[c][p], d.row(b, c, p));
   }
 }
 

@@ -27,9 +27,9 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
 
 namespace ff::simd {
 
-// Same contract as ref::interp. Per point, separable (FINUFFT's way): the x-weights as one 4-wide
-// vector, broadcast w_y w_z and FMA along the contiguous x-run of 4; a box that wraps in x takes
-// the scalar path.
+// Same contract as ref::interp. Per point, separable (FINUFFT's way): per plane c the rows
+// summed with broadcast y-weights along the contiguous x-run of 4, then times w_z; the x-weights
+// as one 4-wide vector at the end. A box that wraps in x takes the scalar path.
 template <class T>
 void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<T>& X,
             T* const U[3], int k0 = 0, int k1 = -1) {
@@ -42,21 +42,25 @@ void interp(kernel_kind kind, const vec_view<const T>& u, T h, const point_view<
     for (int p = 0; p < d.count; ++p) {
       T acc[3] = {0, 0, 0};
       if (d.i0[p] + 3 < g.n) {
-        const quad<T> wq = qload_a(d.wq[p]);
         const T *u0 = u.c[0], *u1 = u.c[1], *u2 = u.c[2];
+        const quad<T> wy[4] = {quad<T>(d.wy[0][p]), quad<T>(d.wy[1][p]), quad<T>(d.wy[2][p]),
+                               quad<T>(d.wy[3][p])};
+        const index_t yo[4] = {d.yoff[0][p], d.yoff[1][p], d.yoff[2][p], d.yoff[3][p]};
         quad<T> a0(T(0)), a1(T(0)), a2(T(0));
         for (int c = 0; c < 4; ++c) {
           if (!whole && (d.plane[c][p] < k0 || d.plane[c][p] >= k1)) continue;
+          const index_t zo = d.zoff[c][p];
           quad<T> c0(T(0)), c1(T(0)), c2(T(0));  // per plane: FMA chains of 4
-          for (int b = 0; b < 4; ++b) {  // sum_b wy wz u(row); the x-weights are applied once
-            const index_t q = d.row[4 * c + b][p];
-            const quad<T> w(d.wyz[4 * c + b][p]);
-            c0 = fmadd(w, qload(u0 + q), c0);
-            c1 = fmadd(w, qload(u1 + q), c1);
-            c2 = fmadd(w, qload(u2 + q), c2);
+          for (int b = 0; b < 4; ++b) {          // sum_b wy u(row b, c)
+            const index_t q = zo + yo[b];
+            c0 = fmadd(wy[b], qload(u0 + q), c0);
+            c1 = fmadd(wy[b], qload(u1 + q), c1);
+            c2 = fmadd(wy[b], qload(u2 + q), c2);
           }
-          a0 += c0, a1 += c1, a2 += c2;
+          const quad<T> wz(d.wz[c][p]);
+          a0 = fmadd(wz, c0, a0), a1 = fmadd(wz, c1, a1), a2 = fmadd(wz, c2, a2);
         }
+        const quad<T> wq = qload_a(d.wq[p]);  // the x-weights, applied once
         a0 *= wq, a1 *= wq, a2 *= wq;
         hadd3(a0, a1, a2, acc);
       } else {
@@ -92,7 +96,7 @@ void interp_gather(kernel_kind kind, const vec_view<const T>& u, T h, const poin
           const int M = 16 * c + 4 * b + a;
           for (int p = 0; p < batch_size; ++p) {  // the paper's DO 10 loop, NPT innermost
             delta[M][p] = d.wx[a][p] * d.wy[b][p] * d.wz[c][p];
-            index[M][p] = idx(d.row[4 * c + b][p] - d.i0[p] + wrap(d.i0[p] + a, g.n));
+            index[M][p] = idx(d.row(b, c, p) - d.i0[p] + wrap(d.i0[p] + a, g.n));
           }
         }
     for (int p = 0; p < batch_size; p += W) {

@@ -86,6 +86,40 @@ void store_a(T* p, const vec<T>& v) {
   v.store_aligned(p);
 }
 
+// q[4 p + a] = w_a[p], p < n (a batch's x-weights, each point's contiguous): per 8 points, one
+// round of in-lane unpacks and two of two-source permutes with AVX-512. n: a multiple of 8;
+// w_a and q 64-byte aligned.
+template <class T>
+void transpose_4xn(const T* w0, const T* w1, const T* w2, const T* w3, T* q, int n) {
+  for (int p = 0; p < n; ++p)
+    q[4 * p] = w0[p], q[4 * p + 1] = w1[p], q[4 * p + 2] = w2[p], q[4 * p + 3] = w3[p];
+}
+inline void transpose_4xn(const double* w0, const double* w1, const double* w2, const double* w3,
+                          double* q, int n) {
+#ifdef __AVX512F__
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11);
+  const __m512i hi = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+  const __m512i p0 = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+  const __m512i p1 = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+  for (int p = 0; p < n; p += 8) {
+    const __m512d r0 = _mm512_load_pd(w0 + p), r1 = _mm512_load_pd(w1 + p);
+    const __m512d r2 = _mm512_load_pd(w2 + p), r3 = _mm512_load_pd(w3 + p);
+    const __m512d t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
+    const __m512d t2 = _mm512_unpacklo_pd(r2, r3), t3 = _mm512_unpackhi_pd(r2, r3);
+    const __m512d e0 = _mm512_permutex2var_pd(t0, lo, t2);  // points p, p + 2
+    const __m512d e1 = _mm512_permutex2var_pd(t0, hi, t2);  // p + 4, p + 6
+    const __m512d o0 = _mm512_permutex2var_pd(t1, lo, t3);  // p + 1, p + 3
+    const __m512d o1 = _mm512_permutex2var_pd(t1, hi, t3);  // p + 5, p + 7
+    _mm512_store_pd(q + 4 * p, _mm512_permutex2var_pd(e0, p0, o0));
+    _mm512_store_pd(q + 4 * p + 8, _mm512_permutex2var_pd(e0, p1, o0));
+    _mm512_store_pd(q + 4 * p + 16, _mm512_permutex2var_pd(e1, p0, o1));
+    _mm512_store_pd(q + 4 * p + 24, _mm512_permutex2var_pd(e1, p1, o1));
+  }
+#else
+  transpose_4xn<double>(w0, w1, w2, w3, q, n);
+#endif
+}
+
 // dst[c * ds + r] = src[r * ss + c] for an 8 x 8 block of doubles: in registers with AVX-512
 // (unpack within 128-bit lanes, then two rounds of two-source permutes), else by elements.
 inline void transpose8(const double* src, std::ptrdiff_t ss, double* dst, std::ptrdiff_t ds) {

@@ -27,9 +27,10 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
 
 namespace ff::simd {
 
-// Same contract as ref::spread. Per point, separable: F += (w_x as a 4-vector) (w_y w_z) f along
-// the contiguous x-run of each of the 16 rows. Points are added one after another, so points
-// sharing nodes (a scatter collision) are summed correctly.
+// Same contract as ref::spread. Per point, separable: per plane c the force times the x-weights
+// and w_z as a 4-vector g, then F += w_y g along the contiguous x-run of each of the plane's 4
+// rows. Points are added one after another, so points sharing nodes (a scatter collision) are
+// summed correctly.
 template <class T>
 void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, T scale,
             const vec_view<T>& F, int k0 = 0, int k1 = -1) {
@@ -45,15 +46,18 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
       if (d.i0[p] + 3 < g.n) {
         const quad<T> wq = qload_a(d.wq[p]);
         const quad<T> f0 = wq * quad<T>(fp[0]), f1 = wq * quad<T>(fp[1]), f2 = wq * quad<T>(fp[2]);
+        const index_t yo[4] = {d.yoff[0][p], d.yoff[1][p], d.yoff[2][p], d.yoff[3][p]};
         T *F0 = F.c[0], *F1 = F.c[1], *F2 = F.c[2];
         for (int c = 0; c < 4; ++c) {
           if (!whole && (d.plane[c][p] < k0 || d.plane[c][p] >= k1)) continue;
-          for (int b = 0; b < 4; ++b) {  // F(row) += (wy wz) (wx f)
-            const index_t q = d.row[4 * c + b][p];
-            const quad<T> w(d.wyz[4 * c + b][p]);
-            fmadd(w, f0, qload(F0 + q)).store_unaligned(F0 + q);
-            fmadd(w, f1, qload(F1 + q)).store_unaligned(F1 + q);
-            fmadd(w, f2, qload(F2 + q)).store_unaligned(F2 + q);
+          const quad<T> wz(d.wz[c][p]), g0 = wz * f0, g1 = wz * f1, g2 = wz * f2;
+          const index_t zo = d.zoff[c][p];
+          for (int b = 0; b < 4; ++b) {  // F(row b, c) += wy (wz wx f)
+            const index_t q = zo + yo[b];
+            const quad<T> w(d.wy[b][p]);
+            fmadd(w, g0, qload(F0 + q)).store_unaligned(F0 + q);
+            fmadd(w, g1, qload(F1 + q)).store_unaligned(F1 + q);
+            fmadd(w, g2, qload(F2 + q)).store_unaligned(F2 + q);
           }
         }
       } else {
@@ -88,7 +92,7 @@ void spread_scatter(kernel_kind kind, const point_view<T>& X, const T* const f[3
             for (int s = 0; s < 3; ++s) contrib[s][p] = w * f[s][first + p];
           }
           for (int p = 0; p < d.count; ++p) {
-            const index_t q = d.row[4 * c + b][p] - d.i0[p] + wrap(d.i0[p] + a, g.n);
+            const index_t q = d.row(b, c, p) - d.i0[p] + wrap(d.i0[p] + a, g.n);
             for (int s = 0; s < 3; ++s) F.c[s][q] += contrib[s][p];
           }
         }

@@ -36,10 +36,7 @@ void check(int n, ff::kernel_kind kind, int count) {
       }
       for (int c = 0; c < 4; ++c) {
         EXPECT_EQ(d.plane[c][p], st.k[c]);
-        for (int b = 0; b < 4; ++b) {
-          EXPECT_EQ(ff::index_t(d.row[4 * c + b][p]), g.at(st.i[0], st.j[b], st.k[c]));
-          EXPECT_NEAR(d.wyz[4 * c + b][p], st.wy[b] * st.wz[c], tol);
-        }
+        for (int b = 0; b < 4; ++b) EXPECT_EQ(d.row(b, c, p), g.at(st.i[0], st.j[b], st.k[c]));
       }
     }
   }
