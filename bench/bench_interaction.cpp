@@ -1,7 +1,12 @@
-// Interpolation (41) and spreading (42) of all torus points: items = fiber points.
+// Interpolation (41) and spreading (42) of all torus points, and the colored scatter on 1 and 2
+// threads: items = fiber points.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+
 #include "bench/bench_util.hpp"
+#include "solver/scatter.hpp"
+#include "solver/summary.hpp"
 
 enum impl { ref_impl, simd_impl, paper_impl };
 
@@ -77,3 +82,50 @@ BENCHMARK_TEMPLATE(BM_Spread_Ref, double)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_Spread_Simd, double)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_Spread_SimdScatter, double)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_Spread_Simd, float)->FF_PTS;
+
+// The step's colored scatter (solver/scatter.hpp) of the torus on 1 and then 2 threads in every
+// iteration, so that both see the same machine: the iteration time is the 2-thread one; the
+// counters give the medians of both and their ratio, measured in one run.
+template <class T, bool Simd>
+static void colored_bench(benchmark::State& st) {
+  const int n = int(st.range(0));
+  ff::vec_field<T> F(ff::make_shape<T>(n));
+  auto mk = ffb::torus_markers<T>(n);
+  const ff::scatter_buckets bk(n, true);
+  ff::marker_sort ms;
+  ms.resize(mk.count, bk, 1);
+  for (int p = 0; p < mk.count; ++p) ms.key[p] = bk.key(mk.y[p], mk.z[p], T(1) / n);
+  ms.sort_serial(bk);  // the markers are in this order already: the buckets' bounds
+  std::vector<std::vector<int>> order;
+  ff::largest_first(bk, ms, order);
+  const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
+  auto spread_on = [&](int threads) {
+    const auto t0 = std::chrono::steady_clock::now();
+#pragma omp parallel num_threads(threads)
+    ff::colored_spread(Simd, ff::kernel_kind::cosine, mk.points(), f, order, ms, T(1) / n, T(1),
+                       ff::view(F));
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::vector<double> t1, t2;
+  for (auto _ : st) {
+    t1.push_back(spread_on(1)), t2.push_back(spread_on(2));
+    st.SetIterationTime(t2.back());
+  }
+  const double m1 = ff::median(t1), m2 = ff::median(t2);
+  st.counters["ms_1thread"] = 1e3 * m1, st.counters["ms_2threads"] = 1e3 * m2;
+  st.counters["speedup_2T"] = m1 / m2;
+  st.SetItemsProcessed(st.iterations() * mk.count);
+}
+template <class T>
+static void BM_ColoredSpread_Ref(benchmark::State& st) {
+  colored_bench<T, false>(st);
+}
+template <class T>
+static void BM_ColoredSpread_Simd(benchmark::State& st) {
+  colored_bench<T, true>(st);
+}
+BENCHMARK_TEMPLATE(BM_ColoredSpread_Ref, double)
+    ->Arg(64)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ColoredSpread_Simd, double)->FF_PTS->UseManualTime();

@@ -88,6 +88,14 @@ for k, alt in (("Interp", "InterpSimdGather"), ("Spread", "SpreadSimdScatter")):
         a, b = med.get(f"BM_{k}_Simd<double>/{n}"), med.get(f"BM_{alt.replace(k, k + '_')}<double>/{n}")
         if a and b:
             print(f"| {k} {n}^3 | {ms(a):.3f} | {ms(b):.3f} |")
+print("\n| colored scatter (torus), 1 and 2 threads in turns | 1 thread ms | 2 threads ms | speed-up |")
+print("|---|---|---|---|")
+for k in ("Ref", "Simd"):
+    for n in (64, 128):
+        b = med.get(f"BM_ColoredSpread_{k}<double>/{n}/manual_time")
+        if b:
+            print(f"| {k} {n}^3 | {b['ms_1thread']:.3f} | {b['ms_2threads']:.3f} | "
+                  f"{b['speedup_2T']:.2f}x |")
 fft = med.get("BM_Fft3d/64")
 st = med.get("BM_Step_Simd<double>/64")
 if fft and st:
