@@ -96,69 +96,81 @@ struct adi_lane_coef {
   }
 };
 
-// nl lanes starting at conv / d[s], recurrence stride st (both conv and u).
+// nl lanes starting at conv / d[s], recurrence stride st (both conv and u). correct = false
+// (one chunk only, nl <= adi_chunk<T>): the periodic correction is left to the caller, x_0 in
+// row 0 of d[s], z in slot 2 of work (row 0 not set): x_m += x_0 z_m for m >= 1.
+template <class T>
+constexpr int adi_chunk = 8 * width<T>;
 template <class T>
 void adi_lanes(int n, int nl, const adi_coeffs<T>& cf, const T* conv, T* const* d, index_t st,
-               T* work) {
-  // Chunks of C lanes: a chunk's factor rows and data (7 x n x C values) stay in L2 even at
+               T* work, bool correct = true) {
+  // Chunks of C lanes: a chunk's factor rows and data (5 x n x C values) stay in L2 even at
   // n = 128, while 4 vectors per step keep enough independent divisions in flight.
-  constexpr int C = 8 * width<T>;
+  constexpr int C = adi_chunk<T>;
   const index_t slot = adi_slot<T>(n);
-  T *minv = work, *cp = minv + slot, *z = cp + slot;
+  T *cp = work + slot, *z = cp + slot;
   for (int l0 = 0; l0 < nl; l0 += C) {
     const int nc = std::min(C, nl - l0);
     const adi_lane_coef<T> co{conv + l0, st, vec<T>(cf.nu), vec<T>(cf.gamma),
                               vec<T>(T(1) + T(2) * cf.nu)};
     T* dc[3] = {d[0] + l0, d[1] + l0, d[2] + l0};
-    lanes_factor(n, nc, co, minv, cp, z, nc);
-    lanes_solve(n, nc, co, minv, cp, z, nc, dc, 3, st);
+    lanes_factor_solve(n, nc, co, cp, z, nc, dc, 3, st, correct);
   }
 }
 
-// Transposes an n (x) by nj (y) block: out[i * ld + j] = in[i + sy j], or back.
+// Transposes an n (x) by nj (y) block: out[i * ld + j] = in[i + sy j].
 template <class T>
-void transpose_block(int n, int nj, const T* in, index_t sy, T* out, index_t ld, bool back) {
+void transpose_in(int n, int nj, const T* in, index_t sy, T* out, index_t ld) {
   const int fi = n / 8 * 8, fj = nj / 8 * 8;
   for (int j = 0; j < fj; j += 8)
     for (int i = 0; i < fi; i += 8) {
-      if (back)
-        transpose8(in + index_t(i) * ld + j, ld, const_cast<T*>(out) + i + sy * j, sy);
-      else {
-        if (i + 32 < n)  // the strip's rows, 4 tiles ahead
-          for (int r = 0; r < 8; ++r) __builtin_prefetch(in + i + 32 + sy * (j + r));
-        transpose8(in + i + sy * j, sy, out + index_t(i) * ld + j, ld);
-      }
+      if (i + 32 < n)  // the strip's rows, 4 tiles ahead (7% faster at 128^3 than none)
+        for (int r = 0; r < 8; ++r) __builtin_prefetch(in + i + 32 + sy * (j + r));
+      transpose8(in + i + sy * j, sy, out + index_t(i) * ld + j, ld);
     }
   for (int j = 0; j < nj; ++j)  // the edges left by the 8 x 8 blocks
+    for (int i = j < fj ? fi : 0; i < n; ++i) out[index_t(i) * ld + j] = in[i + sy * j];
+}
+
+// And back, with the periodic correction of a deferred solve (adi_lanes, correct = false):
+// out[i + sy j] = in[i * ld + j] + x_0[j] z[i * ld + j] for i >= 1, x_0 = in row 0.
+template <class T>
+void transpose_out(int n, int nj, const T* in, index_t ld, const T* z, T* out, index_t sy) {
+  const int fi = n / 8 * 8, fj = nj / 8 * 8;
+  for (int j = 0; j < fj; j += 8)
+    for (int i = 0; i < fi; i += 8)
+      transpose8(in + index_t(i) * ld + j, ld, out + i + sy * j, sy, in + j,
+                 z + index_t(i) * ld + j, ld, i == 0 ? 1 : 0);
+  for (int j = 0; j < nj; ++j)
     for (int i = j < fj ? fi : 0; i < n; ++i) {
-      if (back)
-        const_cast<T*>(out)[i + sy * j] = in[index_t(i) * ld + j];
-      else
-        out[index_t(i) * ld + j] = in[i + sy * j];
+      const index_t q = index_t(i) * ld + j;
+      out[i + sy * j] = i == 0 ? in[q] : in[q] + in[j] * z[q];
     }
 }
 
 // x-lines are contiguous: strips of up to 4 widths of rows are copied transposed (lanes = rows
-// j; 8 x 8 blocks transposed in registers), solved as lanes and copied back; a strip's scratch
-// stays in L2.
+// j; 8 x 8 blocks transposed in registers), solved as lanes and copied back with the periodic
+// correction; a strip's scratch stays in L2.
 template <class T>
 void adi_plane_x(const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, int k, T* scratch) {
   const grid_shape& g = u.g;
   constexpr int W = width<T>, S = 4 * W;
+  static_assert(S <= adi_chunk<T>, "a strip is one chunk of lanes (deferred correction)");
   const int n = g.n;
   const T* src[4] = {conv, u.c[0], u.c[1], u.c[2]};
+  const T* z = scratch + 2 * adi_slot<T>(n);
   for (int j0 = 0; j0 < n; j0 += S) {
     const int nj = std::min(S, n - j0), nl = (nj + W - 1) / W * W;
     T* tr[4];
     for (int s = 0; s < 4; ++s) {
       tr[s] = scratch + (3 + s) * adi_slot<T>(n);
-      transpose_block(n, nj, src[s] + g.at(0, j0, k), g.sy, tr[s], nl, false);
+      transpose_in(n, nj, src[s] + g.at(0, j0, k), g.sy, tr[s], nl);
       for (int i = 0; i < n; ++i)
         for (int j = nj; j < nl; ++j) tr[s][index_t(i) * nl + j] = T(0);
     }
-    adi_lanes(n, nl, cf, tr[0], tr + 1, nl, scratch);
+    adi_lanes(n, nl, cf, tr[0], tr + 1, nl, scratch, false);
     for (int s = 0; s < 3; ++s)
-      transpose_block(n, nj, tr[s + 1], g.sy, u.c[s] + g.at(0, j0, k), nl, true);
+      transpose_out(n, nj, tr[s + 1], nl, z, u.c[s] + g.at(0, j0, k), g.sy);
   }
 }
 

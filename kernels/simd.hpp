@@ -121,11 +121,31 @@ inline void transpose_4xn(const double* w0, const double* w1, const double* w2, 
 }
 
 // dst[c * ds + r] = src[r * ss + c] for an 8 x 8 block of doubles: in registers with AVX-512
-// (unpack within 128-bit lanes, then two rounds of two-source permutes), else by elements.
-inline void transpose8(const double* src, std::ptrdiff_t ss, double* dst, std::ptrdiff_t ds) {
+// (unpack within 128-bit lanes, then two rounds of two-source permutes), else by elements. With
+// z: rows r >= r0 get x0[c] z[r * zs + c] added first (a product, then a sum: two roundings).
+template <class T>
+void transpose8_scalar(const T* src, std::ptrdiff_t ss, T* dst, std::ptrdiff_t ds, const T* x0,
+                       const T* z, std::ptrdiff_t zs, int r0) {
+  for (int r = 0; r < 8; ++r)
+    for (int c = 0; c < 8; ++c)
+      dst[c * ds + r] = z && r >= r0 ? src[r * ss + c] + x0[c] * z[r * zs + c] : src[r * ss + c];
+}
+inline __attribute__((always_inline)) void transpose8(const double* src, std::ptrdiff_t ss,
+                                                      double* dst, std::ptrdiff_t ds,
+                                                      const double* x0 = nullptr,
+                                                      const double* z = nullptr,
+                                                      std::ptrdiff_t zs = 0, int r0 = 0) {
 #ifdef __AVX512F__
-  __m512d r[8], t[8], u[8];
+  __m512d r[8], t[8], u[8];  // fully unrolled: registers, not the stack
+#pragma GCC unroll 8
   for (int i = 0; i < 8; ++i) r[i] = _mm512_loadu_pd(src + i * ss);
+  if (z) {
+    const __m512d x = _mm512_loadu_pd(x0);
+    if (r0 == 0) r[0] = _mm512_add_pd(r[0], _mm512_mul_pd(x, _mm512_loadu_pd(z)));
+#pragma GCC unroll 8
+    for (int i = 1; i < 8; ++i)
+      r[i] = _mm512_add_pd(r[i], _mm512_mul_pd(x, _mm512_loadu_pd(z + i * zs)));
+  }
   for (int i = 0; i < 4; ++i) {
     t[2 * i] = _mm512_unpacklo_pd(r[2 * i], r[2 * i + 1]);
     t[2 * i + 1] = _mm512_unpackhi_pd(r[2 * i], r[2 * i + 1]);
@@ -145,13 +165,13 @@ inline void transpose8(const double* src, std::ptrdiff_t ss, double* dst, std::p
     _mm512_storeu_pd(dst + (c + 4) * ds, _mm512_permutex2var_pd(u[c], i4, u[c + 4]));
   }
 #else
-  for (int r = 0; r < 8; ++r)
-    for (int c = 0; c < 8; ++c) dst[c * ds + r] = src[r * ss + c];
+  transpose8_scalar(src, ss, dst, ds, x0, z, zs, r0);
 #endif
 }
-inline void transpose8(const float* src, std::ptrdiff_t ss, float* dst, std::ptrdiff_t ds) {
-  for (int r = 0; r < 8; ++r)
-    for (int c = 0; c < 8; ++c) dst[c * ds + r] = src[r * ss + c];
+inline void transpose8(const float* src, std::ptrdiff_t ss, float* dst, std::ptrdiff_t ds,
+                       const float* x0 = nullptr, const float* z = nullptr, std::ptrdiff_t zs = 0,
+                       int r0 = 0) {
+  transpose8_scalar(src, ss, dst, ds, x0, z, zs, r0);
 }
 
 }  // namespace ff::simd

@@ -121,4 +121,54 @@ void lanes_solve(int n, int nl, const Coef& cf, const T* minv, const T* cp, cons
   }
 }
 
+// lanes_factor and lanes_solve fused, for systems solved once: the forward recurrence of the
+// factor (cp, z) and the forward elimination of the nd right-hand sides in one pass, the back
+// substitution of z and of the d[s] in another, then x_0 and the periodic correction. Element by
+// element the same arithmetic as the two calls, so the same results, with no inverse-pivot row
+// and fewer passes over the coefficients and the data. Rows as in lanes_factor. correct =
+// false leaves x_0 in row 0 of each d[s] and the correction x_m += x_0 z_m (m >= 1) to the
+// caller (z row 0 is not written).
+template <class T, class Coef>
+void lanes_factor_solve(int n, int nl, const Coef& cf, T* cp, T* z, index_t ws, T* const* d, int nd,
+                        index_t ds, bool correct = true) {
+  constexpr int W = width<T>;
+  for (int m = 1; m < n; ++m)
+    for (int l = 0; l < nl; l += W) {
+      const auto [a, b, c] = cf(m, l);
+      const index_t q = m * ws + l;
+      const vec<T> mi = vec<T>(T(1)) / (m == 1 ? b : b - a * load_a(cp + q - ws));
+      store_a(cp + q, c * mi);
+      if (m == 1)
+        store_a(z + q, -a * mi);
+      else
+        store_a(z + q, ((m == n - 1 ? -c : vec<T>(T(0))) - a * load_a(z + q - ws)) * mi);
+      for (int s = 0; s < nd; ++s) {
+        T* x = d[s] + m * ds + l;
+        store(x, m == 1 ? load(x) * mi : (load(x) - a * load(x - ds)) * mi);
+      }
+    }
+  for (int m = n - 2; m >= 1; --m)
+    for (int l = 0; l < nl; l += W) {
+      const index_t q = m * ws + l;
+      const vec<T> c = load_a(cp + q);
+      store_a(z + q, load_a(z + q) - c * load_a(z + q + ws));
+      for (int s = 0; s < nd; ++s) {
+        T* x = d[s] + m * ds + l;
+        store(x, load(x) - c * load(x + ds));
+      }
+    }
+  for (int l = 0; l < nl; l += W) {
+    const auto [a, b, c] = cf(0, l);
+    const vec<T> zi =
+        vec<T>(T(1)) / (b + a * load_a(z + (n - 1) * ws + l) + c * load_a(z + ws + l));
+    for (int s = 0; s < nd; ++s) {
+      T* q = d[s] + l;
+      const vec<T> x0 = (load(q) - a * load(q + (n - 1) * ds) - c * load(q + ds)) * zi;
+      store(q, x0);
+      for (int m = 1; correct && m < n; ++m)
+        store(q + m * ds, load(q + m * ds) + x0 * load_a(z + m * ws + l));
+    }
+  }
+}
+
 }  // namespace ff::simd

@@ -2,9 +2,11 @@
 // dense Gaussian elimination, and the singular periodic Laplacian.
 #include <gtest/gtest.h>
 
+#include <tuple>
 #include <vector>
 
 #include "kernels/tridiag.hpp"
+#include "layout/aligned.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -145,3 +147,51 @@ TYPED_TEST(TridiagTest, SingularPeriodicLaplacian) {
 }
 
 }  // namespace
+
+// The fused lanes_factor_solve against lanes_factor + lanes_solve on the same lanes: the same
+// arithmetic element by element, so bitwise the same solutions; and with the correction left to
+// the caller, x_0 in row 0 and x_m + x_0 z_m giving those solutions again.
+template <class T>
+void check_fused_lanes(int n, int nl) {
+  test::rng g(n * 7 + nl);
+  constexpr int W = simd::width<T>;
+  ASSERT_EQ(nl % W, 0);
+  using V = simd::vec<T>;
+  std::vector<T, aligned_allocator<T>> a(n * nl), c(n * nl), rows(5 * n * nl);
+  for (int q = 0; q < n * nl; ++q) {
+    const double nu = test::uniform(g, 0.1, 2), gw = test::uniform(g, -0.9, 0.9) * nu;  // (50)
+    a[q] = T(-nu - gw), c[q] = T(-nu + gw);
+  }
+  auto cf = [&](int m, int l) {  // b = 1 - a - c: diagonally dominant
+    const V am = simd::load_a(a.data() + m * nl + l), cm = simd::load_a(c.data() + m * nl + l);
+    return std::make_tuple(am, V(T(1)) - am - cm, cm);
+  };
+  std::vector<T, aligned_allocator<T>> d0[3], d1[3], d2[3];
+  for (int s = 0; s < 3; ++s) {
+    d0[s].resize(n * nl);
+    for (auto& v : d0[s]) v = T(test::uniform(g, -1, 1));
+    d1[s] = d2[s] = d0[s];
+  }
+  T *minv = rows.data(), *cp = minv + n * nl, *z = cp + n * nl, *cp2 = z + n * nl,
+    *z2 = cp2 + n * nl;
+  T* p1[3] = {d1[0].data(), d1[1].data(), d1[2].data()};
+  T* p2[3] = {d2[0].data(), d2[1].data(), d2[2].data()};
+  simd::lanes_factor(n, nl, cf, minv, cp, z, nl);
+  simd::lanes_solve(n, nl, cf, minv, cp, z, nl, p1, 3, nl);
+  simd::lanes_factor_solve(n, nl, cf, cp2, z2, nl, p2, 3, nl);
+  for (int s = 0; s < 3; ++s)
+    for (int q = 0; q < n * nl; ++q) ASSERT_EQ(d2[s][q], d1[s][q]) << "s " << s << " q " << q;
+  for (int s = 0; s < 3; ++s) d2[s] = d0[s];
+  simd::lanes_factor_solve(n, nl, cf, cp2, z2, nl, p2, 3, nl, false);
+  for (int s = 0; s < 3; ++s)
+    for (int m = 0; m < n; ++m)
+      for (int l = 0; l < nl; ++l) {
+        const int q = m * nl + l;
+        const T x = m == 0 ? d2[s][l] : d2[s][q] + d2[s][l] * z2[q];
+        ASSERT_EQ(x, d1[s][q]) << "deferred: s " << s << " m " << m << " lane " << l;
+      }
+}
+
+TYPED_TEST(TridiagTest, FusedLanesAreTheFactorAndSolve) {
+  for (int n : {8, 37, 128}) check_fused_lanes<TypeParam>(n, 2 * simd::width<TypeParam>);
+}
