@@ -11,8 +11,8 @@
 
 namespace ff {
 
-// The scratch holds 7 slots of n x nl (three factor arrays, four transposed planes), each one
-// cache line longer than needed: slots a multiple of 4 KiB apart would share L1 sets.
+// The scratch holds 6 slots of n x nl (two factor rows cp and z, four transposed planes), each
+// one cache line longer than needed: slots a multiple of 4 KiB apart would share L1 sets.
 template <class T>
 index_t adi_slot(int n) {
   const index_t nl = (n + simd::width<T> - 1) / simd::width<T> * simd::width<T>;
@@ -22,7 +22,7 @@ index_t adi_slot(int n) {
 // Scratch of either sweep (elements of T).
 template <class T>
 index_t adi_scratch_size(int n) {
-  return 7 * adi_slot<T>(n);
+  return 6 * adi_slot<T>(n);
 }
 
 // nu = mu dt / (rho h^2) (viscosity), gamma = dt / (2h) (convection by u_s^n).
@@ -98,7 +98,7 @@ struct adi_lane_coef {
 
 // nl lanes starting at conv / d[s], recurrence stride st (both conv and u). correct = false
 // (one chunk only, nl <= adi_chunk<T>): the periodic correction is left to the caller, x_0 in
-// row 0 of d[s], z in slot 2 of work (row 0 not set): x_m += x_0 z_m for m >= 1.
+// row 0 of d[s], z in slot 1 of work (row 0 not set): x_m += x_0 z_m for m >= 1.
 template <class T>
 constexpr int adi_chunk = 8 * width<T>;
 template <class T>
@@ -108,7 +108,7 @@ void adi_lanes(int n, int nl, const adi_coeffs<T>& cf, const T* conv, T* const* 
   // n = 128, while 4 vectors per step keep enough independent divisions in flight.
   constexpr int C = adi_chunk<T>;
   const index_t slot = adi_slot<T>(n);
-  T *cp = work + slot, *z = cp + slot;
+  T *cp = work, *z = cp + slot;
   for (int l0 = 0; l0 < nl; l0 += C) {
     const int nc = std::min(C, nl - l0);
     const adi_lane_coef<T> co{conv + l0, st, vec<T>(cf.nu), vec<T>(cf.gamma),
@@ -158,12 +158,12 @@ void adi_plane_x(const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, i
   static_assert(S <= adi_chunk<T>, "a strip is one chunk of lanes (deferred correction)");
   const int n = g.n;
   const T* src[4] = {conv, u.c[0], u.c[1], u.c[2]};
-  const T* z = scratch + 2 * adi_slot<T>(n);
+  const T* z = scratch + adi_slot<T>(n);
   for (int j0 = 0; j0 < n; j0 += S) {
     const int nj = std::min(S, n - j0), nl = (nj + W - 1) / W * W;
     T* tr[4];
     for (int s = 0; s < 4; ++s) {
-      tr[s] = scratch + (3 + s) * adi_slot<T>(n);
+      tr[s] = scratch + (2 + s) * adi_slot<T>(n);
       transpose_in(n, nj, src[s] + g.at(0, j0, k), g.sy, tr[s], nl);
       for (int i = 0; i < n; ++i)
         for (int j = nj; j < nl; ++j) tr[s][index_t(i) * nl + j] = T(0);
