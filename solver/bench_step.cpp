@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -83,17 +84,22 @@ struct timed_turns {
   std::vector<std::unique_ptr<ib_solver<T>>> solver;
   std::vector<std::unique_ptr<fft3d_yardstick<T>>> fft;
   std::vector<std::vector<double>> step_s, fft_s;
+  std::vector<std::array<std::vector<double>, ph_count>> phase_s;  // per step, as step_s
 
   void run(int steps, int ffts, int rounds) {
     step_s.assign(solver.size(), {}), fft_s.assign(solver.size(), {});
+    phase_s.assign(solver.size(), {});
     for (int r = 0; r < rounds; ++r)
       for (size_t i = 0; i < solver.size(); ++i) {
         omp_set_num_threads(solver[i]->threads());
         for (int k = share(steps, r, rounds).first; k < share(steps, r, rounds).second; ++k) {
+          const std::array<double, ph_count> before = solver[i]->phase_seconds;
           const auto t0 = clock_type::now();
           if (solver[i]->step() < 0)
             throw std::runtime_error("Newton failed during the timing run");
           step_s[i].push_back(since(t0));
+          for (int p = 0; p < ph_count; ++p)
+            phase_s[i][p].push_back(solver[i]->phase_seconds[p] - before[p]);
         }
         for (int k = share(ffts, r, rounds).first; k < share(ffts, r, rounds).second; ++k)
           fft_s[i].push_back(fft[i]->seconds());
@@ -128,7 +134,7 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
     r["precision"] = sizeof(T) == 8 ? "double" : "float";
     r["steps"] = steps, r["seconds_per_step"] = median(ts);
     r["seconds_per_step_min"] = *std::min_element(ts.begin(), ts.end());
-    for (int p = 0; p < ph_count; ++p) ph[phase_name(p)] = tt.solver[i]->phase_seconds[p] / steps;
+    for (int p = 0; p < ph_count; ++p) ph[phase_name(p)] = median(tt.phase_s[i][p]);
     r["phases"] = ph;
     const double fft = median(tt.fft_s[i]);
     r["fft3d_seconds"] = fft, r["step_over_fft3d"] = median(ts) / fft;

@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
   bench->add_option("--warmup", bo.warmup, "Untimed steps first")->capture_default_str();
   bench->add_option("--out", bo.out, "Write the results as JSON");
   bench->footer(
-      "Each entry: grid, threads, precision, seconds_per_step (median), phases {name: mean "
+      "Each entry: grid, threads, precision, seconds_per_step (median), phases {name: median "
       "seconds}, fft3d_seconds (in-place r2c + c2r, FFTW_MEASURE, same threads), "
       "step_over_fft3d. The thread counts of a grid are timed in turns (a solver each).");
   ff::converge_options co;
