@@ -42,7 +42,7 @@ def main():
                                                           r["step_over_fft3d"]),
                     ha="center", va="bottom", fontsize=8)
         ax.set_title("torus step, %d^3" % n)
-        ax.set_ylabel("ms per step (phase means)")
+        ax.set_ylabel("ms per step (phase medians)")
         ax.set_ylim(0, max(bottom) * 1.25)
     h, lab = axes[0][0].get_legend_handles_labels()
     fig.legend(h, lab, loc="lower center", ncol=6, fontsize=8)
