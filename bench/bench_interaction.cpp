@@ -98,12 +98,14 @@ static void colored_bench(benchmark::State& st) {
   ms.sort_serial(bk);  // the markers are in this order already: the buckets' bounds
   std::vector<std::vector<int>> order;
   ff::largest_first(bk, ms, order);
+  ff::bucket_ends ends;
   const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
   auto spread_on = [&](int threads) {
     const auto t0 = std::chrono::steady_clock::now();
-#pragma omp parallel num_threads(threads)
-    ff::colored_spread(Simd, ff::kernel_kind::cosine, mk.points(), f, order, ms, T(1) / n, T(1),
-                       ff::view(F));
+#pragma omp parallel num_threads(threads)  // the solver's schedules: two ends on 2 threads
+    ff::colored_spread(Simd, ff::kernel_kind::cosine, mk.points(), f,
+                       threads == 2 ? bk.colors : order, ms, T(1) / n, T(1), ff::view(F),
+                       threads == 2 ? &ends : nullptr);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   std::vector<double> t1, t2;

@@ -211,10 +211,10 @@ class ib_solver {
   void spread_forces() {
     const T scale = T(cfg_.dt / cfg_.rho);
     const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
-    largest_first(fm_.buckets, fm_.sorted, order_);
+    if (nt_ != 2) largest_first(fm_.buckets, fm_.sorted, order_);  // two: from both ends
 #pragma omp parallel num_threads(nt_)
-    colored_spread(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f, order_, fm_.sorted, h_,
-                   scale, view(u));
+    colored_spread(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f,
+                   nt_ == 2 ? fm_.buckets.colors : order_, fm_.sorted, h_, scale, view(u), &ends_);
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
   void sweep(int s) {
@@ -278,6 +278,7 @@ class ib_solver {
   fourier_toeplitz<T> poisson_;
   bool un_valid_ = false;                // un_ holds u (saved by the last projection)
   std::vector<std::vector<int>> order_;  // the buckets of each color, largest first
+  bucket_ends ends_;                     // the colored scatter's schedule on two threads
   std::vector<work_item> items_;         // Newton's
   std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread
   std::vector<sum_max> planes_;          // per-plane partial reductions

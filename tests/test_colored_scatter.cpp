@@ -49,11 +49,12 @@ ff::vec_field<double> spread_with(int n, const cloud& c, int nt, bool simd, bool
   ff::vec_field<double> F(ff::make_shape<double>(n));
   const double* f[3] = {s.f[0].data(), s.f[1].data(), s.f[2].data()};
   const ff::point_view<double> X{s.x.data(), s.y.data(), s.z.data(), P};
-  std::vector<std::vector<int>> order;  // odd teams take the buckets in index order
+  std::vector<std::vector<int>> order;  // 4: largest first; 3: index order; 2: both ends
   ff::largest_first(bk, ms, order);
+  ff::bucket_ends ends;
 #pragma omp parallel num_threads(nt)
-  ff::colored_spread(simd, ff::kernel_kind::cosine, X, f, nt % 2 ? bk.colors : order, ms, h, 1.0,
-                     ff::view(F));
+  ff::colored_spread(simd, ff::kernel_kind::cosine, X, f, nt % 2 || nt == 2 ? bk.colors : order, ms,
+                     h, 1.0, ff::view(F), nt == 2 ? &ends : nullptr);
   return F;
 }
 
