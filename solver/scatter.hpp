@@ -1,4 +1,5 @@
-// The OpenMP colored scatter of spreading (42)/(48): no atomics, no locks, no grid copies.
+// The OpenMP colored scatter of spreading (42)/(48): no atomics on the lattice, no locks, no
+// grid copies.
 #pragma once
 #include <omp.h>
 
