@@ -211,10 +211,12 @@ class ib_solver {
   void spread_forces() {
     const T scale = T(cfg_.dt / cfg_.rho);
     const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
-    if (nt_ != 2) largest_first(fm_.buckets, fm_.sorted, order_);  // two: from both ends
+    const bool two = nt_ == 2;  // two threads: each color from both ends, in bucket order
+    if (!two) largest_first(fm_.buckets, fm_.sorted, order_);
 #pragma omp parallel num_threads(nt_)
     colored_spread(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f,
-                   nt_ == 2 ? fm_.buckets.colors : order_, fm_.sorted, h_, scale, view(u), &ends_);
+                   two ? fm_.buckets.colors : order_, fm_.sorted, h_, scale, view(u),
+                   two ? &ends_ : nullptr);
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
   void sweep(int s) {
