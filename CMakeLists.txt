@@ -43,29 +43,29 @@ find_library(FFTWF_OMP fftw3f_omp REQUIRED)
 
 # The kernel library: header kernels plus the solver driver.
 add_library(ffcore STATIC
-  solver/scene.cpp
-  solver/torus.cpp
-  solver/fiber_file.cpp
-  solver/volume.cpp
-  solver/summary.cpp
-  solver/run.cpp
-  solver/bench_step.cpp
-  solver/converge.cpp
-  solver/frames.cpp
-  solver/trial.cpp
-  solver/tradeoff.cpp
-  solver/stability.cpp
-  solver/checkpoint.cpp
-  solver/vtk.cpp
-  solver/scene_setup.cpp
-  solver/field.cpp)
+  solver/scene/fiber_file.cpp
+  solver/scene/scene.cpp
+  solver/scene/scene_setup.cpp
+  solver/scene/torus.cpp
+  solver/scene/volume.cpp
+  solver/output/checkpoint.cpp
+  solver/output/field.cpp
+  solver/output/frames.cpp
+  solver/output/summary.cpp
+  solver/output/vtk.cpp
+  solver/commands/bench_step.cpp
+  solver/commands/converge.cpp
+  solver/commands/run.cpp
+  solver/commands/stability.cpp
+  solver/commands/tradeoff.cpp
+  solver/commands/trial.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
 target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(ffcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${xsimd_INCLUDE_DIRS})
 target_link_libraries(ffcore PUBLIC PkgConfig::FFTW ${FFTW_OMP} ${FFTWF_OMP}
   OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 
-add_executable(fiberflow solver/main.cpp)
+add_executable(fiberflow solver/commands/main.cpp)
 # Regenerates kernels/fftw_wisdom.inc: build/ff_wisdom > kernels/fftw_wisdom.inc
 add_executable(ff_wisdom tools/fft_wisdom.cpp)
 target_link_libraries(ff_wisdom PRIVATE ffcore)

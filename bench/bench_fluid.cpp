@@ -2,7 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_util.hpp"
-#include "solver/markers.hpp"
+#include "solver/step/markers.hpp"
 
 // One sweep along `axis` of an N^3 lattice; bytes = conv read + 3 components read and written.
 template <class T, bool Simd>

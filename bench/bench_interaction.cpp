@@ -5,8 +5,8 @@
 #include <chrono>
 
 #include "bench/bench_util.hpp"
-#include "solver/scatter.hpp"
-#include "solver/summary.hpp"
+#include "solver/step/scatter.hpp"
+#include "solver/output/summary.hpp"
 
 enum impl { ref_impl, simd_impl, paper_impl };
 
@@ -83,7 +83,7 @@ BENCHMARK_TEMPLATE(BM_Spread_Simd, double)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_Spread_SimdScatter, double)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_Spread_Simd, float)->FF_PTS;
 
-// The step's colored scatter (solver/scatter.hpp) of the torus on 1 and then 2 threads in every
+// The step's colored scatter (solver/step/scatter.hpp) of the torus on 1 and then 2 threads in every
 // iteration, so that both see the same machine: the iteration time is the 2-thread one; the
 // counters give the medians of both and their ratio, measured in one run.
 template <class T, bool Simd>

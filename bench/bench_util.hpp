@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <random>
 
-#include "solver/ib.hpp"
+#include "solver/step/ib.hpp"
 
 namespace ffb {
 

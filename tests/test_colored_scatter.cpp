@@ -9,7 +9,7 @@
 #include <random>
 #include <set>
 
-#include "solver/scatter.hpp"
+#include "solver/step/scatter.hpp"
 
 namespace {
 

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "solver/ib.hpp"
+#include "solver/step/ib.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "solver/frames.hpp"
+#include "solver/output/frames.hpp"
 
 namespace {
 namespace fs = std::filesystem;

@@ -6,7 +6,7 @@
 #include <limits>
 #include <memory>
 
-#include "solver/ib.hpp"
+#include "solver/step/ib.hpp"
 
 namespace {
 

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "solver/summary.hpp"
+#include "solver/output/summary.hpp"
 
 namespace {
 

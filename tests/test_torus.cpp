@@ -6,8 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "solver/run.hpp"
-#include "solver/setup.hpp"
+#include "solver/commands/run.hpp"
+#include "solver/scene/setup.hpp"
 
 namespace {
 

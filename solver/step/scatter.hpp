@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "kernels/spread.hpp"
-#include "solver/markers.hpp"
+#include "solver/step/markers.hpp"
 
 namespace ff {
 

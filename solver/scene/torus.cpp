@@ -1,7 +1,7 @@
 // The torus of the paper's Results section, built as NOTES.md describes.
 #include <cmath>
 
-#include "solver/setup.hpp"
+#include "solver/scene/setup.hpp"
 
 namespace ff {
 namespace {

@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "solver/phases.hpp"
-#include "solver/scene.hpp"
-#include "solver/setup.hpp"
+#include "solver/step/phases.hpp"
+#include "solver/scene/scene.hpp"
+#include "solver/scene/setup.hpp"
 
 namespace ff {
 
@@ -23,12 +23,12 @@ struct run_options {
   std::string kernels = "simd";  // "simd" or "ref": the implementation of every kernel
   int diag_every = 1;            // a diagnostics row every k steps (and the last)
   bool quiet = false;            // no progress line
-  int planes_every = 0;          // frames (solver/frames.hpp) every K steps; 0: none
+  int planes_every = 0;          // frames (solver/output/frames.hpp) every K steps; 0: none
   int planes_start = 0;          // the first frame's step (step 0's is always written too)
-  bool save_velocity = false;    // DIR/velocity.npy at the end (solver/frames.hpp)
+  bool save_velocity = false;    // DIR/velocity.npy at the end (solver/output/frames.hpp)
   double tolerance = 0;          // > 0: pick the configuration from the tradeoff data
   std::string tradeoff_dir;      // default out/<scene name>-tradeoff
-  int frames_every = 0;          // VTK frames (solver/vtk.hpp) every K steps; 0: none
+  int frames_every = 0;          // VTK frames (solver/output/vtk.hpp) every K steps; 0: none
   int checkpoint_every = 0;      // a checkpoint every K steps (the last two kept); 0: none
   std::string restart;           // continue from this checkpoint
   std::string chosen;            // set by --tolerance: the configuration run, and why

@@ -1,5 +1,5 @@
 // Checkpoint files: atomic writes, the envelope (magic, version, checksum) and its checks.
-#include "solver/checkpoint.hpp"
+#include "solver/output/checkpoint.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "solver/summary.hpp"
+#include "solver/output/summary.hpp"
 
 namespace ff {
 namespace fs = std::filesystem;

@@ -1,5 +1,5 @@
 // Child processes for the tradeoff and stability studies.
-#include "solver/trial.hpp"
+#include "solver/commands/trial.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>

@@ -1,4 +1,4 @@
-#include "solver/summary.hpp"
+#include "solver/output/summary.hpp"
 
 #include <sys/resource.h>
 

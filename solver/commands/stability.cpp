@@ -6,9 +6,9 @@
 #include <fstream>
 #include <iostream>
 
-#include "solver/run.hpp"
-#include "solver/tradeoff.hpp"
-#include "solver/trial.hpp"
+#include "solver/commands/run.hpp"
+#include "solver/commands/tradeoff.hpp"
+#include "solver/commands/trial.hpp"
 
 namespace ff {
 namespace {

@@ -16,10 +16,10 @@
 #include "kernels/poisson.hpp"
 #include "kernels/spread.hpp"
 #include "kernels/stencil.hpp"
-#include "solver/fiber_markers.hpp"
-#include "solver/phases.hpp"
-#include "solver/scatter.hpp"
-#include "solver/setup.hpp"
+#include "solver/step/fiber_markers.hpp"
+#include "solver/step/phases.hpp"
+#include "solver/step/scatter.hpp"
+#include "solver/scene/setup.hpp"
 
 namespace ff {
 

@@ -1,5 +1,5 @@
 // Scene parsing and validation: unknown keys, wrong types and out-of-range values are refused.
-#include "solver/scene.hpp"
+#include "solver/scene/scene.hpp"
 
 #include <toml++/toml.h>
 

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "solver/ib.hpp"
-#include "solver/scene.hpp"
-#include "solver/setup.hpp"
-#include "solver/summary.hpp"
+#include "solver/step/ib.hpp"
+#include "solver/scene/scene.hpp"
+#include "solver/scene/setup.hpp"
+#include "solver/output/summary.hpp"
 
 namespace ff {
 

@@ -4,7 +4,7 @@
 #include <map>
 #include <sstream>
 
-#include "solver/setup.hpp"
+#include "solver/scene/setup.hpp"
 
 namespace ff {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/run.hpp"
+#include "solver/commands/run.hpp"
 
 namespace ff {
 

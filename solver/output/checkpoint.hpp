@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "solver/ib.hpp"
-#include "solver/run.hpp"
-#include "solver/scene.hpp"
+#include "solver/step/ib.hpp"
+#include "solver/commands/run.hpp"
+#include "solver/scene/scene.hpp"
 
 namespace ff {
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "solver/ib.hpp"
+#include "solver/step/ib.hpp"
 
 namespace ff {
 

@@ -1,10 +1,10 @@
 // Sampling and comparing velocity fields.
-#include "solver/field.hpp"
+#include "solver/output/field.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "solver/frames.hpp"
+#include "solver/output/frames.hpp"
 
 namespace ff {
 

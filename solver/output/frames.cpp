@@ -1,5 +1,5 @@
 // The .npy writer of the frames (NumPy format 1.0).
-#include "solver/frames.hpp"
+#include "solver/output/frames.hpp"
 
 #include <fstream>
 #include <stdexcept>

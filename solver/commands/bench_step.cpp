@@ -1,6 +1,6 @@
 // `fiberflow bench-step`: the full-step timing runs, with the phases and FFTW's 3D transform of
 // the same lattice on the same threads as the yardstick.
-#include "solver/bench_step.hpp"
+#include "solver/commands/bench_step.hpp"
 
 #include <omp.h>
 
@@ -16,10 +16,10 @@
 #include <random>
 #include <thread>
 
-#include "solver/ib.hpp"
-#include "solver/markers.hpp"
-#include "solver/run.hpp"
-#include "solver/summary.hpp"
+#include "solver/step/ib.hpp"
+#include "solver/step/markers.hpp"
+#include "solver/commands/run.hpp"
+#include "solver/output/summary.hpp"
 
 namespace ff {
 namespace {

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/scene.hpp"
+#include "solver/scene/scene.hpp"
 
 namespace ff {
 

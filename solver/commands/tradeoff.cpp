@@ -1,6 +1,6 @@
 // `fiberflow tradeoff`: each configuration to the comparison time in a child process, its
 // velocity against a finer reference, its cost; the Pareto front of error against seconds.
-#include "solver/tradeoff.hpp"
+#include "solver/commands/tradeoff.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <fstream>
 #include <iostream>
 
-#include "solver/field.hpp"
-#include "solver/run.hpp"
-#include "solver/trial.hpp"
+#include "solver/output/field.hpp"
+#include "solver/commands/run.hpp"
+#include "solver/commands/trial.hpp"
 
 namespace ff {
 namespace {

@@ -2,11 +2,11 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "solver/bench_step.hpp"
-#include "solver/converge.hpp"
-#include "solver/run.hpp"
-#include "solver/scene.hpp"
-#include "solver/tradeoff.hpp"
+#include "solver/commands/bench_step.hpp"
+#include "solver/commands/converge.hpp"
+#include "solver/commands/run.hpp"
+#include "solver/scene/scene.hpp"
+#include "solver/commands/tradeoff.hpp"
 
 namespace {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "solver/ib.hpp"
-#include "solver/run.hpp"
+#include "solver/step/ib.hpp"
+#include "solver/commands/run.hpp"
 
 namespace ff {
 

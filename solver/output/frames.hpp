@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "solver/field.hpp"
-#include "solver/ib.hpp"
+#include "solver/output/field.hpp"
+#include "solver/step/ib.hpp"
 
 namespace ff {
 

@@ -1,5 +1,5 @@
 // The run command: set up the scene, step it, watch for blow-up, write what was measured.
-#include "solver/run.hpp"
+#include "solver/commands/run.hpp"
 
 #include <omp.h>
 #include <unistd.h>
@@ -13,15 +13,15 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 
-#include "solver/checkpoint.hpp"
-#include "solver/diagnostics.hpp"
-#include "solver/frames.hpp"
-#include "solver/ib.hpp"
-#include "solver/progress.hpp"
-#include "solver/summary.hpp"
-#include "solver/tradeoff.hpp"
-#include "solver/trial.hpp"
-#include "solver/vtk.hpp"
+#include "solver/output/checkpoint.hpp"
+#include "solver/output/diagnostics.hpp"
+#include "solver/output/frames.hpp"
+#include "solver/step/ib.hpp"
+#include "solver/commands/progress.hpp"
+#include "solver/output/summary.hpp"
+#include "solver/commands/tradeoff.hpp"
+#include "solver/commands/trial.hpp"
+#include "solver/output/vtk.hpp"
 
 namespace ff {
 namespace fs = std::filesystem;

@@ -1,7 +1,7 @@
 // Chamber volumes from the layers' quad meshes, and the bump amplitude of the torus.
 #include <cmath>
 
-#include "solver/setup.hpp"
+#include "solver/scene/setup.hpp"
 
 namespace ff {
 

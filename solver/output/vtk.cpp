@@ -1,5 +1,5 @@
 // The VTK XML envelope: appended raw data with UInt64 headers, and the .pvd collection.
-#include "solver/vtk.hpp"
+#include "solver/output/vtk.hpp"
 
 #include <cstdint>
 #include <fstream>

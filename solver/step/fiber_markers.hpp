@@ -9,8 +9,8 @@
 
 #include "kernels/newton.hpp"
 #include "layout/fibers.hpp"
-#include "solver/markers.hpp"
-#include "solver/setup.hpp"
+#include "solver/step/markers.hpp"
+#include "solver/scene/setup.hpp"
 
 namespace ff {
 

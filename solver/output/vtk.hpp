@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/ib.hpp"
+#include "solver/step/ib.hpp"
 
 namespace ff {
 
