@@ -1,12 +1,12 @@
-// Interpolation (41) and spreading (42) of all torus points, and the colored scatter on 1 and 2
-// threads: items = fiber points.
+// Interpolation (41) and spreading (42) of all torus points, and the spreading by plane owners on 1
+// and 2 threads: items = fiber points.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 
 #include "bench/bench_util.hpp"
-#include "solver/step/scatter.hpp"
 #include "solver/output/summary.hpp"
+#include "solver/step/scatter.hpp"
 
 enum impl { ref_impl, simd_impl, paper_impl };
 
@@ -83,29 +83,29 @@ BENCHMARK_TEMPLATE(BM_Spread_Simd, double)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_Spread_SimdScatter, double)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_Spread_Simd, float)->FF_PTS;
 
-// The step's colored scatter (solver/step/scatter.hpp) of the torus on 1 and then 2 threads in every
-// iteration, so that both see the same machine: the iteration time is the 2-thread one; the
-// counters give the medians of both and their ratio, measured in one run.
+// The step's spreading by plane owners (solver/step/scatter.hpp) of the torus on 1 and then 2
+// threads in every iteration, so that both see the same machine: the iteration time is the
+// 2-thread one; the counters give the medians of both and their ratio, measured in one run.
 template <class T, bool Simd>
-static void colored_bench(benchmark::State& st) {
+static void owners_bench(benchmark::State& st) {
   const int n = int(st.range(0));
   ff::vec_field<T> F(ff::make_shape<T>(n));
   auto mk = ffb::torus_markers<T>(n);
-  const ff::scatter_buckets bk(n, true);
   ff::marker_sort ms;
-  ms.resize(mk.count, bk, 1);
-  for (int p = 0; p < mk.count; ++p) ms.key[p] = bk.key(mk.y[p], mk.z[p], T(1) / n);
-  ms.sort_serial(bk);  // the markers are in this order already: the buckets' bounds
-  std::vector<std::vector<int>> order;
-  ff::largest_first(bk, ms, order);
-  ff::bucket_ends ends;
+  ms.resize(mk.count, n, 1);
+  for (int p = 0; p < mk.count; ++p) ms.key[p] = ms.cell_of(mk.y[p], mk.z[p], T(1) / n);
+  ms.sort_serial();  // the markers are in this order already: the planes' bounds
   const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
+  std::vector<int> owners;
   auto spread_on = [&](int threads) {
     const auto t0 = std::chrono::steady_clock::now();
-#pragma omp parallel num_threads(threads)  // the solver's schedules: two ends on 2 threads
-    ff::colored_spread(Simd, ff::kernel_kind::cosine, mk.points(), f,
-                       threads == 2 ? bk.colors : order, ms, T(1) / n, T(1), ff::view(F),
-                       threads == 2 ? &ends : nullptr);
+    ff::plane_owners(ms, threads, owners);
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      ff::spread_planes(Simd, ff::kernel_kind::cosine, mk.points(), f, ms, owners[t], owners[t + 1],
+                        0, n, T(1) / n, T(1), ff::view(F));
+    }
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   std::vector<double> t1, t2;
@@ -119,15 +119,15 @@ static void colored_bench(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * mk.count);
 }
 template <class T>
-static void BM_ColoredSpread_Ref(benchmark::State& st) {
-  colored_bench<T, false>(st);
+static void BM_OwnerSpread_Ref(benchmark::State& st) {
+  owners_bench<T, false>(st);
 }
 template <class T>
-static void BM_ColoredSpread_Simd(benchmark::State& st) {
-  colored_bench<T, true>(st);
+static void BM_OwnerSpread_Simd(benchmark::State& st) {
+  owners_bench<T, true>(st);
 }
-BENCHMARK_TEMPLATE(BM_ColoredSpread_Ref, double)
+BENCHMARK_TEMPLATE(BM_OwnerSpread_Ref, double)
     ->Arg(64)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_ColoredSpread_Simd, double)->FF_PTS->UseManualTime();
+BENCHMARK_TEMPLATE(BM_OwnerSpread_Simd, double)->FF_PTS->UseManualTime();

@@ -22,7 +22,7 @@ void fill_random(ff::vec_field<T>& u, unsigned seed = 1) {
 }
 
 // All torus points as a marker set, with random forces, in the solver's order: counting-sorted
-// by bucket-major lattice cell (the colored scatter's buckets, plane then row inside).
+// by lattice cell, plane then row.
 template <class T>
 ff::marker_set<T> torus_markers(int n) {
   ff::marker_set<T> mk;
@@ -33,11 +33,10 @@ ff::marker_set<T> torus_markers(int n) {
         z.insert(z.end(), g.z.begin(), g.z.end());
   const int total = int(x.size());
   mk.resize(total);
-  const ff::scatter_buckets bk(n, true);
   ff::marker_sort ms;
-  ms.resize(total, bk, 1);
-  for (int p = 0; p < total; ++p) ms.key[p] = bk.key(y[p], z[p], 1.0 / n);
-  ms.sort_serial(bk);
+  ms.resize(total, n, 1);
+  for (int p = 0; p < total; ++p) ms.key[p] = ms.cell_of(y[p], z[p], 1.0 / n);
+  ms.sort_serial();
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> d(-1, 1);
   for (int m = 0; m < total; ++m) {

@@ -65,14 +65,17 @@ void point_stencil(kernel_kind kind, T x, T y, T z, T h, int n, stencil<T>& st) 
 }
 
 // Calls fn(w, q) for the 64 nodes q of the box with weight w = phi phi phi (39), skipping the
-// nodes outside lattice planes k0 <= k < k1.
+// nodes outside lattice planes k0 <= k < k1 and rows j0 <= j < j1.
 template <class T, class F>
-void for_box(const stencil<T>& st, const grid_shape& g, int k0, int k1, F&& fn) {
+void for_box(const stencil<T>& st, const grid_shape& g, int k0, int k1, F&& fn, int j0 = 0,
+             int j1 = 1 << 30) {
   for (int c = 0; c < 4; ++c) {
     if (st.k[c] < k0 || st.k[c] >= k1) continue;
-    for (int b = 0; b < 4; ++b)
+    for (int b = 0; b < 4; ++b) {
+      if (st.j[b] < j0 || st.j[b] >= j1) continue;
       for (int a = 0; a < 4; ++a)
         fn(st.wx[a] * st.wy[b] * st.wz[c], g.at(st.i[a], st.j[b], st.k[c]));
+    }
   }
 }
 
@@ -98,8 +101,9 @@ struct delta_batch {
   alignas(64) T wq[batch_size][4];
   alignas(64) int i0[batch_size];  // wrapped base node along x
   // Row (b, c) of point p, nodes (i0 + a, j0 + b, k0 + c) wrapped in y and z, starts at node
-  // zoff[c][p] + yoff[b][p] (row()); plane[c][p] = k0 + c wrapped.
+  // zoff[c][p] + yoff[b][p] (row()); plane[c][p] = k0 + c and yrow[b][p] = j0 + b wrapped.
   alignas(64) idx yoff[4][batch_size], zoff[4][batch_size], plane[4][batch_size];
+  alignas(64) idx yrow[4][batch_size];
   int count;
   index_t row(int b, int c, int p) const { return index_t(zoff[c][p] + yoff[b][p]); }
 };
@@ -193,6 +197,7 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
       const I jj = bj + I(ii(a)), kk = bk + I(ii(a));
       const I yo = yo0 + I(ii(a)) * sy, zo = zo0 + I(ii(a)) * sz;
       xsimd::select(jj >= nI, yo - wy, yo).store_aligned(d.yoff[a] + p);
+      xsimd::select(jj >= nI, jj - nI, jj).store_aligned(d.yrow[a] + p);
       xsimd::select(kk >= nI, zo - wz, zo).store_aligned(d.zoff[a] + p);
       xsimd::select(kk >= nI, kk - nI, kk).store_aligned(d.plane[a] + p);
     }
@@ -201,13 +206,16 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
   transpose_4xn(d.wx[0], d.wx[1], d.wx[2], d.wx[3], d.wq[0], batch_size);
 }
 
-// fn(b, c, w_bc, q): the 16 rows (b, c) of point p's box inside planes [k0, k1): q is the node
-// of the row's first x (unwrapped along x), w_bc = wy[b] wz[c].
+// fn(b, c, w_bc, q): the 16 rows (b, c) of point p's box inside planes [k0, k1) and rows
+// [j0, j1): q is the node of the row's first x (unwrapped along x), w_bc = wy[b] wz[c].
 template <class T, class F>
-void for_rows_of(const delta_batch<T>& d, int p, int k0, int k1, F&& fn) {
+void for_rows_of(const delta_batch<T>& d, int p, int k0, int k1, F&& fn, int j0 = 0,
+                 int j1 = 1 << 30) {
   for (int c = 0; c < 4; ++c) {
     if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
-    for (int b = 0; b < 4; ++b) fn(b, c, d.wy[b][p] * d.wz[c][p], d.row(b, c, p));
+    for (int b = 0; b < 4; ++b)
+      if (d.yrow[b][p] >= j0 && d.yrow[b][p] < j1)
+        fn(b, c, d.wy[b][p] * d.wz[c][p], d.row(b, c, p));
   }
 }
 

@@ -6,20 +6,25 @@
 namespace ff::ref {
 
 // f[s][p] already carries the quadrature weight dq ds; `scale` multiplies the result (dt/rho in
-// (49), 1 for a plain F). Only lattice planes k0 <= k < k1 are written.
+// (49), 1 for a plain F). Only lattice planes k0 <= k < k1 and rows j0 <= j < j1 are written
+// (a plane owner's share, or a thread's rows of a streamed plane).
 template <class T>
 void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, T scale,
-            const vec_view<T>& F, int k0 = 0, int k1 = -1) {
+            const vec_view<T>& F, int k0 = 0, int k1 = -1, int j0 = 0, int j1 = -1) {
   const grid_shape& g = F.g;
   if (k1 < 0) k1 = g.n;
+  if (j1 < 0) j1 = g.n;
   const T c0 = scale / (h * h * h);  // delta_h = phi phi phi / h^3
   stencil<T> st;
   for (int p = 0; p < X.count; ++p) {
     point_stencil(kind, X.x[p], X.y[p], X.z[p], h, g.n, st);
     const T fp[3] = {c0 * f[0][p], c0 * f[1][p], c0 * f[2][p]};
-    for_box(st, g, k0, k1, [&](T w, index_t q) {
-      for (int s = 0; s < 3; ++s) F.c[s][q] += w * fp[s];
-    });
+    for_box(
+        st, g, k0, k1,
+        [&](T w, index_t q) {
+          for (int s = 0; s < 3; ++s) F.c[s][q] += w * fp[s];
+        },
+        j0, j1);
   }
 }
 
@@ -33,11 +38,13 @@ namespace ff::simd {
 // summed correctly.
 template <class T>
 void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, T scale,
-            const vec_view<T>& F, int k0 = 0, int k1 = -1) {
+            const vec_view<T>& F, int k0 = 0, int k1 = -1, int j0 = 0, int j1 = -1) {
   const grid_shape& g = F.g;
   if (k1 < 0) k1 = g.n;
+  if (j1 < 0) j1 = g.n;
   const T c0 = scale / (h * h * h);
-  const bool whole = k0 <= 0 && k1 >= g.n;  // every plane: no per-plane test
+  const bool all_rows = j0 <= 0 && j1 >= g.n;
+  const bool whole = k0 <= 0 && k1 >= g.n && all_rows;  // every node: no per-row test
   delta_batch<T> d;
   for (int first = 0; first < X.count; first += batch_size) {
     delta_coefficients(kind, X, first, h, g, d);
@@ -53,6 +60,7 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
           const quad<T> wz(d.wz[c][p]), g0 = wz * f0, g1 = wz * f1, g2 = wz * f2;
           const index_t zo = d.zoff[c][p];
           for (int b = 0; b < 4; ++b) {  // F(row b, c) += wy (wz wx f)
+            if (!all_rows && (d.yrow[b][p] < j0 || d.yrow[b][p] >= j1)) continue;
             const index_t q = zo + yo[b];
             const quad<T> w(d.wy[b][p]);
             fmadd(w, g0, qload(F0 + q)).store_unaligned(F0 + q);
@@ -61,13 +69,16 @@ void spread(kernel_kind kind, const point_view<T>& X, const T* const f[3], T h, 
           }
         }
       } else {
-        for_rows_of(d, p, k0, k1, [&](int, int, T w, index_t q) {
-          const index_t row = q - d.i0[p];
-          for (int a = 0; a < 4; ++a) {
-            const index_t qa = row + wrap(d.i0[p] + a, g.n);
-            for (int s = 0; s < 3; ++s) F.c[s][qa] += w * d.wq[p][a] * fp[s];
-          }
-        });
+        for_rows_of(
+            d, p, k0, k1,
+            [&](int, int, T w, index_t q) {
+              const index_t row = q - d.i0[p];
+              for (int a = 0; a < 4; ++a) {
+                const index_t qa = row + wrap(d.i0[p] + a, g.n);
+                for (int s = 0; s < 3; ++s) F.c[s][qa] += w * d.wq[p][a] * fp[s];
+              }
+            },
+            j0, j1);
       }
     }
   }

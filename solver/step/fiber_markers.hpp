@@ -1,6 +1,6 @@
 // The fiber points in two orders: the groups (fiber index innermost: fiber forces, Newton) and
-// the markers (counting-sorted by lattice bucket every step: interpolation, spreading, the
-// colored scatter). The markers hold X^n; the groups' X are brought up to date on demand.
+// the markers (counting-sorted by plane index and row every step: interpolation, spreading by
+// plane owners). The markers hold X^n; the groups' X are brought up to date on demand.
 #pragma once
 #include <omp.h>
 
@@ -9,8 +9,8 @@
 
 #include "kernels/newton.hpp"
 #include "layout/fibers.hpp"
-#include "solver/step/markers.hpp"
 #include "solver/scene/setup.hpp"
+#include "solver/step/markers.hpp"
 
 namespace ff {
 
@@ -38,8 +38,8 @@ struct marker_state {
 template <class T>
 class fiber_markers {
  public:
-  fiber_markers(int n, bool y_blocks, int threads, bool simd, const std::vector<group_init>& init)
-      : buckets(n, y_blocks), nt_(threads) {
+  fiber_markers(int n, int threads, bool simd, const std::vector<group_init>& init)
+      : n_(n), nt_(threads) {
     for (const auto& gi : init) add_group(gi, simd);
     mk.resize(points_);
     x2_ = y2_ = z2_ = mk.x;
@@ -50,7 +50,7 @@ class fiber_markers {
       mk.x[p] = fg.X.x[pq_[p]], mk.y[p] = fg.X.y[pq_[p]], mk.z[p] = fg.X.z[pq_[p]];
       mpoint_[p] = pslot_[p] = p;
     }
-    sorted.resize(mk.count, buckets, nt_);
+    sorted.resize(mk.count, n_, nt_);
   }
 
   // The fiber groups, their positions X^n brought up to date from the markers.
@@ -89,24 +89,24 @@ class fiber_markers {
       fn(groups[pg_[p]], pq_[p], m);
     }
   }
-  // The markers hold X^n (in their order); every step they are counting-sorted again by
-  // bucket-major lattice cell, stably in their previous order: the buckets of the colored
-  // scatter are contiguous, neighbours in the list are neighbours on the lattice, and the
+  // The markers hold X^n (in their order); every step they are counting-sorted again by plane
+  // index K and row J (the paper's sort by plane), stably in their previous order: a plane's
+  // markers are contiguous, neighbours in the list are neighbours on the lattice, and the
   // permutation is nearly the identity (few points change cells), so it streams.
   void sort(T h) {
-    const int n = buckets.n;
+    const int n = n_;
 #pragma omp parallel num_threads(nt_)
     {
       const int t = omp_get_thread_num();
       const auto [m0, m1] = share(points_, t, omp_get_num_threads());
       for (int m = m0; m < m1; ++m) {  // plane K in the old order, then the key
         plane2_[m] = ref::plane_index(mk.z[m], h, n);
-        sorted.key[m] = buckets.key(plane2_[m], ref::plane_index(mk.y[m], h, n));
+        sorted.key[m] = sorted.cell(plane2_[m], ref::plane_index(mk.y[m], h, n));
       }
       sorted.count(t, m0, m1);
 #pragma omp barrier
 #pragma omp single
-      sorted.prefix(buckets, omp_get_num_threads());
+      sorted.prefix(omp_get_num_threads());
       sorted.place(t, m0, m1);
 #pragma omp barrier
       for (int m = m0; m < m1; ++m) {  // the same share, now of the new places
@@ -165,7 +165,6 @@ class fiber_markers {
 
   std::vector<fiber_group<T>> groups;
   marker_set<T> mk;
-  scatter_buckets buckets;
   marker_sort sorted;
 
  private:
@@ -196,7 +195,7 @@ class fiber_markers {
   struct row {
     int group, k;  // point k of every fiber of a group
   };
-  int nt_, points_ = 0;
+  int n_, nt_, points_ = 0;
   aligned_vector<T> x2_, y2_, z2_;     // the markers' positions while they are re-sorted
   std::vector<int> mpoint_, mpoint2_;  // the fiber point of each marker (and while re-sorted)
   std::vector<int> plane2_;            // the plane indices K while re-sorted

@@ -1,6 +1,6 @@
 // The immersed-boundary time step of Peskin & McQueen (1989), Eqs. (44)-(54), on OpenMP threads.
 // Every phase is one parallel region over independent instances (points, fiber lanes, planes,
-// lines, Fourier rows); spreading runs colored buckets. Shares are taken of the team actually
+// lines, Fourier rows); spreading runs by plane owners. Shares are taken of the team actually
 // running (at most the configured threads, whose scratch is allocated). The result is bitwise the
 // same for any thread count: no phase's arithmetic depends on how its instances are split.
 #pragma once
@@ -16,10 +16,10 @@
 #include "kernels/poisson.hpp"
 #include "kernels/spread.hpp"
 #include "kernels/stencil.hpp"
+#include "solver/scene/setup.hpp"
 #include "solver/step/fiber_markers.hpp"
 #include "solver/step/phases.hpp"
 #include "solver/step/scatter.hpp"
-#include "solver/scene/setup.hpp"
 
 namespace ff {
 
@@ -38,7 +38,7 @@ class ib_solver {
         g_(make_shape<T>(cfg.n)),
         nt_(cfg.threads > 0 ? cfg.threads : omp_get_max_threads()),
         u(g_),
-        fm_(cfg.n, cfg.y_blocks, nt_, cfg.simd, init),
+        fm_(cfg.n, nt_, cfg.simd, init),
         mk(fm_.mk),
         un_(g_),
         rhs_(g_),
@@ -48,14 +48,13 @@ class ib_solver {
     const int lanes = cfg.simd ? simd::width<T> : 1;  // Newton's work items
     for (size_t g = 0; g < fm_.groups.size(); ++g)
       for (int l = 0; l < fm_.groups[g].X.nf; l += lanes) items_.push_back({int(g), l});
-    order_ = fm_.buckets.colors;  // sized once: largest_first only reorders
     planes_.resize(g_.n);
   }
 
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
   int step() {
     timer t{phase_seconds};
-    fm_.sort(h_);  // X^n, plane indices, the sort into buckets
+    fm_.sort(h_);  // X^n, plane indices, the sort by plane
     t.lap(ph_update);
     interpolate();  // (45): U^n = sum u^n delta_h(x - X^n) h^3
     t.lap(ph_interp);
@@ -65,7 +64,7 @@ class ib_solver {
     if (its < 0) return its;
     if (!un_valid_) save_un();  // u^n convects the sweeps (else kept by the last projection)
     t.lap(ph_adi_x);
-    spread_forces();  // (48)-(49): u = u^n + dt/rho F*, the colored scatter
+    spread_forces();  // (48)-(49): u = u^n + dt/rho F*, by plane owners
     t.lap(ph_spread);
     for (int s = 0; s < 3; ++s) sweep(s), t.lap(ph_adi_x + s);  // (50)
     project(t);                                                 // (51)-(53)
@@ -198,7 +197,6 @@ class ib_solver {
     });
     return worst;
   }
-  // u^n saved, then the colored scatter: the buckets of one color in parallel, color by color.
   // u^n, the sweeps' convection coefficients, before the forces are added.
   void save_un() {
     const index_t size = g_.size();
@@ -208,15 +206,18 @@ class ib_solver {
       for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin() + q0, u.c[s].begin() + q1, un_[s] + q0);
     }
   }
+  // Each thread spreads into its planes, cut where the markers that reach them balance.
   void spread_forces() {
     const T scale = T(cfg_.dt / cfg_.rho);
     const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
-    const bool two = nt_ == 2;  // two threads: each color from both ends, in bucket order
-    if (!two) largest_first(fm_.buckets, fm_.sorted, order_);
 #pragma omp parallel num_threads(nt_)
-    colored_spread(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f,
-                   two ? fm_.buckets.colors : order_, fm_.sorted, h_, scale, view(u),
-                   two ? &ends_ : nullptr);
+    {
+#pragma omp single
+      plane_owners(fm_.sorted, omp_get_num_threads(), owners_);
+      const int t = omp_get_thread_num();
+      spread_planes(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f, fm_.sorted, owners_[t],
+                    owners_[t + 1], 0, g_.n, h_, scale, view(u));
+    }
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
   void sweep(int s) {
@@ -279,8 +280,7 @@ class ib_solver {
   scalar_field<T> rhs_, p_;
   fourier_toeplitz<T> poisson_;
   bool un_valid_ = false;                // un_ holds u (saved by the last projection)
-  std::vector<std::vector<int>> order_;  // the buckets of each color, largest first
-  bucket_ends ends_;                     // the colored scatter's schedule on two threads
+  std::vector<int> owners_;              // the spreading threads' planes
   std::vector<work_item> items_;         // Newton's
   std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread
   std::vector<sum_max> planes_;          // per-plane partial reductions

@@ -47,7 +47,6 @@ struct step_config {
   int newton_fixed_point = 3;  // see newton_params::fixed_point
   bool simd = true;            // kernels: simd:: (vectorized) or ref:: (the scalar reference)
   int threads = 0;             // OpenMP threads of every phase; 0: omp_get_max_threads()
-  bool y_blocks = true;        // colored scatter by (z-slab, y-block), 4 colors; else z-slabs, 2
 };
 
 }  // namespace ff

@@ -1,11 +1,12 @@
-// The OpenMP colored scatter of spreading (42)/(48): no atomics on the lattice, no locks, no
-// grid copies.
+// Spreading (42)/(48) by plane owners: no atomics on the lattice, no locks, no grid copies, and
+// one summation order for every decomposition of the planes (OpenMP threads, a streamed pass,
+// MPI slabs). Node (i, j, P) sums the terms of the markers of plane index K = P-2, P-1, P, P+1
+// in that order, each index's markers in list order (by row, then as sorted). A marker near an
+// owner's boundary is spread by every owner its box reaches, each writing only its own planes.
 #pragma once
 #include <omp.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cstdint>
 #include <vector>
 
 #include "kernels/spread.hpp"
@@ -13,78 +14,62 @@
 
 namespace ff {
 
-// Bucket b of the sorted markers X (forces f) spread onto F, in marker order.
+// The markers of plane index K mod n (K unwrapped, -2 <= K <= n + 1) spread into planes
+// lo <= k < hi (unwrapped, inside [0, n)) and rows j0 <= j < j1: the marker rows J that reach
+// them, J = j0 - 2 .. j1 wrapped, in list (ascending J) order.
 template <class T>
-void spread_bucket(bool simd, kernel_kind kind, const point_view<T>& X, const T* const f[3],
-                   const marker_sort& ms, int b, T h, T scale, const vec_view<T>& F) {
-  const int m0 = ms.begin[b], count = ms.begin[b + 1] - m0;
-  if (count == 0) return;
-  const point_view<T> Xb{X.x + m0, X.y + m0, X.z + m0, count};
-  const T* fb[3] = {f[0] + m0, f[1] + m0, f[2] + m0};
-  if (simd)
-    simd::spread(kind, Xb, fb, h, scale, F);
+void spread_index(bool simd, kernel_kind kind, const point_view<T>& X, const T* const f[3],
+                  const marker_sort& ms, int K, int lo, int hi, int j0, int j1, T h, T scale,
+                  const vec_view<T>& F) {
+  const int n = ms.n, k = wrap(K, n);
+  if (lo >= hi) return;
+  auto run = [&](int m0, int m1) {
+    if (m1 <= m0) return;
+    const point_view<T> Xb{X.x + m0, X.y + m0, X.z + m0, m1 - m0};
+    const T* fb[3] = {f[0] + m0, f[1] + m0, f[2] + m0};
+    if (simd)
+      simd::spread(kind, Xb, fb, h, scale, F, lo, hi, j0, j1);
+    else
+      ref::spread(kind, Xb, fb, h, scale, F, lo, hi, j0, j1);
+  };
+  auto rows = [&](int J0, int J1) { run(ms.rows_begin(k, J0), ms.rows_begin(k, J1)); };
+  const int a = j0 - 2, b = j1 + 1;  // marker rows a <= J < b, cyclic
+  if (b - a >= n)
+    run(ms.plane_begin(k), ms.plane_end(k));
+  else if (a < 0)
+    rows(0, b), rows(a + n, n);
+  else if (b > n)
+    rows(0, b - n), rows(a, n);
   else
-    ref::spread(kind, Xb, fb, h, scale, F);
+    rows(a, b);
 }
 
-// The two ends of a color's bucket list, shared by a team of two: thread 0 takes buckets from
-// the front, thread 1 from the back, until they meet (one atomic word: front << 32 | back).
-struct bucket_ends {
-  std::atomic<std::uint64_t> v{0};
-  void reset(std::size_t n) { v.store(n); }
-  int take(int side) {  // the next index from this side, -1 once the two ends have met
-    std::uint64_t e = v.load(), next;
-    int i;
-    do {
-      const std::uint32_t front = std::uint32_t(e >> 32), back = std::uint32_t(e);
-      if (front >= back) return -1;
-      i = int(side == 0 ? front : back - 1);
-      next = side == 0 ? e + (std::uint64_t(1) << 32) : e - 1;
-    } while (!v.compare_exchange_weak(e, next));
-    return i;
-  }
-};
-
-// Markers X (sorted by bucket, forces f) spread onto F: the buckets of one color in parallel
-// (each whole on one thread, in marker order), color after color. A node gets its terms from at
-// most one bucket per color, in marker order, colors in order: bitwise the same sum for any
-// thread count and any order of a color's buckets. Call it from inside a parallel region: the
-// team shares the buckets (outside one, a single thread spreads them all, in the same order).
-// colors: the buckets of each color, in the order the threads take them. A team of two with
-// `ends` takes them from both ends of each list (bk.colors: thread 0 the low slabs, whose
-// markers its shares of the other phases hold, thread 1 the high ones): 12% less time at 64^3
-// than a dynamic schedule of the lists largest first (0.83 against 0.95 ms, five alternating
-// runs), which stays for other teams (largest_first).
+// An owner's planes p0 <= P < p1 (rows j0 <= j < j1) from every marker that reaches them.
 template <class T>
-void colored_spread(bool simd, kernel_kind kind, const point_view<T>& X, const T* const f[3],
-                    const std::vector<std::vector<int>>& colors, const marker_sort& ms, T h,
-                    T scale, const vec_view<T>& F, bucket_ends* ends = nullptr) {
-  const bool two_ended = ends && omp_get_num_threads() == 2;
-  for (const auto& color : colors) {
-    if (two_ended) {
-#pragma omp single
-      ends->reset(color.size());
-      for (int i; (i = ends->take(omp_get_thread_num())) >= 0;)
-        spread_bucket(simd, kind, X, f, ms, color[i], h, scale, F);
-#pragma omp barrier
-      continue;
-    }
-#pragma omp for schedule(dynamic, 1)
-    for (size_t i = 0; i < color.size(); ++i)
-      spread_bucket(simd, kind, X, f, ms, color[i], h, scale, F);
-  }
+void spread_planes(bool simd, kernel_kind kind, const point_view<T>& X, const T* const f[3],
+                   const marker_sort& ms, int p0, int p1, int j0, int j1, T h, T scale,
+                   const vec_view<T>& F) {
+  for (int K = p0 - 2; K <= p1; ++K)
+    spread_index(simd, kind, X, f, ms, K, std::max(K - 1, p0), std::min(K + 3, p1), j0, j1, h,
+                 scale, F);
 }
 
-// The buckets of each color, largest first (ties by index): the order colored_spread's threads
-// take them in. Any order gives the same sums; this one balances the threads.
-inline void largest_first(const scatter_buckets& bk, const marker_sort& ms,
-                          std::vector<std::vector<int>>& colors) {
-  colors = bk.colors;
-  for (auto& c : colors)
-    std::sort(c.begin(), c.end(), [&](int a, int b) {
-      const int na = ms.begin[a + 1] - ms.begin[a], nb = ms.begin[b + 1] - ms.begin[b];
-      return na != nb ? na > nb : a < b;
-    });
+// Owners' planes for `team` threads: owner t gets [bounds[t], bounds[t + 1]), cut where the
+// running count of the markers that reach the planes passes t / team of its total.
+inline void plane_owners(const marker_sort& ms, int team, std::vector<int>& bounds) {
+  const int n = ms.n;
+  auto count = [&](int K) { return ms.plane_end(wrap(K, n)) - ms.plane_begin(wrap(K, n)); };
+  std::vector<long> cum(n + 1, 0);
+  for (int P = 0; P < n; ++P)
+    cum[P + 1] = cum[P] + count(P - 2) + count(P - 1) + count(P) + count(P + 1);
+  bounds.assign(team + 1, n);
+  bounds[0] = 0;
+  for (int t = 1; t < team; ++t) {
+    const long goal = cum[n] * t / team;
+    int P = bounds[t - 1];
+    while (P < n && cum[P] < goal) ++P;
+    bounds[t] = cum[n] > 0 ? P : int(share(n, t, team).first);
+  }
 }
 
 }  // namespace ff
