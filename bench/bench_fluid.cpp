@@ -82,15 +82,17 @@ static void zsolve_bench(benchmark::State& st) {
   ff::spectrum<T> sp(n);
   for (auto& c : sp.c) c = std::complex<T>(T(0.3), T(-0.2));
   ff::aligned_vector<T> scratch(ff::simd::zsolve_scratch_size<T>(n));
+  const ff::zsystem<T> zs(n, T(1) / n);
   for (auto _ : st) {
     if (Simd)
-      ff::simd::zsolve(sp, T(1) / n, scratch.data());
+      ff::simd::zsolve(sp, zs, scratch.data());
     else
-      ff::ref::zsolve(sp, T(1) / n, scratch.data());
+      ff::ref::zsolve(sp, zs, scratch.data());
     benchmark::ClobberMemory();
   }
   st.SetItemsProcessed(st.iterations() * n * n * (n / 2 + 1));
-  st.SetBytesProcessed(st.iterations() * n * n * (n / 2 + 1) * 2 * 2 * sizeof(T));
+  // the spectrum read and written once, the factors (3 tables of a mode each) read once
+  st.SetBytesProcessed(st.iterations() * n * n * (n / 2 + 1) * (2 * 2 + 3 * 0.5) * sizeof(T));
   (void)g;
 }
 template <class T>

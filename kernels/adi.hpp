@@ -49,7 +49,9 @@ inline index_t line_start(const grid_shape& g, int axis, int o, int p, index_t* 
 
 namespace ref {
 
-// One line (o, p) along axis, as a periodic tridiagonal system; scratch holds 7n values.
+// One line (o, p) along axis, as a periodic tridiagonal system; scratch holds 8n values. The
+// z-lines find x_0 before the back substitution (periodic_tridiag_*_x0first), as the streamed
+// step must.
 template <class T>
 void adi_line(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, int o, int p,
               T* scratch) {
@@ -63,10 +65,17 @@ void adi_line(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<T
     b[m] = T(1) + T(2) * cf.nu;
     c[m] = -cf.nu + cf.gamma * w;
   }
-  periodic_tridiag_factor(n, a, b, c, work);
+  const bool x0_first = axis == 2;
+  if (x0_first)
+    periodic_tridiag_factor_x0first(n, a, b, c, work);
+  else
+    periodic_tridiag_factor(n, a, b, c, work);
   for (int s = 0; s < 3; ++s) {
     for (int m = 0; m < n; ++m) d[m] = u.c[s][q0 + m * st];
-    periodic_tridiag_solve(n, a, c, work, d);
+    if (x0_first)
+      periodic_tridiag_solve_x0first(n, a, c, work, d);
+    else
+      periodic_tridiag_solve(n, a, c, work, d);
     for (int m = 0; m < n; ++m) u.c[s][q0 + m * st] = d[m];
   }
 }
@@ -98,23 +107,24 @@ struct adi_lane_coef {
 
 // nl lanes starting at conv / d[s], recurrence stride st (both conv and u). correct = false
 // (one chunk only, nl <= adi_chunk<T>): the periodic correction is left to the caller, x_0 in
-// row 0 of d[s], z in slot 1 of work (row 0 not set): x_m += x_0 z_m for m >= 1.
+// row 0 of d[s], z in slot 1 of work (row 0 not set): x_m += x_0 z_m for m >= 1. x0_first (the
+// z-lines): x_0 from the forward sums, slot 2 of work holding them.
 template <class T>
 constexpr int adi_chunk = 8 * width<T>;
 template <class T>
 void adi_lanes(int n, int nl, const adi_coeffs<T>& cf, const T* conv, T* const* d, index_t st,
-               T* work, bool correct = true) {
+               T* work, bool correct = true, bool x0_first = false) {
   // Chunks of C lanes: a chunk's factor rows and data (5 x n x C values) stay in L2 even at
   // n = 128, while 4 vectors per step keep enough independent divisions in flight.
   constexpr int C = adi_chunk<T>;
   const index_t slot = adi_slot<T>(n);
-  T *cp = work, *z = cp + slot;
+  T *cp = work, *z = cp + slot, *acc = z + slot;
   for (int l0 = 0; l0 < nl; l0 += C) {
     const int nc = std::min(C, nl - l0);
     const adi_lane_coef<T> co{conv + l0, st, vec<T>(cf.nu), vec<T>(cf.gamma),
                               vec<T>(T(1) + T(2) * cf.nu)};
     T* dc[3] = {d[0] + l0, d[1] + l0, d[2] + l0};
-    lanes_factor_solve(n, nc, co, cp, z, nc, dc, 3, st, correct);
+    lanes_factor_solve(n, nc, co, cp, z, nc, dc, 3, st, correct, x0_first, acc);
   }
 }
 
@@ -192,7 +202,7 @@ void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<
     }
     const index_t base = axis == 1 ? g.at(0, 0, o) : g.at(0, o, 0), st = axis == 1 ? g.sy : g.sz;
     T* d[3] = {u.c[0] + base, u.c[1] + base, u.c[2] + base};
-    if (nl > 0) adi_lanes(n, nl, cf, conv + base, d, st, scratch);
+    if (nl > 0) adi_lanes(n, nl, cf, conv + base, d, st, scratch, true, axis == 2);
     for (int p = nl; p < n; ++p) ref::adi_line(axis, cf, conv, u, o, p, scratch);
   }
 }

@@ -1,13 +1,15 @@
 // The projection's Poisson problem (53), D.G p = rhs, by the Fourier-Toeplitz method: 2D FFT of
 // every z-plane, then for each Fourier mode (kx, ky) a z-problem coupling z and z +- 2h that
 // splits into two periodic tridiagonal systems (even and odd planes), then the inverse FFT.
+// The z-systems are eliminated from the top plane down and x_0 found from the forward sums
+// (ref::periodic_tridiag_*_x0first), the order a streamed pass meets the planes in; their
+// factors depend on the mode alone and are made once (zsystem).
 #pragma once
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <vector>
 
-#include "kernels/fftw.hpp"
 #include "kernels/simd.hpp"
 #include "kernels/tridiag.hpp"
 #include "layout/grid.hpp"
@@ -20,7 +22,7 @@ struct spectrum {
   int n = 0, nxc = 0;
   index_t cplane = 0;
   aligned_vector<std::complex<T>> c;
-  explicit spectrum(int nn = 0) : n(nn), nxc(nn / 2 + 1) {
+  explicit spectrum(int nn = 0, int planes = -1) : n(nn), nxc(nn / 2 + 1) {
     // Planes start on cache lines; neither the plane stride nor the two-plane stride of the
     // sub-lattice z-solves may be a bad stride (a multiple of 4 KiB maps them onto one set).
     const index_t line = cache_line / sizeof(std::complex<T>);
@@ -28,9 +30,10 @@ struct spectrum {
     while (bad_stride(cplane, sizeof(std::complex<T>)) ||
            bad_stride(2 * cplane, sizeof(std::complex<T>)))
       cplane += line;
-    c.assign(cplane * n, std::complex<T>(0));
+    c.assign(cplane * (planes < 0 ? n : planes), std::complex<T>(0));
   }
   std::complex<T>* plane(int k) { return c.data() + k * cplane; }
+  T* reals(int k) { return reinterpret_cast<T*>(plane(k)); }
 };
 
 // sigma(kx, ky) = sin^2(2 pi kx / n) + sin^2(2 pi ky / n): minus h^2 times the x-y symbol of
@@ -42,150 +45,212 @@ T xy_symbol(int kx, int ky, int n) {
   return T(sx * sx + sy * sy);
 }
 
+// The z-problem of mode (kx, ky) on a sub-lattice of M = n/2 planes k = 2m + parity:
+// p_{m+1} + p_{m-1} + b p_m = r_m, b = -(2 + 4 sigma), r = 4 h^2 rhs / n^2 (with the inverse
+// FFT's 1/n^2). Unknown e = 0 is plane m = 0, e = 1 .. M-1 are m = M - e: eliminated from the
+// top plane down. Per mode and e the factor of periodic_tridiag_factor_x0first (a = c = 1): 1 /
+// pivot mi (= cp), the multiplier P of the forward sums, the correction z; zi the inverse pivot
+// of the x_0 equation (0 for a null mode, whose solution then gets zero mean). The factor
+// depends on the mode alone: a streamed pass, which meets it in two passes, keeps it as tables.
+template <class T>
+struct zsystem {
+  int n, M, nxc, ld;           // ld: modes per table row, padded to whole vectors
+  T scale;                     // 4 h^2 / n^2
+  aligned_vector<T> b;         // at ky * ld + kx (padding modes: a harmless -6)
+  aligned_vector<T> mi, P, z;  // at (ky * M + e) * ld + kx, 1 <= e < M: a row's factors together
+  aligned_vector<T> zi;        // at ky * ld + kx
+  zsystem(int nn, T h, bool tables = false) : n(nn), M(nn / 2), nxc(nn / 2 + 1) {
+    ld = (nxc + simd::width<T> - 1) / simd::width<T> * simd::width<T>;
+    scale = T(4) * h * h / (T(n) * T(n));
+    b.assign(size_t(n) * ld, T(-6));
+    for (int ky = 0; ky < n; ++ky)
+      for (int kx = 0; kx < nxc; ++kx)
+        b[size_t(ky) * ld + kx] = -(T(2) + T(4) * xy_symbol<T>(kx, ky, n));
+    if (!tables) return;
+    mi.assign(size_t(M) * n * ld, T(0)), P = z = mi, zi.assign(size_t(n) * ld, T(0));
+  }
+  size_t at(int e, int ky) const { return (size_t(ky) * M + e) * ld; }
+  bool null_row(int ky) const { return ky == 0 || 2 * ky == n; }
+  bool null_mode(int kx, int ky) const { return null_row(ky) && (kx == 0 || 2 * kx == n); }
+};
+
 namespace ref {
 
-// The z-problem of mode (kx, ky) on sub-lattice `parity`: with M = n/2 planes k = 2m + parity,
-// p_{m+1} + p_{m-1} - (2 + 4 sigma) p_m = 4 h^2 rhs_m (scaled by 1/n^2 for the inverse FFT).
-// Null modes get zero mean. scratch holds 8 (n/2) values.
+// The z-problem of mode (kx, ky) on sub-lattice `parity`, in place, with its factor from
+// periodic_tridiag_factor_x0first. The null modes get zero mean (summed in plane order).
+// scratch: 6 M values.
 template <class T>
-void zsolve_mode(spectrum<T>& sp, int kx, int ky, int parity, T h, T* scratch) {
-  const int M = sp.n / 2;
-  T *a = scratch, *b = a + M, *c = b + M, *work = c + M, *re = work + 3 * M, *im = re + M;
-  const T sigma = xy_symbol<T>(kx, ky, sp.n);
-  for (int m = 0; m < M; ++m) a[m] = T(1), b[m] = -(T(2) + T(4) * sigma), c[m] = T(1);
-  periodic_tridiag_factor(M, a, b, c, work, sigma == T(0));
-  const T scale = T(4) * h * h / (T(sp.n) * T(sp.n));
-  for (int m = 0; m < M; ++m) {
-    const std::complex<T> v = sp.plane(2 * m + parity)[index_t(ky) * sp.nxc + kx];
-    re[m] = scale * v.real();
-    im[m] = scale * v.imag();
+void zsolve_mode(spectrum<T>& sp, const zsystem<T>& zs, int kx, int ky, int parity, T* scratch) {
+  const int M = zs.M;
+  T *a = scratch, *bb = a + M, *work = bb + M, *mi = work, *z = work + 2 * M, *P = work + 3 * M;
+  for (int m = 0; m < M; ++m) a[m] = T(1), bb[m] = zs.b[size_t(ky) * zs.ld + kx];
+  periodic_tridiag_factor_x0first(M, a, bb, a, work, zs.null_mode(kx, ky));
+  const index_t col = index_t(ky) * sp.nxc + kx;
+  auto p = [&](int m) -> std::complex<T>& { return sp.plane(2 * m + parity)[col]; };
+  for (int m = 0; m < M; ++m) p(m) *= zs.scale;
+  std::complex<T> sy(0), g(0);
+  for (int e = 1; e < M; ++e) {  // forward: planes m = M - e, from the top down
+    g = e == 1 ? p(M - e) * mi[e] : (p(M - e) - g) * mi[e];
+    p(M - e) = g;
+    sy = sy + P[e] * g;
   }
-  periodic_tridiag_solve(M, a, c, work, re);
-  periodic_tridiag_solve(M, a, c, work, im);
-  if (sigma == T(0)) {  // gauge: zero mean on the sub-lattice
-    T mr = 0, mi = 0;
-    for (int m = 0; m < M; ++m) mr += re[m], mi += im[m];
-    for (int m = 0; m < M; ++m) re[m] -= mr / T(M), im[m] -= mi / T(M);
+  const std::complex<T> x0 = (p(0) - g - sy) * z[0];
+  std::complex<T> y = g;  // y_{M-1} = g_{M-1}, at m = 1
+  for (int e = M - 1; e >= 1; --e) {
+    if (e < M - 1) y = p(M - e) - mi[e] * y;
+    p(M - e) = y + x0 * z[e];
   }
-  for (int m = 0; m < M; ++m)
-    sp.plane(2 * m + parity)[index_t(ky) * sp.nxc + kx] = std::complex<T>(re[m], im[m]);
+  p(0) = x0;
+  if (zs.null_mode(kx, ky)) {  // gauge: zero mean on the sub-lattice
+    std::complex<T> mean(0);
+    for (int m = 0; m < M; ++m) mean += p(m) / T(M);
+    for (int m = 0; m < M; ++m) p(m) -= mean;
+  }
 }
 
 // z-solves of the modes with ky0 <= ky < ky1 (rows of the spectrum), both sub-lattices.
 template <class T>
-void zsolve(spectrum<T>& sp, T h, T* scratch, int ky0 = 0, int ky1 = -1) {
+void zsolve(spectrum<T>& sp, const zsystem<T>& zs, T* scratch, int ky0 = 0, int ky1 = -1) {
   if (ky1 < 0) ky1 = sp.n;
   for (int ky = ky0; ky < ky1; ++ky)
     for (int kx = 0; kx < sp.nxc; ++kx)
-      for (int parity = 0; parity < 2; ++parity) zsolve_mode(sp, kx, ky, parity, h, scratch);
+      for (int parity = 0; parity < 2; ++parity) zsolve_mode(sp, zs, kx, ky, parity, scratch);
 }
 
 }  // namespace ref
 
 namespace simd {
 
-// Reals of one spectrum row: 2 (n/2 + 1) lanes, re and im of mode kx sharing b(kx, ky).
+// The factor of one row of modes (M planes of ld modes: mi, P, z at e * ld + kx, zi at kx) and
+// the forward sums y_1 of its reals; and ref::zsolve_mode's 6 M.
 template <class T>
 index_t zsolve_scratch_size(int n) {
+  const zsystem<T> zs(n, T(1));
   const index_t lanes = (2 * (n / 2 + 1) + width<T> - 1) / width<T> * width<T>;
-  return (3 * index_t(n / 2) + 1) * lanes + 4 * index_t(n);  // + the tail's ref::zsolve_mode
+  return std::max<index_t>(3 * index_t(zs.M) * zs.ld + zs.ld + lanes, 6 * zs.M);
 }
 
-// Same contract as ref::zsolve. Lanes run over the reals of a row ky (all kx at once); the
-// recurrence runs over the planes of a sub-lattice. Lanes past the last full vector (the
-// Nyquist column for n = 64) go through ref::zsolve_mode. scratch: zsolve_scratch_size<T>(n),
-// aligned to 64 bytes.
+// The factor of row ky's modes, vectorized over the modes (e outermost): element by element the
+// arithmetic of ref::periodic_tridiag_factor_x0first with a = c = 1. Rows of ld: mi, P, z at
+// e * ld + kx (1 <= e < M), zi at kx.
 template <class T>
-void zsolve(spectrum<T>& sp, T h, T* scratch, int ky0 = 0, int ky1 = -1) {
+void zfactor_row(const zsystem<T>& zs, int ky, T* mi, T* P, T* z, T* zi) {
   constexpr int W = width<T>;
-  const int n = sp.n, M = n / 2, L = 2 * sp.nxc, full = L / W * W;
+  const int M = zs.M, ld = zs.ld;
+  const T* b = zs.b.data() + size_t(ky) * ld;
+  const auto one = vec<T>(T(1)), zero = vec<T>(T(0));
+  for (int k = 0; k < ld; k += W) {
+    const vec<T> bv = load_a(b + k);
+    vec<T> mv = one, pv = one, zv = zero, sz = zero;
+    for (int e = 1; e < M; ++e) {
+      const vec<T> mn = one / (e == 1 ? bv : bv - mv);
+      const vec<T> zn = e == 1 ? -mn : ((e == M - 1 ? -one : zero) - zv) * mn;
+      pv = e == 1 ? one : -(pv * mv);
+      sz = sz + pv * zn;
+      mv = mn, zv = zn;
+      store_a(mi + e * ld + k, mn), store_a(P + e * ld + k, pv), store_a(z + e * ld + k, zn);
+    }
+    store_a(zi + k, one / (bv + zv + sz));
+  }
+  if (zs.null_row(ky)) zi[0] = T(0), zi[zs.n / 2] = T(0);
+  for (int e = M - 2; e >= 1; --e)
+    for (int k = 0; k < ld; k += W) {
+      T* q = z + e * ld + k;
+      store_a(q, load_a(q) - load_a(mi + e * ld + k) * load_a(q + ld));
+    }
+}
+
+// The reals l0 <= l < l1 of one row (mode l / 2), vectors first: fn(l, V) with V = vec<T> or T
+// (the tail), and the table value of each lane by tab(v, l).
+template <class T, class F>
+FF_INLINE inline void row_lanes(int L, F&& fn) {
+  constexpr int W = width<T>;
+  const int full = L / W * W;
+  for (int l = 0; l < full; l += W) fn(l, vec<T>());
+  for (int l = full; l < L; ++l) fn(l, T());
+}
+template <class T>
+vec<T> lane_table(const T* row, int l, vec<T>) {
+  return load_twice(row + l / 2);
+}
+template <class T>
+T lane_table(const T* row, int l, T) {
+  return row[l / 2];
+}
+template <class V, class T>
+V lane_load(const T* p, V) {
+  if constexpr (std::is_same_v<V, T>)
+    return *p;
+  else
+    return load(p);
+}
+template <class V, class T>
+void lane_store(T* p, const V& v) {
+  if constexpr (std::is_same_v<V, T>)
+    *p = v;
+  else
+    store(p, v);
+}
+
+// Same contract as ref::zsolve. Lanes run over the reals of a row ky (all kx at once), the
+// recurrence over the planes of a sub-lattice, the paper's vector loop (planes outer, lanes
+// inner); the lanes past the last full vector take the same arithmetic in scalars. scratch:
+// zsolve_scratch_size<T>(n) reals (the forward sums), 64-byte aligned.
+template <class T>
+void zsolve(spectrum<T>& sp, const zsystem<T>& zs, T* scratch, int ky0 = 0, int ky1 = -1) {
+  const int n = sp.n, M = n / 2, L = 2 * sp.nxc;
   if (ky1 < 0) ky1 = n;
-  const index_t ws = (L + W - 1) / W * W, ds = 4 * sp.cplane;  // two planes of reals
-  T *minv = scratch, *cp = minv + M * ws, *z = cp + M * ws, *b = z + M * ws;
-  const T scale = T(4) * h * h / (T(n) * T(n));
-  auto cf = [&](int, int l) { return std::make_tuple(vec<T>(T(1)), load_a(b + l), vec<T>(T(1))); };
+  const index_t ds = 4 * sp.cplane;  // two planes of reals
+  const int ld = zs.ld;
+  T *fmi = scratch, *fP = fmi + M * ld, *fz = fP + M * ld, *zi = fz + M * ld, *sy = zi + ld;
   for (int ky = ky0; ky < ky1; ++ky) {
-    for (int l = 0; l < full; ++l) b[l] = -(T(2) + T(4) * xy_symbol<T>(l / 2, ky, n));
-    lanes_factor(M, full, cf, minv, cp, z, ws);
-    // On rows ky = 0, n/2 the columns kx = 0, n/2 are null modes: x_0 := 0, then zero mean.
-    const bool null_row = ky == 0 || 2 * ky == n;
-    const int null_lanes[4] = {0, 1, n, n + 1};
-    for (int q = 0; null_row && q < 4; ++q)
-      if (null_lanes[q] < full) z[null_lanes[q]] = T(0);
+    zfactor_row(zs, ky, fmi, fP, fz, zi);
     for (int parity = 0; parity < 2; ++parity) {
-      T* d = reinterpret_cast<T*>(sp.plane(parity)) + 2 * index_t(ky) * sp.nxc;
+      T* d = sp.reals(parity) + 2 * index_t(ky) * sp.nxc;
+      auto each = [&](auto&& fn) { row_lanes<T>(L, fn); };
       for (int m = 0; m < M; ++m)
-        for (int l = 0; l < full; l += W)
-          store(d + m * ds + l, load(d + m * ds + l) * vec<T>(scale));
-      lanes_solve(M, full, cf, minv, cp, z, ws, &d, 1, ds);
-      for (int q = 0; null_row && q < 4; ++q) {  // gauge: zero mean on the sub-lattice
-        const int l = null_lanes[q];
-        if (l >= full) continue;
+        each([&](int l, auto V) FF_INLINE {
+          lane_store(d + m * ds + l, lane_load(d + m * ds + l, V) * decltype(V)(zs.scale));
+        });
+      for (int e = 1; e < M; ++e) {  // forward: planes m = M - e, from the top down
+        const T *mi = fmi + e * ld, *P = fP + e * ld;
+        T* r = d + (M - e) * ds;
+        each([&](int l, auto V) FF_INLINE {
+          using VT = decltype(V);
+          const VT g =
+              e == 1 ? lane_load(r + l, V) * lane_table(mi, l, V)
+                     : (lane_load(r + l, V) - lane_load(r + ds + l, V)) * lane_table(mi, l, V);
+          lane_store(r + l, g);
+          lane_store(sy + l, (e == 1 ? VT(T(0)) : lane_load(sy + l, V)) + lane_table(P, l, V) * g);
+        });
+      }
+      each([&](int l, auto V) FF_INLINE {  // x_0, then y back up from plane m = 2
+        lane_store(d + l, (lane_load(d + l, V) - lane_load(d + ds + l, V) - lane_load(sy + l, V)) *
+                              lane_table(zi, l, V));
+      });
+      for (int e = M - 2; e >= 1; --e) {
+        const T* mi = fmi + e * ld;
+        T* y = d + (M - e) * ds;
+        each([&](int l, auto V) FF_INLINE {
+          lane_store(y + l, lane_load(y + l, V) - lane_table(mi, l, V) * lane_load(y - ds + l, V));
+        });
+      }
+      for (int e = M - 1; e >= 1; --e) {  // x = y + x_0 z
+        const T* z = fz + e * ld;
+        T* x = d + (M - e) * ds;
+        each([&](int l, auto V) FF_INLINE {
+          lane_store(x + l, lane_load(x + l, V) + lane_load(d + l, V) * lane_table(z, l, V));
+        });
+      }
+      if (!zs.null_row(ky)) continue;
+      for (int l : {0, 1, n, n + 1}) {  // the null modes kx = 0, n/2: zero mean
         T mean = 0;
         for (int m = 0; m < M; ++m) mean += d[m * ds + l] / T(M);
         for (int m = 0; m < M; ++m) d[m * ds + l] -= mean;
       }
-      for (int kx = full / 2; kx < sp.nxc; ++kx)
-        ref::zsolve_mode(sp, kx, ky, parity, h, scratch + 3 * M * ws + ws);
     }
   }
 }
 
 }  // namespace simd
-
-// Owns the FFTW plans (made once) and the spectrum. solve() leaves p with zero mean on each of
-// the 8 parity sub-lattices (the null space of D.G).
-template <class T>
-class fourier_toeplitz {
- public:
-  using api = fftw_api<T>;
-  // simd: the z-solves by simd::zsolve (lanes over Fourier modes), else ref::zsolve. threads:
-  // the callers of zsolve at once (scratch each). Reproducible plans: see plane_plan.
-  fourier_toeplitz(const grid_shape& g, T h, bool simd = false, int threads = 1)
-      : g_(g), h_(h), simd_(simd), sp_(g.n) {
-    for (int t = 0; t < threads; ++t) scratch_.emplace_back(simd::zsolve_scratch_size<T>(g.n));
-    aligned_vector<T> plane(g.sz);
-    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    fwd_ = plane_plan(g.n, int(g.sy), plane.data(), sp_.plane(0), true);
-    inv_ = plane_plan(g.n, int(g.sy), plane.data(), sp_.plane(0), false);
-  }
-  ~fourier_toeplitz() {
-    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    api::destroy(fwd_);
-    api::destroy(inv_);
-  }
-  fourier_toeplitz(const fourier_toeplitz&) = delete;
-  fourier_toeplitz& operator=(const fourier_toeplitz&) = delete;
-
-  // 2D r2c of planes k0 <= k < k1 of rhs (rhs is not modified).
-  void forward(const T* rhs, int k0, int k1) {
-    for (int k = k0; k < k1; ++k) api::r2c(fwd_, const_cast<T*>(rhs) + k * g_.sz, sp_.plane(k));
-  }
-  // Rows ky0 <= ky < ky1 of the spectrum, with caller t's scratch (t < threads).
-  void zsolve(int ky0, int ky1, int t = 0) {
-    if (simd_)
-      simd::zsolve(sp_, h_, scratch_[t].data(), ky0, ky1);
-    else
-      ref::zsolve(sp_, h_, scratch_[t].data(), ky0, ky1);
-  }
-  // 2D c2r of planes k0 <= k < k1 into p (destroys those planes of the spectrum).
-  void inverse(T* p, int k0, int k1) {
-    for (int k = k0; k < k1; ++k) api::c2r(inv_, sp_.plane(k), p + k * g_.sz);
-  }
-  void solve(const T* rhs, T* p) {
-    forward(rhs, 0, g_.n);
-    zsolve(0, g_.n);
-    inverse(p, 0, g_.n);
-  }
-  spectrum<T>& spec() { return sp_; }
-
- private:
-  grid_shape g_;
-  T h_;
-  bool simd_;
-  spectrum<T> sp_;
-  std::vector<aligned_vector<T>> scratch_;
-  typename api::plan fwd_, inv_;
-};
-
 }  // namespace ff

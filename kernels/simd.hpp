@@ -8,6 +8,10 @@
 #include <type_traits>
 #include <xsimd/xsimd.hpp>
 
+// Forces a small kernel lambda inline into the loop that calls it (GCC leaves generic lambdas
+// called per vector out of line, a call per 64 bytes).
+#define FF_INLINE __attribute__((always_inline))
+
 namespace ff::simd {
 
 template <class T>
@@ -85,6 +89,27 @@ template <class T>
 void store_a(T* p, const vec<T>& v) {
   v.store_aligned(p);
 }
+
+// The lanes of W / 2 values, each twice: {t0, t0, t1, t1, ...} (a table of Fourier modes
+// applied to the re and im lanes of each).
+template <class T>
+vec<T> load_twice(const T* t) {
+  alignas(64) T buf[width<T>];
+  for (int i = 0; i < width<T>; ++i) buf[i] = t[i / 2];
+  return load_a(buf);
+}
+#ifdef __AVX512F__
+template <>
+inline vec<double> load_twice(const double* t) {
+  const __m512i idx = _mm512_setr_epi64(0, 0, 1, 1, 2, 2, 3, 3);
+  return _mm512_permutexvar_pd(idx, _mm512_castpd256_pd512(_mm256_loadu_pd(t)));
+}
+template <>
+inline vec<float> load_twice(const float* t) {
+  const __m512i idx = _mm512_setr_epi32(0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7);
+  return _mm512_permutexvar_ps(idx, _mm512_castps256_ps512(_mm256_loadu_ps(t)));
+}
+#endif
 
 // q[4 p + a] = w_a[p], p < n (a batch's x-weights, each point's contiguous): per 8 points, one
 // round of in-lane unpacks and two of two-source permutes with AVX-512. n: a multiple of 8;

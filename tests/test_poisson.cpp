@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "kernels/poisson.hpp"
+#include "kernels/fourier_toeplitz.hpp"
 #include "kernels/stencil.hpp"
 #include "test_util.hpp"
 
@@ -137,6 +137,7 @@ TEST(Poisson, ManufacturedSolution) {
 
 // The SIMD z-solves against ref::zsolve on a random spectrum: n not a multiple of the lanes
 // (the Nyquist column in the scalar tail; n = 14, 30 put it inside the lanes), both precisions.
+// Element by element the same arithmetic (vectors, scalars, complex by real): bitwise equal.
 template <class T>
 void check_zsolve(int n) {
   test::rng r(200 + n);
@@ -145,13 +146,14 @@ void check_zsolve(int n) {
   b.c = a.c;
   aligned_vector<T> scratch(simd::zsolve_scratch_size<T>(n));
   const T h = T(1) / T(n);
-  ref::zsolve(a, h, scratch.data());
-  simd::zsolve(b, h, scratch.data());
-  double d = 0, m = 0;
-  for (size_t i = 0; i < a.c.size(); ++i)
-    d = std::max(d, double(std::abs(a.c[i] - b.c[i]))), m = std::max(m, double(std::abs(a.c[i])));
-  // the z-systems are diagonally dominant except the gauged null modes (cond ~ n^2)
-  EXPECT_LE(d, 8 * double(n) * n * std::numeric_limits<T>::epsilon() * m) << "n " << n;
+  const zsystem<T> zs(n, h);
+  ref::zsolve(a, zs, scratch.data());
+  simd::zsolve(b, zs, scratch.data());
+  double m = 0;
+  for (size_t i = 0; i < a.c.size(); ++i) {
+    ASSERT_EQ(a.c[i], b.c[i]) << "n " << n << " element " << i;
+    m = std::max(m, double(std::abs(a.c[i])));
+  }
   EXPECT_GT(m, 0.0);
 }
 

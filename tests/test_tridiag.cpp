@@ -1,5 +1,6 @@
 // Periodic tridiagonal systems a_j x_{j-1} + b_j x_j + c_j x_{j+1} = d_j (j mod n) against a
-// dense Gaussian elimination, and the singular periodic Laplacian.
+// dense Gaussian elimination, and the singular periodic Laplacian; both ways to find x_0 (after
+// the back substitution, and from the forward sums); the lanes kernel against the scalar one.
 #include <gtest/gtest.h>
 
 #include <tuple>
@@ -19,7 +20,8 @@ template <class T>
 struct periodic_system {
   int n;
   std::vector<T> a, b, c, work;
-  explicit periodic_system(int nn) : n(nn), a(nn), b(nn), c(nn), work(3 * nn) {}
+  bool x0first = false;  // periodic_tridiag_*_x0first
+  explicit periodic_system(int nn) : n(nn), a(nn), b(nn), c(nn), work(4 * nn) {}
   test::dense matrix() const {
     test::dense m(n);
     for (int j = 0; j < n; ++j) {
@@ -30,10 +32,16 @@ struct periodic_system {
     return m;
   }
   void factor(bool singular = false) {
-    ref::periodic_tridiag_factor(n, a.data(), b.data(), c.data(), work.data(), singular);
+    if (x0first)
+      ref::periodic_tridiag_factor_x0first(n, a.data(), b.data(), c.data(), work.data(), singular);
+    else
+      ref::periodic_tridiag_factor(n, a.data(), b.data(), c.data(), work.data(), singular);
   }
   std::vector<T> solve(std::vector<T> d) const {
-    ref::periodic_tridiag_solve(n, a.data(), c.data(), work.data(), d.data());
+    if (x0first)
+      ref::periodic_tridiag_solve_x0first(n, a.data(), c.data(), work.data(), d.data());
+    else
+      ref::periodic_tridiag_solve(n, a.data(), c.data(), work.data(), d.data());
     return d;
   }
 };
@@ -89,23 +97,27 @@ TYPED_TEST_SUITE(TridiagTest, real_types);
 TYPED_TEST(TridiagTest, DiagonallyDominantMatchesDenseSolve) {
   using T = TypeParam;
   test::rng g(1);
-  for (int n : {3, 4, 5, 17, 64}) {
-    periodic_system<T> s = random_dominant<T>(n, g);
-    s.factor();
-    expect_matches_dense(s, g, rel_tol<T>());
-  }
+  for (bool x0first : {false, true})
+    for (int n : {3, 4, 5, 17, 64}) {
+      periodic_system<T> s = random_dominant<T>(n, g);
+      s.x0first = x0first;
+      s.factor();
+      expect_matches_dense(s, g, rel_tol<T>());
+    }
 }
 
 // Well conditioned: the symmetric part is at least I, the norm at most 1 + 4 nu.
 TYPED_TEST(TridiagTest, AdiLinesMatchDenseSolve) {
   using T = TypeParam;
   test::rng g(2);
-  for (int n : {3, 4, 5, 17, 64})
-    for (double nu : {0.1, 2.0}) {
-      periodic_system<T> s = adi_line<T>(n, nu, g);
-      s.factor();
-      expect_matches_dense(s, g, rel_tol<T>());
-    }
+  for (bool x0first : {false, true})
+    for (int n : {3, 4, 5, 17, 64})
+      for (double nu : {0.1, 2.0}) {
+        periodic_system<T> s = adi_line<T>(n, nu, g);
+        s.x0first = x0first;
+        s.factor();
+        expect_matches_dense(s, g, rel_tol<T>());
+      }
 }
 
 // a = c = 1, b = -2 (the periodic 1D Laplacian, null space = constants), zero-sum data: the
@@ -113,8 +125,11 @@ TYPED_TEST(TridiagTest, AdiLinesMatchDenseSolve) {
 TYPED_TEST(TridiagTest, SingularPeriodicLaplacian) {
   using T = TypeParam;
   test::rng g(3);
-  for (int n : {3, 4, 5, 17, 64}) {
+  for (int n : {3, 4, 5, 17, 64, 3 + 1000, 4 + 1000, 17 + 1000, 64 + 1000}) {
+    const bool x0first = n > 1000;  // the second pass: x_0 from the forward sums
+    n = n % 1000;
     periodic_system<T> s(n);
+    s.x0first = x0first;
     std::fill(s.a.begin(), s.a.end(), T(1));
     std::fill(s.b.begin(), s.b.end(), T(-2));
     std::fill(s.c.begin(), s.c.end(), T(1));
@@ -148,16 +163,16 @@ TYPED_TEST(TridiagTest, SingularPeriodicLaplacian) {
 
 }  // namespace
 
-// The fused lanes_factor_solve against lanes_factor + lanes_solve on the same lanes: the same
-// arithmetic element by element, so bitwise the same solutions; and with the correction left to
-// the caller, x_0 in row 0 and x_m + x_0 z_m giving those solutions again.
+// The lanes kernel against the scalar factor and solve, lane by lane: the same arithmetic element
+// by element, so bitwise the same solutions, both ways to find x_0; and with the correction left
+// to the caller, x_0 in row 0 and x_m + x_0 z_m giving those solutions again.
 template <class T>
-void check_fused_lanes(int n, int nl) {
+void check_fused_lanes(int n, int nl, bool x0first) {
   test::rng g(n * 7 + nl);
   constexpr int W = simd::width<T>;
   ASSERT_EQ(nl % W, 0);
   using V = simd::vec<T>;
-  std::vector<T, aligned_allocator<T>> a(n * nl), c(n * nl), rows(5 * n * nl);
+  std::vector<T, aligned_allocator<T>> a(n * nl), c(n * nl), rows(7 * n * nl);
   for (int q = 0; q < n * nl; ++q) {
     const double nu = test::uniform(g, 0.1, 2), gw = test::uniform(g, -0.9, 0.9) * nu;  // (50)
     a[q] = T(-nu - gw), c[q] = T(-nu + gw);
@@ -166,32 +181,45 @@ void check_fused_lanes(int n, int nl) {
     const V am = simd::load_a(a.data() + m * nl + l), cm = simd::load_a(c.data() + m * nl + l);
     return std::make_tuple(am, V(T(1)) - am - cm, cm);
   };
-  std::vector<T, aligned_allocator<T>> d0[3], d1[3], d2[3];
+  std::vector<T, aligned_allocator<T>> d0[3], d2[3];
+  std::vector<T> want[3];
   for (int s = 0; s < 3; ++s) {
     d0[s].resize(n * nl);
     for (auto& v : d0[s]) v = T(test::uniform(g, -1, 1));
-    d1[s] = d2[s] = d0[s];
+    d2[s] = d0[s], want[s].assign(d0[s].begin(), d0[s].end());
   }
-  T *minv = rows.data(), *cp = minv + n * nl, *z = cp + n * nl, *cp2 = z + n * nl,
-    *z2 = cp2 + n * nl;
-  T* p1[3] = {d1[0].data(), d1[1].data(), d1[2].data()};
+  for (int l = 0; l < nl; ++l) {  // the scalar kernel, line by line
+    periodic_system<T> ps(n);
+    ps.x0first = x0first;
+    for (int m = 0; m < n; ++m) {
+      const T am = a[m * nl + l], cm = c[m * nl + l];
+      ps.a[m] = am, ps.b[m] = T(1) - am - cm, ps.c[m] = cm;
+    }
+    ps.factor();
+    for (int s = 0; s < 3; ++s) {
+      std::vector<T> d(n);
+      for (int m = 0; m < n; ++m) d[m] = d0[s][m * nl + l];
+      d = ps.solve(d);
+      for (int m = 0; m < n; ++m) want[s][m * nl + l] = d[m];
+    }
+  }
+  T *cp2 = rows.data(), *z2 = cp2 + n * nl, *acc = z2 + n * nl;
   T* p2[3] = {d2[0].data(), d2[1].data(), d2[2].data()};
-  simd::lanes_factor(n, nl, cf, minv, cp, z, nl);
-  simd::lanes_solve(n, nl, cf, minv, cp, z, nl, p1, 3, nl);
-  simd::lanes_factor_solve(n, nl, cf, cp2, z2, nl, p2, 3, nl);
+  simd::lanes_factor_solve(n, nl, cf, cp2, z2, nl, p2, 3, nl, true, x0first, acc);
   for (int s = 0; s < 3; ++s)
-    for (int q = 0; q < n * nl; ++q) ASSERT_EQ(d2[s][q], d1[s][q]) << "s " << s << " q " << q;
+    for (int q = 0; q < n * nl; ++q) ASSERT_EQ(d2[s][q], want[s][q]) << "s " << s << " q " << q;
   for (int s = 0; s < 3; ++s) d2[s] = d0[s];
-  simd::lanes_factor_solve(n, nl, cf, cp2, z2, nl, p2, 3, nl, false);
+  simd::lanes_factor_solve(n, nl, cf, cp2, z2, nl, p2, 3, nl, false, x0first, acc);
   for (int s = 0; s < 3; ++s)
     for (int m = 0; m < n; ++m)
       for (int l = 0; l < nl; ++l) {
         const int q = m * nl + l;
         const T x = m == 0 ? d2[s][l] : d2[s][q] + d2[s][l] * z2[q];
-        ASSERT_EQ(x, d1[s][q]) << "deferred: s " << s << " m " << m << " lane " << l;
+        ASSERT_EQ(x, want[s][q]) << "deferred: s " << s << " m " << m << " lane " << l;
       }
 }
 
-TYPED_TEST(TridiagTest, FusedLanesAreTheFactorAndSolve) {
-  for (int n : {8, 37, 128}) check_fused_lanes<TypeParam>(n, 2 * simd::width<TypeParam>);
+TYPED_TEST(TridiagTest, LanesAreTheScalarFactorAndSolve) {
+  for (bool x0first : {false, true})
+    for (int n : {8, 37, 128}) check_fused_lanes<TypeParam>(n, 2 * simd::width<TypeParam>, x0first);
 }

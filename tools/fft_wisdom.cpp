@@ -1,10 +1,10 @@
 // build/ff_wisdom > kernels/fftw_wisdom.inc: FFTW_MEASURE plans of the Poisson plane transforms
-// (kernels/poisson.hpp) for the usual grids, in double and float, exported as wisdom. Run it on
+// (kernels/fourier_toeplitz.hpp) for the usual grids, in double and float, exported as wisdom. Run it on
 // the machine kind the code runs on; where the wisdom does not import, plans are FFTW_ESTIMATE.
 #include <cstdio>
 #include <string>
 
-#include "kernels/poisson.hpp"
+#include "kernels/fourier_toeplitz.hpp"
 
 namespace {
 

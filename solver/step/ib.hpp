@@ -13,7 +13,7 @@
 #include "kernels/adi.hpp"
 #include "kernels/interp.hpp"
 #include "kernels/newton.hpp"
-#include "kernels/poisson.hpp"
+#include "kernels/fourier_toeplitz.hpp"
 #include "kernels/spread.hpp"
 #include "kernels/stencil.hpp"
 #include "solver/scene/setup.hpp"
