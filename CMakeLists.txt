@@ -43,6 +43,8 @@ find_library(FFTWF_OMP fftw3f_omp REQUIRED)
 
 # The kernel library: header kernels plus the solver driver.
 add_library(ffcore STATIC
+  solver/store/central_memory.cpp
+  solver/store/plane_store.cpp
   solver/scene/fiber_file.cpp
   solver/scene/scene.cpp
   solver/scene/scene_setup.cpp

@@ -160,27 +160,26 @@ void transpose_out(int n, int nj, const T* in, index_t ld, const T* z, T* out, i
 
 // x-lines are contiguous: strips of up to 4 widths of rows are copied transposed (lanes = rows
 // j; 8 x 8 blocks transposed in registers), solved as lanes and copied back with the periodic
-// correction; a strip's scratch stays in L2.
+// correction; a strip's scratch stays in L2. One plane, its nodes at i + sy j: conv = u_x^n,
+// in the right-hand sides, out the solutions (out may be in).
 template <class T>
-void adi_plane_x(const adi_coeffs<T>& cf, const T* conv, const vec_view<T>& u, int k, T* scratch) {
-  const grid_shape& g = u.g;
+void adi_plane_x(const adi_coeffs<T>& cf, int n, index_t sy, const T* conv, const T* const in[3],
+                 T* const out[3], T* scratch) {
   constexpr int W = width<T>, S = 4 * W;
   static_assert(S <= adi_chunk<T>, "a strip is one chunk of lanes (deferred correction)");
-  const int n = g.n;
-  const T* src[4] = {conv, u.c[0], u.c[1], u.c[2]};
+  const T* src[4] = {conv, in[0], in[1], in[2]};
   const T* z = scratch + adi_slot<T>(n);
   for (int j0 = 0; j0 < n; j0 += S) {
     const int nj = std::min(S, n - j0), nl = (nj + W - 1) / W * W;
     T* tr[4];
     for (int s = 0; s < 4; ++s) {
       tr[s] = scratch + (2 + s) * adi_slot<T>(n);
-      transpose_in(n, nj, src[s] + g.at(0, j0, k), g.sy, tr[s], nl);
+      transpose_in(n, nj, src[s] + sy * j0, sy, tr[s], nl);
       for (int i = 0; i < n; ++i)
         for (int j = nj; j < nl; ++j) tr[s][index_t(i) * nl + j] = T(0);
     }
     adi_lanes(n, nl, cf, tr[0], tr + 1, nl, scratch, false);
-    for (int s = 0; s < 3; ++s)
-      transpose_out(n, nj, tr[s + 1], nl, z, u.c[s] + g.at(0, j0, k), g.sy);
+    for (int s = 0; s < 3; ++s) transpose_out(n, nj, tr[s + 1], nl, z, out[s] + sy * j0, sy);
   }
 }
 
@@ -197,7 +196,10 @@ void adi_sweep(int axis, const adi_coeffs<T>& cf, const T* conv, const vec_view<
   const int round = (n + W - 1) / W * W, nl = round <= g.sy ? round : n / W * W;
   for (int o = o0; o < o1; ++o) {
     if (axis == 0) {
-      adi_plane_x(cf, conv, u, o, scratch);
+      const index_t b = g.at(0, 0, o);
+      T* d[3] = {u.c[0] + b, u.c[1] + b, u.c[2] + b};
+      const T* in[3] = {d[0], d[1], d[2]};
+      adi_plane_x(cf, n, g.sy, conv + b, in, d, scratch);
       continue;
     }
     const index_t base = axis == 1 ? g.at(0, 0, o) : g.at(0, o, 0), st = axis == 1 ? g.sy : g.sz;

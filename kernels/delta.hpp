@@ -188,18 +188,18 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
   using I = ivec<T>;
   using ii = typename I::value_type;
   const I nI = I(ii(n)), sy = I(ii(g.sy)), sz = I(ii(g.sz)), wy = I(ii(n * g.sy)),
-          wz = I(ii(n * g.sz));
+          pm = I(ii(g.pmask));
   for (int p = 0; p < batch_size; p += W) {  // the rows' offsets, wrapped in y and z
     const I bi = xsimd::batch_cast<ii>(load_a(bx + p)), bj = xsimd::batch_cast<ii>(load_a(by + p));
     const I bk = xsimd::batch_cast<ii>(load_a(bz + p));
-    const I yo0 = bj * sy, zo0 = bi + bk * sz;  // one multiply per axis; the rest adds and wraps
-    for (int a = 0; a < 4; ++a) {               // y-row b = a and plane c = a
+    const I yo0 = bj * sy;         // the rest adds and wraps
+    for (int a = 0; a < 4; ++a) {  // y-row b = a and plane c = a
       const I jj = bj + I(ii(a)), kk = bk + I(ii(a));
-      const I yo = yo0 + I(ii(a)) * sy, zo = zo0 + I(ii(a)) * sz;
+      const I yo = yo0 + I(ii(a)) * sy, kw = xsimd::select(kk >= nI, kk - nI, kk);
       xsimd::select(jj >= nI, yo - wy, yo).store_aligned(d.yoff[a] + p);
       xsimd::select(jj >= nI, jj - nI, jj).store_aligned(d.yrow[a] + p);
-      xsimd::select(kk >= nI, zo - wz, zo).store_aligned(d.zoff[a] + p);
-      xsimd::select(kk >= nI, kk - nI, kk).store_aligned(d.plane[a] + p);
+      (bi + (kw & pm) * sz).store_aligned(d.zoff[a] + p);  // the plane's slot (grid_shape)
+      kw.store_aligned(d.plane[a] + p);
     }
   }
   for (int p = 0; p < batch_size; ++p) d.i0[p] = int(bx[p]);

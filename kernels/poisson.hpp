@@ -51,25 +51,27 @@ T xy_symbol(int kx, int ky, int n) {
 // top plane down. Per mode and e the factor of periodic_tridiag_factor_x0first (a = c = 1): 1 /
 // pivot mi (= cp), the multiplier P of the forward sums, the correction z; zi the inverse pivot
 // of the x_0 equation (0 for a null mode, whose solution then gets zero mean). The factor
-// depends on the mode alone: a streamed pass, which meets it in two passes, keeps it as tables.
+// depends on the mode alone: a streamed pass, which eliminates in one pass and substitutes back
+// in the next, keeps mi, z and zi as tables (kernels/zsolve_planes.hpp fills them).
 template <class T>
 struct zsystem {
-  int n, M, nxc, ld;           // ld: modes per table row, padded to whole vectors
-  T scale;                     // 4 h^2 / n^2
-  aligned_vector<T> b;         // at ky * ld + kx (padding modes: a harmless -6)
-  aligned_vector<T> mi, P, z;  // at (ky * M + e) * ld + kx, 1 <= e < M: a row's factors together
-  aligned_vector<T> zi;        // at ky * ld + kx
-  zsystem(int nn, T h, bool tables = false) : n(nn), M(nn / 2), nxc(nn / 2 + 1) {
+  int n, M, nxc, ld;        // ld: modes per table row, padded to whole vectors
+  T scale;                  // 4 h^2 / n^2
+  aligned_vector<T> b;      // at ky * ld + kx (padding modes: a harmless -6)
+  aligned_vector<T> mi, z;  // tables at (e * n + ky) * ld + kx, 1 <= e < M: a plane e's together
+  aligned_vector<T> zi;     // table at ky * ld + kx
+  aligned_vector<T> null_mi, null_z;  // the tables at the null modes (0, 0), (n/2, 0), (0, n/2),
+                                      // (n/2, n/2): at e * 4 + mode
+  zsystem(int nn, T h) : n(nn), M(nn / 2), nxc(nn / 2 + 1) {
     ld = (nxc + simd::width<T> - 1) / simd::width<T> * simd::width<T>;
     scale = T(4) * h * h / (T(n) * T(n));
     b.assign(size_t(n) * ld, T(-6));
     for (int ky = 0; ky < n; ++ky)
       for (int kx = 0; kx < nxc; ++kx)
         b[size_t(ky) * ld + kx] = -(T(2) + T(4) * xy_symbol<T>(kx, ky, n));
-    if (!tables) return;
-    mi.assign(size_t(M) * n * ld, T(0)), P = z = mi, zi.assign(size_t(n) * ld, T(0));
+    zi.assign(size_t(n) * ld, T(0));
   }
-  size_t at(int e, int ky) const { return (size_t(ky) * M + e) * ld; }
+  size_t at(int e, int ky) const { return (size_t(e) * n + ky) * ld; }
   bool null_row(int ky) const { return ky == 0 || 2 * ky == n; }
   bool null_mode(int kx, int ky) const { return null_row(ky) && (kx == 0 || 2 * kx == n); }
 };

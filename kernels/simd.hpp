@@ -3,6 +3,7 @@
 #pragma once
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
@@ -88,6 +89,22 @@ void store(T* p, const vec<T>& v) {
 template <class T>
 void store_a(T* p, const vec<T>& v) {
   v.store_aligned(p);
+}
+
+// dst = src, count values (a multiple of 64 bytes, both 64-byte aligned) with non-temporal stores:
+// dst goes to memory without being read first (a plane leaving a pass's window), then a fence.
+template <class T>
+void stream_copy(T* dst, const T* src, std::ptrdiff_t count) {
+#ifdef __AVX512F__
+  const char* s = reinterpret_cast<const char*>(src);
+  char* d = reinterpret_cast<char*>(dst);
+  for (std::ptrdiff_t b = 0; b < count * std::ptrdiff_t(sizeof(T)); b += 64)
+    _mm512_stream_si512(reinterpret_cast<__m512i*>(d + b),
+                        _mm512_load_si512(reinterpret_cast<const __m512i*>(s + b)));
+  _mm_sfence();
+#else
+  std::copy(src, src + count, dst);
+#endif
 }
 
 // The lanes of W / 2 values, each twice: {t0, t0, t1, t1, ...} (a table of Fourier modes

@@ -28,17 +28,20 @@ void divergence(const vec_view<const T>& u, T h, T scale, T* out, int k0 = 0, in
   });
 }
 
-// (51): u_s -= scale * D0_s p on planes k0 <= k < k1 (scale = dt / rho)
+// (51): u_s -= scale * D0_s p on planes k0 <= k < k1 (scale = dt / rho). pg: p's shape when it is
+// not u's (a ring of planes).
 template <class T>
-void grad_correct(const T* p, T h, T scale, const vec_view<T>& u, int k0 = 0, int k1 = -1) {
+void grad_correct(const T* p, T h, T scale, const vec_view<T>& u, int k0 = 0, int k1 = -1,
+                  const grid_shape* pg = nullptr) {
   const grid_shape& g = u.g;
+  const grid_shape& G = pg ? *pg : g;
   const int n = g.n;
   const T c = scale / (T(2) * h);
   for_planes(g, k0, k1, [&](int i, int j, int k) {
     const index_t q = g.at(i, j, k);
-    u.c[0][q] -= c * (p[g.at(wrap(i + 1, n), j, k)] - p[g.at(wrap(i - 1, n), j, k)]);
-    u.c[1][q] -= c * (p[g.at(i, wrap(j + 1, n), k)] - p[g.at(i, wrap(j - 1, n), k)]);
-    u.c[2][q] -= c * (p[g.at(i, j, wrap(k + 1, n))] - p[g.at(i, j, wrap(k - 1, n))]);
+    u.c[0][q] -= c * (p[G.at(wrap(i + 1, n), j, k)] - p[G.at(wrap(i - 1, n), j, k)]);
+    u.c[1][q] -= c * (p[G.at(i, wrap(j + 1, n), k)] - p[G.at(i, wrap(j - 1, n), k)]);
+    u.c[2][q] -= c * (p[G.at(i, j, wrap(k + 1, n))] - p[G.at(i, j, wrap(k - 1, n))]);
   });
 }
 
@@ -84,27 +87,34 @@ void divergence(const vec_view<const T>& u, T h, T scale, T* out, int k0 = 0, in
 
 // Same contract as ref::grad_correct.
 template <class T>
-void grad_correct(const T* p, T h, T scale, const vec_view<T>& u, int k0 = 0, int k1 = -1) {
+void grad_correct(const T* p, T h, T scale, const vec_view<T>& u, int k0 = 0, int k1 = -1,
+                  const grid_shape* pg = nullptr) {
   const grid_shape& g = u.g;
+  const grid_shape& G = pg ? *pg : g;
   const int n = g.n, W = width<T>, e = simd_end(n, W);
+  if (k1 < 0) k1 = n;
   const T c = scale / (T(2) * h);
-  for_rows(g, k0, k1, [&](index_t r, index_t jm, index_t jp, index_t km, index_t kp) {
-    T *ux = u.c[0] + r, *uy = u.c[1] + r, *uz = u.c[2] + r;
-    const T* pr = p + r;
-    auto node = [&](int i) {
-      ux[i] -= c * (pr[wrap(i + 1, n)] - pr[wrap(i - 1, n)]);
-      uy[i] -= c * (p[jp + i] - p[jm + i]);
-      uz[i] -= c * (p[kp + i] - p[km + i]);
-    };
-    node(0);
-    const vec<T> cv(c);
-    for (int i = 1; i < e; i += W) {
-      store(ux + i, load(ux + i) - cv * (load(pr + i + 1) - load(pr + i - 1)));
-      store(uy + i, load(uy + i) - cv * (load(p + jp + i) - load(p + jm + i)));
-      store(uz + i, load(uz + i) - cv * (load(p + kp + i) - load(p + km + i)));
+  const vec<T> cv(c);
+  for (int k = k0; k < k1; ++k)
+    for (int j = 0; j < n; ++j) {
+      const index_t ru = g.at(0, j, k), jm = G.at(0, wrap(j - 1, n), k);
+      const index_t jp = G.at(0, wrap(j + 1, n), k), km = G.at(0, j, wrap(k - 1, n));
+      const index_t kp = G.at(0, j, wrap(k + 1, n));
+      T *ux = u.c[0] + ru, *uy = u.c[1] + ru, *uz = u.c[2] + ru;
+      const T* pr = p + G.at(0, j, k);
+      auto node = [&](int i) {
+        ux[i] -= c * (pr[wrap(i + 1, n)] - pr[wrap(i - 1, n)]);
+        uy[i] -= c * (p[jp + i] - p[jm + i]);
+        uz[i] -= c * (p[kp + i] - p[km + i]);
+      };
+      node(0);
+      for (int i = 1; i < e; i += W) {
+        store(ux + i, load(ux + i) - cv * (load(pr + i + 1) - load(pr + i - 1)));
+        store(uy + i, load(uy + i) - cv * (load(p + jp + i) - load(p + jm + i)));
+        store(uz + i, load(uz + i) - cv * (load(p + kp + i) - load(p + km + i)));
+      }
+      for (int i = e; i < n; ++i) node(i);
     }
-    for (int i = e; i < n; ++i) node(i);
-  });
 }
 
 }  // namespace ff::simd

@@ -10,14 +10,25 @@ namespace ff {
 
 using index_t = std::ptrdiff_t;
 
-// Element (i, j, k) of a lattice array sits at i + sy*j + sz*k. x is contiguous.
+// Element (i, j, k) of a lattice array sits at i + sy*j + sz*(k & pmask). x is contiguous.
+// pmask = -1: the whole lattice; a ring of b planes (b a power of two dividing n, the paper's
+// KX = MOD b (K)): b - 1; one plane: 0.
 struct grid_shape {
-  int n = 0;       // lattice points per axis
-  index_t sy = 0;  // row stride (elements)
-  index_t sz = 0;  // plane stride (elements)
-  index_t at(int i, int j, int k) const { return i + sy * j + sz * k; }
-  index_t size() const { return sz * n; }  // elements of one lattice array
+  int n = 0;           // lattice points per axis
+  index_t sy = 0;      // row stride (elements)
+  index_t sz = 0;      // plane stride (elements)
+  index_t pmask = -1;  // plane k is held in slot k & pmask
+  index_t at(int i, int j, int k) const { return i + sy * j + sz * (k & pmask); }
+  index_t slot(int k) const { return sz * (k & pmask); }  // the offset of plane k
+  index_t planes() const { return pmask < 0 ? n : pmask + 1; }
+  index_t size() const { return sz * planes(); }  // elements of one lattice array
 };
+
+// The shape of g held as a ring of b planes (b = n: the whole lattice, b = 1: one plane).
+inline grid_shape ring_shape(grid_shape g, int b) {
+  g.pmask = b >= g.n ? -1 : b - 1;
+  return g;
+}
 
 inline bool is_pow2(index_t v) { return v > 0 && (v & (v - 1)) == 0; }
 

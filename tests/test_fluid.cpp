@@ -23,7 +23,8 @@ double taylor_green_error(int n, int a, int b, double T) {
   const auto& g = s.shape();
   for (int l = 0; l < n; ++l)
     for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) field(0, i, j, l, s.u[a][g.at(i, j, l)], s.u[b][g.at(i, j, l)]);
+      for (int i = 0; i < n; ++i)
+        field(0, i, j, l, s.velocity().c[a][g.at(i, j, l)], s.velocity().c[b][g.at(i, j, l)]);
   const int steps = int(std::lround(T / cfg.dt));
   for (int m = 0; m < steps; ++m) s.step();
   double err = 0;
@@ -34,8 +35,8 @@ double taylor_green_error(int n, int a, int b, double T) {
         field(steps * cfg.dt, i, j, l, ua, ub);
         const ff::index_t q = g.at(i, j, l);
         const int c = 3 - a - b;
-        err = std::max(
-            {err, std::abs(s.u[a][q] - ua), std::abs(s.u[b][q] - ub), std::abs(s.u[c][q])});
+        err = std::max({err, std::abs(s.velocity().c[a][q] - ua),
+                        std::abs(s.velocity().c[b][q] - ub), std::abs(s.velocity().c[c][q])});
       }
   return err;
 }

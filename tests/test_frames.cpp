@@ -53,12 +53,15 @@ TEST(Frames, PlanesAndFibersHoldTheSolversValues) {
   ASSERT_EQ(p.data.size(), size_t(3 * 4 * n * n));
   const ff::grid_shape& g = s.shape();
   const int c = n / 2;
+  std::vector<double> all(4 * g.size());  // the state's planes as read_plane gives them
+  for (int f = 0; f < 4; ++f)
+    for (int k = 0; k < n; ++k) s.read_plane(f, k, all.data() + f * g.size() + k * g.sz);
   double umax = 0;
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b)
       for (int f = 0; f < 4; ++f) {
         const auto at = [&](int plane) { return p.data[((plane * 4 + f) * n + a) * n + b]; };
-        const double* v = f < 3 ? s.u[f] : s.pressure().data();
+        const double* v = all.data() + f * g.size();
         EXPECT_EQ(at(0), v[g.at(b, a, c)]);  // z = c: [y][x]
         EXPECT_EQ(at(1), v[g.at(b, c, a)]);  // y = c: [z][x]
         EXPECT_EQ(at(2), v[g.at(c, b, a)]);  // x = c: [z][y]

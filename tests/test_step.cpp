@@ -39,8 +39,8 @@ TEST_P(StepKernels, SimdMatchesRefOnTheTorus) {
   double du = 0, umax = 0;
   for (int c = 0; c < 3; ++c)
     for (ff::index_t q = 0; q < r.shape().size(); ++q)
-      du = std::max(du, std::abs(r.u[c][q] - s.u[c][q])),
-      umax = std::max(umax, std::abs(r.u[c][q]));
+      du = std::max(du, std::abs(r.velocity().c[c][q] - s.velocity().c[c][q])),
+      umax = std::max(umax, std::abs(r.velocity().c[c][q]));
   EXPECT_GT(umax, 0.1);  // the torus is moving
   EXPECT_LE(du, 1e-10 * umax);
   double dx = 0;
@@ -82,7 +82,8 @@ TEST(Step, BitwiseSameForOneTwoThreeThreads) {
   }
   for (int nt = 2; nt <= 3; ++nt) {
     for (int c = 0; c < 3; ++c)
-      EXPECT_EQ(0, std::memcmp(s[0]->u[c], s[nt - 1]->u[c], sizeof(double) * s[0]->shape().size()))
+      EXPECT_EQ(0, std::memcmp(s[0]->velocity().c[c], s[nt - 1]->velocity().c[c],
+                               sizeof(double) * s[0]->shape().size()))
           << "threads " << nt;
     const auto &a = s[0]->fibers(), &b = s[nt - 1]->fibers();
     for (size_t g = 0; g < a.size(); ++g)

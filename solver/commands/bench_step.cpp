@@ -16,10 +16,10 @@
 #include <random>
 #include <thread>
 
-#include "solver/step/ib.hpp"
-#include "solver/step/markers.hpp"
 #include "solver/commands/run.hpp"
 #include "solver/output/summary.hpp"
+#include "solver/step/ib.hpp"
+#include "solver/step/markers.hpp"
 
 namespace ff {
 namespace {
@@ -74,11 +74,11 @@ scene bench_scene(const std::string& name, int grid) {
 // Steps timed by default: about half a second at 2 threads, never fewer than 8.
 int default_steps(int n) { return std::max(8, int(60.0 * std::pow(64.0 / n, 3))); }
 
-// A solver per thread count and its FFT yardstick, timed in turns: `rounds` rounds, each a run
-// of about steps / rounds steps, then as many 3D transforms, on every thread count in turn. The
-// machine's speed drifts by tens of percent from one second to the next; taking turns puts the
-// drift into every thread count and into the yardstick alike, so their ratios are measured in
-// one run.
+// A solver per (thread count, schedule) and an FFT yardstick per thread count, timed in turns:
+// `rounds` rounds, each a run of about steps / rounds steps, then as many 3D transforms, on every
+// solver in turn. The machine's speed drifts by tens of percent from one second to the next;
+// taking turns puts the drift into every solver and into the yardstick alike, so their ratios
+// are measured in one run.
 template <class T>
 struct timed_turns {
   std::vector<std::unique_ptr<ib_solver<T>>> solver;
@@ -86,8 +86,9 @@ struct timed_turns {
   std::vector<std::vector<double>> step_s, fft_s;
   std::vector<std::array<std::vector<double>, ph_count>> phase_s;  // per step, as step_s
 
+  std::vector<int> yardstick;  // each solver's FFT yardstick
   void run(int steps, int ffts, int rounds) {
-    step_s.assign(solver.size(), {}), fft_s.assign(solver.size(), {});
+    step_s.assign(solver.size(), {}), fft_s.assign(fft.size(), {});
     phase_s.assign(solver.size(), {});
     for (int r = 0; r < rounds; ++r)
       for (size_t i = 0; i < solver.size(); ++i) {
@@ -101,8 +102,10 @@ struct timed_turns {
           for (int p = 0; p < ph_count; ++p)
             phase_s[i][p].push_back(solver[i]->phase_seconds[p] - before[p]);
         }
+        const int y = yardstick[i];
+        if (i + 1 < solver.size() && yardstick[i + 1] == y) continue;  // after its last solver
         for (int k = share(ffts, r, rounds).first; k < share(ffts, r, rounds).second; ++k)
-          fft_s[i].push_back(fft[i]->seconds());
+          fft_s[y].push_back(fft[y]->seconds());
       }
   }
 };
@@ -111,32 +114,39 @@ struct timed_turns {
 template <class T>
 std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
   const std::vector<group_init> init = scene_fibers(sc);
-  check_memory(sc, sizeof(T), init, int(o.threads.size()));
+  check_memory(sc, sizeof(T), init, int(o.threads.size() * o.schedule.size()));
   timed_turns<T> tt;
-  for (int threads : o.threads) {
-    omp_set_num_threads(threads);
-    step_config cfg = scene_config(sc, true);
-    cfg.threads = threads;
-    auto& s = *tt.solver.emplace_back(std::make_unique<ib_solver<T>>(cfg, init));
-    for (int i = 0; i < o.warmup; ++i)
-      if (s.step() < 0) throw std::runtime_error("Newton failed during the warm-up");
-    s.phase_seconds = {};
-  }
+  std::vector<std::pair<int, std::string>> what;  // each solver's threads and schedule
+  for (size_t ti = 0; ti < o.threads.size(); ++ti)
+    for (const auto& sched : o.schedule) {
+      const int threads = o.threads[ti];
+      omp_set_num_threads(threads);
+      step_config cfg = scene_config(sc, true, streamed_schedule(sched));
+      cfg.threads = threads;
+      auto& s = *tt.solver.emplace_back(std::make_unique<ib_solver<T>>(cfg, init));
+      s.want(false, false, false);  // nothing measured or kept beyond the step itself
+      for (int i = 0; i < o.warmup; ++i)
+        if (s.step() < 0) throw std::runtime_error("Newton failed during the warm-up");
+      s.phase_seconds = {};
+      tt.yardstick.push_back(int(ti)), what.push_back({threads, sched});
+    }
   for (int threads : o.threads)
     tt.fft.push_back(std::make_unique<fft3d_yardstick<T>>(sc.grid, threads));
   const int steps = o.steps > 0 ? o.steps : default_steps(sc.grid);
   tt.run(steps, std::max(6, steps), std::min(steps, 6));
   std::vector<nlohmann::json> out;
-  for (size_t i = 0; i < o.threads.size(); ++i) {
+  for (size_t i = 0; i < tt.solver.size(); ++i) {
     const std::vector<double>& ts = tt.step_s[i];
     nlohmann::json r, ph;
-    r["grid"] = sc.grid, r["threads"] = o.threads[i];
+    r["grid"] = sc.grid, r["threads"] = what[i].first, r["schedule"] = what[i].second;
     r["precision"] = sizeof(T) == 8 ? "double" : "float";
     r["steps"] = steps, r["seconds_per_step"] = median(ts);
     r["seconds_per_step_min"] = *std::min_element(ts.begin(), ts.end());
-    for (int p = 0; p < ph_count; ++p) ph[phase_name(p)] = median(tt.phase_s[i][p]);
+    const bool streamed = tt.solver[i]->streamed();
+    for (int p = 0; p < ph_count; ++p)
+      if (schedule_phase(streamed, p)) ph[phase_name(p)] = median(tt.phase_s[i][p]);
     r["phases"] = ph;
-    const double fft = median(tt.fft_s[i]);
+    const double fft = median(tt.fft_s[tt.yardstick[i]]);
     r["fft3d_seconds"] = fft, r["step_over_fft3d"] = median(ts) / fft;
     r["fiber_points"] = tt.solver[i]->points();
     out.push_back(r);
@@ -145,8 +155,9 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
 }
 
 void print_row(const nlohmann::json& r) {
-  std::printf("%5d %7d %9s %12.3f %12.3f %9.2f\n", r["grid"].get<int>(), r["threads"].get<int>(),
-              r["precision"].get<std::string>().c_str(), 1e3 * r["seconds_per_step"].get<double>(),
+  std::printf("%5d %7d %9s %8s %12.3f %12.3f %9.2f\n", r["grid"].get<int>(),
+              r["threads"].get<int>(), r["precision"].get<std::string>().c_str(),
+              r["schedule"].get<std::string>().c_str(), 1e3 * r["seconds_per_step"].get<double>(),
               1e3 * r["fft3d_seconds"].get<double>(), r["step_over_fft3d"].get<double>());
   std::fflush(stdout);
 }
@@ -163,11 +174,12 @@ int bench_step_command(const bench_options& o) {
     for (const auto& p : o.precision)
       if (p != "double" && p != "float")
         throw input_error("--precision must be double or float, got '" + p + "'");
+    for (const auto& s : o.schedule) streamed_schedule(s);
     if (o.steps < 0 || o.warmup < 0) throw input_error("--steps and --warmup must be >= 0");
     nlohmann::json out;
     out["scene"] = o.scene, out["cores"] = std::thread::hardware_concurrency();
     out["warmup"] = o.warmup, out["results"] = nlohmann::json::array();
-    std::printf(" grid threads precision  ms per step  fft3d ms  step/fft3d\n");
+    std::printf(" grid threads precision schedule  ms per step  fft3d ms  step/fft3d\n");
     for (const auto& p : o.precision)
       for (int n : o.grids) {
         const scene sc = bench_scene(o.scene, n);

@@ -9,10 +9,11 @@ struct bench_options {
   std::vector<int> grids{32, 64, 128};
   std::vector<int> threads{1, 2};
   std::vector<std::string> precision{"double"};
-  std::string scene = "torus";  // the built-in torus, or a scene file
-  int steps = 0;                // timed steps; 0: by grid (at least 8)
-  int warmup = 3;               // untimed steps first
-  std::string out;              // JSON file; none: the table on stdout only
+  std::vector<std::string> schedule{"phases"};  // phases, streamed or both (timed in turns)
+  std::string scene = "torus";                  // the built-in torus, or a scene file
+  int steps = 0;                                // timed steps; 0: by grid (at least 8)
+  int warmup = 3;                               // untimed steps first
+  std::string out;                              // JSON file; none: the table on stdout only
 };
 
 int bench_step_command(const bench_options& o);

@@ -12,10 +12,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "solver/commands/run.hpp"
 #include "solver/output/field.hpp"
 #include "solver/output/frames.hpp"
 #include "solver/step/ib.hpp"
-#include "solver/commands/run.hpp"
 
 namespace ff {
 namespace {
@@ -28,7 +28,8 @@ struct snapshot {
   std::vector<double> px, py, pz;  // the initial fiber points
 };
 
-// Also writes DIR/planes_<n>.npy and DIR/fibers_<n>.npy (solver/output/frames.hpp) for Figs. 4 and 5.
+// Also writes DIR/planes_<n>.npy and DIR/fibers_<n>.npy (solver/output/frames.hpp) for Figs. 4
+// and 5.
 snapshot run_to(const converge_options& o, int n, const fs::path& out) {
   std::vector<std::string> sets = o.sets;
   sets.push_back("grid=" + std::to_string(n));

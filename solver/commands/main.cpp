@@ -5,8 +5,8 @@
 #include "solver/commands/bench_step.hpp"
 #include "solver/commands/converge.hpp"
 #include "solver/commands/run.hpp"
-#include "solver/scene/scene.hpp"
 #include "solver/commands/tradeoff.hpp"
+#include "solver/scene/scene.hpp"
 
 namespace {
 
@@ -67,10 +67,21 @@ int main(int argc, char** argv) {
   run->add_option("--restart", ro.restart,
                   "Continue from a checkpoint (the scene and parameters are the checkpoint's; "
                   "--steps N: N more steps, else to the scene's steps)");
+  run->add_option("--schedule", ro.schedule,
+                  "phases (the default: each phase over the whole lattice) or streamed (three "
+                  "passes over the z-planes through circular buffers); the same state bit for bit");
+  run->add_option("--central-memory", ro.central_memory,
+                  "SIZE (64M, 1G): keep the lattice's arrays in files of plane records, only "
+                  "circular buffers of planes and the fibers in memory (implies --schedule "
+                  "streamed; the paper's small central memory)");
+  run->add_option("--store", ro.store,
+                  "The directory of --central-memory's files (default: the output directory)");
+  run->add_flag("--keep-store", ro.keep_store, "Leave --central-memory's files at the end");
   run->add_flag("--save-velocity", ro.save_velocity,
                 "At the end write DIR/velocity.npy (float64, shape (3, N, N, N), [c][z][y][x])");
   run->footer("Scene keys:\n" + ff::scene_keys_help() +
-              "\nExit status: 0 ok, 2 bad input, 3 unstable run (blow-up detected).");
+              "\nExit status: 0 ok, 2 bad input, 3 unstable run (blow-up detected), 4 output "
+              "could not be written.");
   ff::bench_options bo;
   CLI::App* bench = app.add_subcommand(
       "bench-step", "Time whole steps with their phases, against FFTW's 3D transform");
@@ -83,14 +94,20 @@ int main(int argc, char** argv) {
   bench->add_option("--precision", bo.precision, "double, float or double,float")
       ->delimiter(',')
       ->capture_default_str();
+  bench
+      ->add_option("--schedule", bo.schedule,
+                   "phases, streamed or phases,streamed (timed in turns)")
+      ->delimiter(',')
+      ->capture_default_str();
   bench->add_option("--scene", bo.scene, "torus (built in) or a scene file")->capture_default_str();
   bench->add_option("--steps", bo.steps, "Timed steps (default: by grid, at least 8)");
   bench->add_option("--warmup", bo.warmup, "Untimed steps first")->capture_default_str();
   bench->add_option("--out", bo.out, "Write the results as JSON");
   bench->footer(
-      "Each entry: grid, threads, precision, seconds_per_step (median), phases {name: median "
-      "seconds}, fft3d_seconds (in-place r2c + c2r, FFTW_MEASURE, same threads), "
-      "step_over_fft3d. The thread counts of a grid are timed in turns (a solver each).");
+      "Each entry: grid, threads, schedule, precision, seconds_per_step (median), phases {name: "
+      "median seconds, those of the schedule}, fft3d_seconds (in-place r2c + c2r, FFTW_MEASURE, "
+      "same threads), step_over_fft3d. The thread counts and schedules of a grid are timed in "
+      "turns (a solver each).");
   ff::converge_options co;
   CLI::App* conv = app.add_subcommand(
       "converge", "Run a scene at doubling grids to one time; Tables I and II by injection");

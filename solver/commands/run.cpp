@@ -13,15 +13,16 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 
+#include "solver/commands/progress.hpp"
+#include "solver/commands/tradeoff.hpp"
+#include "solver/commands/trial.hpp"
 #include "solver/output/checkpoint.hpp"
 #include "solver/output/diagnostics.hpp"
 #include "solver/output/frames.hpp"
-#include "solver/step/ib.hpp"
-#include "solver/commands/progress.hpp"
 #include "solver/output/summary.hpp"
-#include "solver/commands/tradeoff.hpp"
-#include "solver/commands/trial.hpp"
 #include "solver/output/vtk.hpp"
+#include "solver/step/ib.hpp"
+#include "solver/store/central_memory.hpp"
 
 namespace ff {
 namespace fs = std::filesystem;
@@ -47,16 +48,17 @@ struct runner {
   int n0 = 0, steps = 0, done = 0, its_max = 0, failed = 0;
   std::string status = "ok", message;
   std::vector<std::string> checkpoints;
-  std::string fingerprint;  // of the scene file, for the checkpoints (read once)
+  std::string fingerprint;        // of the scene file, for the checkpoints (read once)
+  std::uint64_t io0[2] = {0, 0};  // the store's bytes read and written before the first step
 
   runner(const scene& sc_, const run_options& o_, const fs::path& out_,
-         const std::vector<group_init>& init_)
+         const std::vector<group_init>& init_, const store_options& so)
       : sc(sc_),
         o(o_),
         out(out_),
         init(init_),
-        cfg(scene_config(sc_, o_.kernels == "simd")),
-        s(cfg, init_),
+        cfg(scene_config(sc_, o_.kernels == "simd", streamed_schedule(o_.schedule) || so.files)),
+        s(cfg, init_, so),
         csv(out_ / "diagnostics.csv"),
         probe{sc_, init_, {}, {}, {}} {
     fingerprint = file_fingerprint(o.scene);
@@ -83,9 +85,7 @@ struct runner {
 
   // The state and step of a checkpoint; volume changes stay relative to the first run's start.
   void resume(const resume_point& rp) {
-    state st;
-    read_state<T>(rp.header, rp.payload, s, st);
-    s.restore_state(st);
+    read_state<T>(rp.header, rp.payload, s);
     n0 = done = rp.header.value("step", 0);
     first = last = record(n0, 0, true);
     if (rp.header.contains("volumes_initial"))
@@ -114,10 +114,10 @@ struct runner {
     return h;
   }
   // DIR/checkpoint_<step>.ck, atomically; the last two are kept.
-  std::string checkpoint(int step, const state& st) {
+  std::string checkpoint(int step) {
     char name[40];
     std::snprintf(name, sizeof name, "checkpoint_%08d.ck", step);
-    write_checkpoint<T>(out / name, header(step), st);
+    write_checkpoint<T>(out / name, header(step), s);
     checkpoints.push_back((out / name).string());
     std::vector<fs::path> all;
     for (const auto& e : fs::directory_iterator(out))
@@ -129,12 +129,15 @@ struct runner {
     return (out / name).string();
   }
 
+  bool planes_due(int n) const {
+    return o.planes_every > 0 &&
+           (n == 0 || (n >= o.planes_start && (n - o.planes_start) % o.planes_every == 0));
+  }
+  bool vtk_due(int n) const { return o.frames_every > 0 && n % o.frames_every == 0; }
+  bool frame_due(int n) const { return planes_due(n) || vtk_due(n); }
   void frame(int n) {
     const fs::path fdir = out / "frames";
-    const bool planes =
-        o.planes_every > 0 &&
-        (n == 0 || (n >= o.planes_start && (n - o.planes_start) % o.planes_every == 0));
-    const bool vtk_due = o.frames_every > 0 && n % o.frames_every == 0;
+    const bool planes = planes_due(n), vtk_due = this->vtk_due(n);
     if (planes || vtk_due) fs::create_directories(fdir);
     if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);
     if (vtk_due) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
@@ -142,7 +145,9 @@ struct runner {
 
   // Step n; false (status, message, failed set) when it blew up.
   bool advance(int n, int last_step) {
-    s.save_state(good);
+    s.save_state(good, false);  // the streamed step keeps u^n itself until the next step
+    const bool full = n % o.diag_every == 0 || n == last_step;
+    s.want(true, full, frame_due(n));
     const auto t0 = std::chrono::steady_clock::now();
     const int its = s.step();
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -150,7 +155,7 @@ struct runner {
       message = "Newton did not converge for the fiber forces at step " + std::to_string(n);
       return false;
     }
-    const diag_row row = record(n, its, n % o.diag_every == 0 || n == last_step);
+    const diag_row row = record(n, its, full);
     if (!std::isfinite(row.ke) || !std::isfinite(row.cfl) || row.cfl > 1) {
       message = (std::isfinite(row.ke) ? "CFL number " + std::to_string(row.cfl) + " > 1"
                                        : std::string("non-finite velocity")) +
@@ -174,17 +179,18 @@ struct runner {
                         ", the scene stops at " + std::to_string(sc.steps) +
                         ": give --steps N to run N more");
     steps = end;
+    if (s.store()) io0[0] = s.store()->bytes_read(), io0[1] = s.store()->bytes_written();
     progress bar(end - n0, cfg.dt, o.quiet, n0);
     for (int n = n0 + 1; n <= end; ++n) {
       if (!advance(n, end)) {
         status = "unstable", failed = n;
-        message += "; the last good state (step " + std::to_string(n - 1) + ") is in " +
-                   checkpoint(n - 1, good);
+        s.restore_state(good);
+        message +=
+            "; the last good state (step " + std::to_string(n - 1) + ") is in " + checkpoint(n - 1);
         break;
       }
       frame(n);
-      if (o.checkpoint_every > 0 && n % o.checkpoint_every == 0)
-        s.save_state(good), checkpoint(n, good);
+      if (o.checkpoint_every > 0 && n % o.checkpoint_every == 0) checkpoint(n);
       bar.update(n - n0);
     }
     bar.finish();
@@ -205,6 +211,13 @@ struct runner {
     j["steps_completed"] = done, j["dt"] = cfg.dt, j["beta"] = cfg.beta, j["t_end"] = done * cfg.dt;
     j["rho"] = sc.rho, j["mu"] = sc.mu, j["kernel"] = kernel_name(sc.kernel);
     j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
+    j["schedule"] = s.streamed() ? "streamed" : "phases";
+    const int ran_steps = std::max(1, done - n0);
+    j["central_memory_bytes"] = s.central_bytes();
+    j["store_bytes_read"] = s.store() ? double(s.store()->bytes_read() - io0[0]) / ran_steps : 0.0;
+    j["store_bytes_written"] =
+        s.store() ? double(s.store()->bytes_written() - io0[1]) / ran_steps : 0.0;
+    if (s.store() && s.store()->files()) j["store_ring_planes"] = s.store()->ring();
     j["precision"] = sizeof(T) == 8 ? "double" : "float";
     int fibers = 0, points = 0;
     for (const auto& gi : init) fibers += gi.nf, points += gi.nf * gi.np;
@@ -270,12 +283,18 @@ int run_command(const run_options& given) {
     if (out.empty()) out = fs::path("out") / sc.name;
     // A restart's fibers are overwritten by the checkpoint: no relaxation for them.
     const std::vector<group_init> init = scene_fibers(sc, o.restart.empty());
-    check_memory(sc, o.precision == "float" ? 4 : 8, init);
     if (o.threads > 0) omp_set_num_threads(o.threads);
-    fs::create_directories(out);
+    const std::size_t elem = o.precision == "float" ? 4 : 8;
+    const store_options so = store_for(o, out, sc.grid, elem, omp_get_max_threads());
+    check_memory(sc, elem, init, 1, !so.files);
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec || !fs::is_directory(out))
+      throw output_error("cannot create the output directory '" + out.string() +
+                         "': " + (ec ? ec.message() : std::string("not a directory")));
     const resume_point* from = o.restart.empty() ? nullptr : &rp;
-    if (o.precision == "float") return runner<float>(sc, o, out, init).run(from);
-    return runner<double>(sc, o, out, init).run(from);
+    if (o.precision == "float") return runner<float>(sc, o, out, init, so).run(from);
+    return runner<double>(sc, o, out, init, so).run(from);
   } catch (const input_error& e) {
     std::cerr << "fiberflow: error: " << e.what() << "\n";
     if (!out.empty()) {
@@ -284,10 +303,37 @@ int run_command(const run_options& given) {
       std::ofstream(out / "error.txt") << e.what() << "\n";
     }
     return exit_bad_input;
+  } catch (const output_error& e) {
+    std::cerr << "fiberflow: error: " << e.what() << "\n";
+    return exit_output;
   } catch (const std::runtime_error& e) {  // a blow-up before the first step (the relaxation)
     std::cerr << "fiberflow: unstable: " << e.what() << "\n";
     return exit_unstable;
   }
+}
+
+bool streamed_schedule(const std::string& schedule) {
+  if (!schedule.empty() && schedule != "phases" && schedule != "streamed")
+    throw input_error("--schedule must be phases or streamed, got '" + schedule + "'");
+  return schedule == "streamed";
+}
+
+store_options store_for(const run_options& o, const fs::path& out, int grid, std::size_t elem,
+                        int threads) {
+  streamed_schedule(o.schedule);
+  store_options so;
+  if (o.central_memory.empty()) {
+    if (!o.store.empty() || o.keep_store)
+      throw input_error("--store and --keep-store go with --central-memory SIZE");
+    return so;
+  }
+  if (o.schedule == "phases")
+    throw input_error("--central-memory runs the streamed schedule, not --schedule phases");
+  so.files = true;
+  so.ring = ring_for(grid, elem, threads, parse_size(o.central_memory));
+  so.dir = o.store.empty() ? out : fs::path(o.store);
+  so.keep = o.keep_store;
+  return so;
 }
 
 }  // namespace ff

@@ -1,17 +1,19 @@
 // `fiberflow run`: a scene from its file to diagnostics.csv and summary.json.
 #pragma once
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "solver/step/phases.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/scene/setup.hpp"
+#include "solver/step/phases.hpp"
+#include "solver/store/plane_store.hpp"
 
 namespace ff {
 
-enum exit_code { exit_ok = 0, exit_bad_input = 2, exit_unstable = 3 };
+enum exit_code { exit_ok = 0, exit_bad_input = 2, exit_unstable = 3, exit_output = 4 };
 
 struct run_options {
   std::string scene;              // scene file
@@ -32,12 +34,22 @@ struct run_options {
   int checkpoint_every = 0;      // a checkpoint every K steps (the last two kept); 0: none
   std::string restart;           // continue from this checkpoint
   std::string chosen;            // set by --tolerance: the configuration run, and why
+  std::string schedule;          // "phases" (the default, also empty) or "streamed"
+  std::string central_memory;    // --central-memory SIZE: the lattice in files (streamed)
+  std::string store;             // their directory (default: the output directory)
+  bool keep_store = false;       // leave the store's files at the end
 };
+
+// --schedule and --central-memory checked, and the plane store they ask for (files under
+// `store` or `out`, the ring that fits). input_error otherwise.
+bool streamed_schedule(const std::string& schedule);
+store_options store_for(const run_options& o, const std::filesystem::path& out, int grid,
+                        std::size_t elem, int threads);
 
 int run_command(const run_options& o);
 
-// A command's body, with input_error reported on one line as exit 2 and any other
-// runtime_error (a blow-up) as exit 3.
+// A command's body, with input_error reported on one line as exit 2, output_error (a file that
+// cannot be written) as exit 4 and any other runtime_error (a blow-up) as exit 3.
 template <class F>
 int exit_status_of(F&& body) {
   try {
@@ -45,6 +57,9 @@ int exit_status_of(F&& body) {
   } catch (const input_error& e) {
     std::cerr << "fiberflow: error: " << e.what() << "\n";
     return exit_bad_input;
+  } catch (const output_error& e) {
+    std::cerr << "fiberflow: error: " << e.what() << "\n";
+    return exit_output;
   } catch (const std::runtime_error& e) {
     std::cerr << "fiberflow: unstable: " << e.what() << "\n";
     return exit_unstable;
@@ -54,8 +69,9 @@ int exit_status_of(F&& body) {
 // The scene's fibers, the step configuration it implies, and the check that it fits in memory
 // (input_error otherwise; `copies` solvers at once): shared by run and bench-step.
 std::vector<group_init> scene_fibers(const scene& sc, bool relax = true);
-step_config scene_config(const scene& sc, bool simd);
+step_config scene_config(const scene& sc, bool simd, bool streamed = false);
+// lattice = false: the lattice is in files (--central-memory), only the fibers count.
 void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init,
-                  int copies = 1);
+                  int copies = 1, bool lattice = true);
 
 }  // namespace ff

@@ -8,9 +8,9 @@
 #include <fstream>
 #include <iostream>
 
-#include "solver/output/field.hpp"
 #include "solver/commands/run.hpp"
 #include "solver/commands/trial.hpp"
+#include "solver/output/field.hpp"
 
 namespace ff {
 namespace {

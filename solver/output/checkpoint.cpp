@@ -4,6 +4,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 
@@ -35,10 +37,58 @@ void write_atomically(const fs::path& file, const std::string& bytes) {
     std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
     o.write(bytes.data(), std::streamsize(bytes.size()));
     o.flush();
-    if (!o) throw std::runtime_error("cannot write " + tmp.string());
+    if (!o) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw output_error("cannot write '" + file.string() + "'");
+    }
   }
   sync_path(tmp, O_RDONLY);
   fs::rename(tmp, file);
+  sync_path(dir, O_RDONLY | O_DIRECTORY);
+}
+
+checkpoint_writer::checkpoint_writer(const fs::path& file, const nlohmann::json& header)
+    : file_(file), sum_(14695981039346656037ull) {
+  const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+  tmp_ = dir / ("." + file.filename().string() + ".tmp");
+  f_ = std::fopen(tmp_.c_str(), "wb");
+  if (!f_) fail("cannot create");
+  const std::string h = header.dump();
+  const std::uint32_t v = checkpoint_version;
+  const std::uint64_t len = h.size();
+  put(magic, 8), put(&v, 4), put(&len, 8), put(h.data(), h.size());
+}
+
+checkpoint_writer::~checkpoint_writer() {
+  if (!f_) return;
+  std::fclose(f_);
+  std::error_code ec;
+  fs::remove(tmp_, ec);  // not closed: an error on the way, the old checkpoints stay
+}
+
+void checkpoint_writer::fail(const std::string& what) {
+  throw output_error(what + " the checkpoint '" + file_.string() + "': " + std::strerror(errno));
+}
+
+void checkpoint_writer::put(const void* p, std::size_t bytes) {
+  checksum c{sum_};
+  c.add(p, bytes);
+  sum_ = c.h;
+  if (bytes && std::fwrite(p, 1, bytes, f_) != bytes) fail("cannot write");
+}
+
+void checkpoint_writer::close() {
+  const std::uint64_t sum = sum_;
+  if (std::fwrite(&sum, 8, 1, f_) != 1 || std::fflush(f_) != 0 || ::fsync(fileno(f_)) != 0)
+    fail("cannot write");
+  std::fclose(f_);
+  f_ = nullptr;
+  std::error_code ec;
+  fs::rename(tmp_, file_, ec);
+  if (ec)
+    throw output_error("cannot write the checkpoint '" + file_.string() + "': " + ec.message());
+  const fs::path dir = file_.parent_path().empty() ? fs::path(".") : file_.parent_path();
   sync_path(dir, O_RDONLY | O_DIRECTORY);
 }
 

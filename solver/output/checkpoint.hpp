@@ -4,22 +4,41 @@
 // markers' x y z, their order, f*) in the run's precision, u64 FNV-1a of all before it.
 #pragma once
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "solver/step/ib.hpp"
 #include "solver/commands/run.hpp"
 #include "solver/scene/scene.hpp"
+#include "solver/step/ib.hpp"
+#include "solver/store/plane_store.hpp"
 
 namespace ff {
 
 constexpr std::uint32_t checkpoint_version = 1;
 
-// Writes `bytes` to `file` atomically: DIR/.NAME.tmp, fsync, rename, fsync of DIR.
+// Writes `bytes` to `file` atomically: DIR/.NAME.tmp, fsync, rename, fsync of DIR. Throws
+// output_error when the file cannot be written.
 void write_atomically(const std::filesystem::path& file, const std::string& bytes);
+
+// A checkpoint written piece by piece (a lattice in files never whole in memory): put() the
+// payload's pieces, then close() adds the checksum, syncs and renames the file into place.
+class checkpoint_writer {
+ public:
+  checkpoint_writer(const std::filesystem::path& file, const nlohmann::json& header);
+  ~checkpoint_writer();
+  void put(const void* p, std::size_t bytes);
+  void close();
+
+ private:
+  std::filesystem::path file_, tmp_;
+  std::FILE* f_ = nullptr;
+  std::uint64_t sum_;
+  void fail(const std::string& what);
+};
 
 // The bytes of a checkpoint around its header and payload (magic, version, checksum).
 std::string checkpoint_bytes(const nlohmann::json& header, const std::string& payload);
@@ -52,27 +71,32 @@ void take_array(const std::string& in, size_t& at, A& a, size_t count) {
   at += count * sizeof(a[0]);
 }
 
-// The state of `s` and `header` (scene, parameters, step...) as a checkpoint file.
+// The state of `s` and `header` (scene, parameters, step...) as a checkpoint file: the
+// velocity plane by plane (from memory or the plane store), then the markers'.
 template <class T>
-void write_checkpoint(const std::filesystem::path& file, nlohmann::json header,
-                      const typename ib_solver<T>::state& st) {
+void write_checkpoint(const std::filesystem::path& file, nlohmann::json header, ib_solver<T>& s) {
+  marker_state<T> m;
+  s.save_markers(m);
+  const grid_shape& g = s.shape();
   header["format_version"] = checkpoint_version;
   header["precision"] = sizeof(T) == 8 ? "double" : "float";
-  header["lattice_size"] = st.u[0].size();
-  header["points"] = st.markers.x.size();
-  header["f_size"] = st.markers.f.size();
-  std::string payload;
-  for (const auto& c : st.u) append_array(payload, c);
-  for (const auto* a : {&st.markers.x, &st.markers.y, &st.markers.z}) append_array(payload, *a);
-  append_array(payload, st.markers.point);
-  append_array(payload, st.markers.f);
-  write_atomically(file, checkpoint_bytes(header, payload));
+  header["lattice_size"] = std::size_t(g.size());
+  header["points"] = m.x.size();
+  header["f_size"] = m.f.size();
+  checkpoint_writer w(file, header);
+  std::vector<T> plane(g.sz);
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < g.n; ++k)
+      s.read_plane(c, k, plane.data()), w.put(plane.data(), g.sz * sizeof(T));
+  auto put = [&](const auto& a) { w.put(a.data(), a.size() * sizeof(a[0])); };
+  put(m.x), put(m.y), put(m.z), put(m.point), put(m.f);
+  w.close();
 }
 
-// The state of a checkpoint, checked against the solver it is for (sizes and precision).
+// The state of a checkpoint into the solver it is for, checked against it (sizes, precision).
 template <class T>
-void read_state(const nlohmann::json& header, const std::string& payload, const ib_solver<T>& s,
-                typename ib_solver<T>::state& st) {
+void read_state(const nlohmann::json& header, const std::string& payload, ib_solver<T>& s) {
+  typename ib_solver<T>::state st;
   const std::string prec = sizeof(T) == 8 ? "double" : "float";
   if (header.value("precision", "") != prec)
     throw input_error("checkpoint is " + header.value("precision", "?") + ", not " + prec);
@@ -81,7 +105,11 @@ void read_state(const nlohmann::json& header, const std::string& payload, const 
       header.value("f_size", size_t(0)) != s.marker_f_size())
     throw input_error("checkpoint does not fit the scene's lattice or fibers");
   size_t at = 0;
-  for (auto& c : st.u) take_array(payload, at, c, size_t(s.shape().size()));
+  const grid_shape& g = s.shape();
+  std::vector<T> plane;
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < g.n; ++k)
+      take_array(payload, at, plane, size_t(g.sz)), s.set_plane(c, k, plane.data());
   for (auto* a : {&st.markers.x, &st.markers.y, &st.markers.z})
     take_array(payload, at, *a, size_t(s.points()));
   take_array(payload, at, st.markers.point, size_t(s.points()));
@@ -91,6 +119,7 @@ void read_state(const nlohmann::json& header, const std::string& payload, const 
   for (int p : st.markers.point)
     if (p < 0 || p >= s.points() || seen[p]++)
       throw input_error("checkpoint marker order is not a permutation");
+  s.restore_markers(st.markers);
 }
 
 }  // namespace ff

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "solver/step/ib.hpp"
+#include "solver/output/summary.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/scene/setup.hpp"
-#include "solver/output/summary.hpp"
+#include "solver/step/ib.hpp"
 
 namespace ff {
 
@@ -64,9 +64,12 @@ template <class T>
 std::string state_checksum(ib_solver<T>& s) {
   checksum c;
   const grid_shape& g = s.shape();
+  std::vector<T> plane(g.sz);
   for (int comp = 0; comp < 3; ++comp)
-    for (int k = 0; k < g.n; ++k)
-      for (int j = 0; j < g.n; ++j) c.add(s.u[comp] + g.at(0, j, k), sizeof(T) * g.n);
+    for (int k = 0; k < g.n; ++k) {
+      s.read_plane(comp, k, plane.data());
+      for (int j = 0; j < g.n; ++j) c.add(plane.data() + g.sy * j, sizeof(T) * g.n);
+    }
   for (const auto& fg : s.fibers())
     for (const auto* a : {&fg.X.x, &fg.X.y, &fg.X.z})
       for (int k = 0; k < fg.X.np; ++k) c.add(a->data() + size_t(k) * fg.X.ld, sizeof(T) * fg.X.nf);

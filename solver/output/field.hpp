@@ -26,11 +26,12 @@ velocity_field unpadded_velocity(ib_solver<T>& s) {
   velocity_field f;
   f.n = g.n;
   f.u.resize(size_t(3) * g.n * g.n * g.n);
-  for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < g.n; ++k)
+  s.each_plane([&](int k, const T* const* q) {
+    for (int c = 0; c < 3; ++c)
       for (int j = 0; j < g.n; ++j)
         for (int i = 0; i < g.n; ++i)
-          f.u[((size_t(c) * g.n + k) * g.n + j) * g.n + i] = double(s.u[c][g.at(i, j, k)]);
+          f.u[((size_t(c) * g.n + k) * g.n + j) * g.n + i] = double(q[c][i + g.sy * j]);
+  });
   return f;
 }
 

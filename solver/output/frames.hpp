@@ -34,14 +34,16 @@ void write_planes(const std::filesystem::path& file, ib_solver<T>& s) {
   const grid_shape& g = s.shape();
   const int n = g.n, c = n / 2;
   std::vector<double> planes(size_t(3) * 4 * n * n);
-  for (int plane = 0; plane < 3; ++plane)
+  s.each_plane([&](int k, const T* const* q) {  // z = c ([a][b] = [y][x]); y = c, x = c at a = k
+    auto put = [&](int plane, int a, int b, index_t at) {
+      for (int f = 0; f < 4; ++f)
+        planes[((size_t(plane) * 4 + f) * n + a) * n + b] = double(q[f][at]);
+    };
     for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) {
-        const index_t q = plane == 0 ? g.at(b, a, c) : plane == 1 ? g.at(b, c, a) : g.at(c, b, a);
-        for (int f = 0; f < 4; ++f)
-          planes[((size_t(plane) * 4 + f) * n + a) * n + b] =
-              f < 3 ? double(s.u[f][q]) : double(s.pressure().data()[q]);
-      }
+      for (int b = 0; b < n; ++b)
+        if (k == c) put(0, a, b, b + g.sy * a);
+    for (int b = 0; b < n; ++b) put(1, k, b, b + g.sy * c), put(2, k, b, c + g.sy * b);
+  });
   write_npy(file, {3, 4, n, n}, planes.data());
 }
 

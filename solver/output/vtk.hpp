@@ -37,13 +37,14 @@ void write_vti(const std::filesystem::path& file, ib_solver<T>& s) {
   const grid_shape& g = s.shape();
   const int n = g.n;
   std::vector<T> vel(size_t(3) * n * n * n), p(size_t(n) * n * n);
-  for (int k = 0; k < n; ++k)
+  s.each_plane([&](int k, const T* const* u) {
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         const size_t q = i + size_t(n) * (j + size_t(n) * k);
-        for (int c = 0; c < 3; ++c) vel[3 * q + c] = s.u[c][g.at(i, j, k)];
-        p[q] = s.pressure().data()[g.at(i, j, k)];
+        for (int c = 0; c < 3; ++c) vel[3 * q + c] = u[c][i + g.sy * j];
+        p[q] = u[3][i + g.sy * j];
       }
+  });
   vtk_appended a;
   const std::size_t ov = a.add(vel.data(), vel.size() * sizeof(T));
   const std::size_t op = a.add(p.data(), p.size() * sizeof(T));

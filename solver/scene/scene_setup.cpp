@@ -10,11 +10,11 @@
 namespace ff {
 
 void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init,
-                  int copies) {
+                  int copies, bool lattice) {
   size_t points = 0;
   for (const auto& g : init) points += size_t(g.nf) * g.np;
   const grid_shape g = elem == 4 ? make_shape<float>(sc.grid) : make_shape<double>(sc.grid);
-  const double words = 8.0 * g.size() + 1.0 * sc.grid * sc.grid * (sc.grid + 2) + 40.0 * points;
+  const double words = (lattice ? 12.0 * g.size() : 0.0) + 40.0 * points;
   const double need = words * elem * copies;
   const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
   if (need > 0.8 * have) {
@@ -70,8 +70,9 @@ std::vector<group_init> scene_fibers(const scene& sc, bool relax) {
   return init;
 }
 
-step_config scene_config(const scene& sc, bool simd) {
+step_config scene_config(const scene& sc, bool simd, bool streamed) {
   step_config cfg;
+  cfg.streamed = streamed;
   cfg.n = sc.grid, cfg.dt = sc.dt_or_default(), cfg.beta = sc.beta_or_default();
   cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel;
   cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T

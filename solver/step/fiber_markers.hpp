@@ -42,7 +42,7 @@ class fiber_markers {
       : n_(n), nt_(threads) {
     for (const auto& gi : init) add_group(gi, simd);
     mk.resize(points_);
-    x2_ = y2_ = z2_ = mk.x;
+    x2_ = y2_ = z2_ = u2_ = mk.x;
     plane2_.resize(points_);
     mpoint_.resize(points_), mpoint2_.resize(points_), pslot_.resize(points_);
     for (int p = 0; p < points_; ++p) {  // markers start in point order
@@ -93,7 +93,9 @@ class fiber_markers {
   // index K and row J (the paper's sort by plane), stably in their previous order: a plane's
   // markers are contiguous, neighbours in the list are neighbours on the lattice, and the
   // permutation is nearly the identity (few points change cells), so it streams.
-  void sort(T h) {
+  // carry_u: the markers' velocities U follow them (the streamed step interpolated U^n at X^n
+  // before this sort, in the last step's pass).
+  void sort(T h, bool carry_u = false) {
     const int n = n_;
 #pragma omp parallel num_threads(nt_)
     {
@@ -115,6 +117,15 @@ class fiber_markers {
         mpoint2_[m] = p, pslot_[p] = m;
         mk.plane[m] = plane2_[o];
       }
+      if (carry_u) {
+#pragma omp barrier
+        for (int c = 0; c < 3; ++c) {
+          for (int m = m0; m < m1; ++m) u2_[m] = mk.u[c][sorted.point[m]];
+#pragma omp barrier
+          for (int m = m0; m < m1; ++m) mk.u[c][m] = u2_[m];
+#pragma omp barrier
+        }
+      }
     }
     std::swap(mk.x, x2_), std::swap(mk.y, y2_), std::swap(mk.z, z2_);
     std::swap(mpoint_, mpoint2_);
@@ -122,6 +133,11 @@ class fiber_markers {
   // The markers m0 <= m < m0 + count.
   point_view<T> markers(int m0, int count) const {
     return {mk.x.data() + m0, mk.y.data() + m0, mk.z.data() + m0, count};
+  }
+  void advance(T dt, int m0, int m1) {  // markers m0 <= m < m1: X^{n+1} = X^n + dt U
+    for (int m = m0; m < m1; ++m)
+      mk.x[m] += dt * mk.u[0][m], mk.y[m] += dt * mk.u[1][m], mk.z[m] += dt * mk.u[2][m];
+    stale_ = true;
   }
   void advance(T dt) {  // in marker order, contiguous; the groups' X follow on demand (fibers())
 #pragma omp parallel num_threads(nt_)
@@ -196,14 +212,14 @@ class fiber_markers {
     int group, k;  // point k of every fiber of a group
   };
   int n_, nt_, points_ = 0;
-  aligned_vector<T> x2_, y2_, z2_;     // the markers' positions while they are re-sorted
-  std::vector<int> mpoint_, mpoint2_;  // the fiber point of each marker (and while re-sorted)
-  std::vector<int> plane2_;            // the plane indices K while re-sorted
-  std::vector<int> pslot_;             // the marker of each fiber point
-  bool stale_ = false;                 // the groups' X behind the markers
-  std::vector<int> pg_;                // group of each fiber point
-  std::vector<index_t> pq_;            // its element in the group's arrays
-  std::vector<row> rows_;              // the fiber-point loops' items
+  aligned_vector<T> x2_, y2_, z2_, u2_;  // the markers' positions (a velocity) while re-sorted
+  std::vector<int> mpoint_, mpoint2_;    // the fiber point of each marker (and while re-sorted)
+  std::vector<int> plane2_;              // the plane indices K while re-sorted
+  std::vector<int> pslot_;               // the marker of each fiber point
+  bool stale_ = false;                   // the groups' X behind the markers
+  std::vector<int> pg_;                  // group of each fiber point
+  std::vector<index_t> pq_;              // its element in the group's arrays
+  std::vector<row> rows_;                // the fiber-point loops' items
 };
 
 }  // namespace ff

@@ -1,289 +1,163 @@
-// The immersed-boundary time step of Peskin & McQueen (1989), Eqs. (44)-(54), on OpenMP threads.
-// Every phase is one parallel region over independent instances (points, fiber lanes, planes,
-// lines, Fourier rows); spreading runs by plane owners. Shares are taken of the team actually
-// running (at most the configured threads, whose scratch is allocated). The result is bitwise the
-// same for any thread count: no phase's arithmetic depends on how its instances are split.
+// The immersed-boundary time step of Peskin & McQueen (1989), Eqs. (44)-(54), on OpenMP threads,
+// in either schedule: phases over the whole lattice (phases_step.hpp) or three passes over its
+// planes (streamed.hpp), with the lattice in memory or in files (solver/store/). Both do the
+// same arithmetic: the state is bitwise the same for any schedule and thread count.
 #pragma once
 #include <omp.h>
 
-#include <algorithm>
-#include <cmath>
+#include <array>
+#include <memory>
 #include <vector>
 
-#include "kernels/adi.hpp"
-#include "kernels/interp.hpp"
-#include "kernels/newton.hpp"
-#include "kernels/fourier_toeplitz.hpp"
-#include "kernels/spread.hpp"
-#include "kernels/stencil.hpp"
-#include "solver/scene/setup.hpp"
-#include "solver/step/fiber_markers.hpp"
-#include "solver/step/phases.hpp"
-#include "solver/step/scatter.hpp"
+#include "solver/step/phases_step.hpp"
+#include "solver/step/streamed.hpp"
 
 namespace ff {
 
 template <class T>
 class ib_solver {
-  step_config cfg_;  // declared first: the fields below are built from g_
-  T h_, dt_;
-  grid_shape g_;
-  int nt_;  // threads
-
  public:
-  ib_solver(const step_config& cfg, const std::vector<group_init>& init)
+  ib_solver(const step_config& cfg, const std::vector<group_init>& init,
+            const store_options& so = {})
       : cfg_(cfg),
-        h_(T(1) / cfg.n),
-        dt_(T(cfg.dt)),
-        g_(make_shape<T>(cfg.n)),
         nt_(cfg.threads > 0 ? cfg.threads : omp_get_max_threads()),
-        u(g_),
-        fm_(cfg.n, nt_, cfg.simd, init),
-        mk(fm_.mk),
-        un_(g_),
-        rhs_(g_),
-        p_(g_),
-        poisson_(g_, h_, cfg.simd, nt_) {
-    for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
-    const int lanes = cfg.simd ? simd::width<T> : 1;  // Newton's work items
-    for (size_t g = 0; g < fm_.groups.size(); ++g)
-      for (int l = 0; l < fm_.groups[g].X.nf; l += lanes) items_.push_back({int(g), l});
-    planes_.resize(g_.n);
+        fib_(cfg_, nt_, init) {
+    if (cfg.streamed || so.files)
+      st_ = std::make_unique<streamed_step<T>>(cfg, nt_, so);
+    else
+      ph_ = std::make_unique<phases_step<T>>(cfg, nt_);
   }
 
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
   int step() {
     timer t{phase_seconds};
-    fm_.sort(h_);  // X^n, plane indices, the sort by plane
-    t.lap(ph_update);
-    interpolate();  // (45): U^n = sum u^n delta_h(x - X^n) h^3
-    t.lap(ph_interp);
-    predict();                          // X0 = X^n + dt U^n
-    const int its = implicit_forces();  // (44)-(47), (55): f* by Newton
-    t.lap(ph_newton);
-    if (its < 0) return its;
-    if (!un_valid_) save_un();  // u^n convects the sweeps (else kept by the last projection)
-    t.lap(ph_adi_x);
-    spread_forces();  // (48)-(49): u = u^n + dt/rho F*, by plane owners
-    t.lap(ph_spread);
-    for (int s = 0; s < 3; ++s) sweep(s), t.lap(ph_adi_x + s);  // (50)
-    project(t);                                                 // (51)-(53)
-    interpolate();                                              // (54): U = interp(u^{n+1}, X^n)
-    t.lap(ph_interp);
-    fm_.advance(dt_);  // X^{n+1} = X^n + dt U
-    t.lap(ph_update);
-    return its;
+    return ph_ ? ph_->step(fib_, t) : st_->step(fib_, t);
   }
 
   // Seconds spent in each phase since construction (or the last reset).
   std::array<double, ph_count> phase_seconds{};
 
-  const grid_shape& shape() const { return g_; }
-  T h() const { return h_; }
-  T dt() const { return dt_; }
+  const grid_shape& shape() const { return ph_ ? ph_->shape() : st_->shape(); }
+  T h() const { return T(1) / cfg_.n; }
+  T dt() const { return T(cfg_.dt); }
   int threads() const { return nt_; }
+  bool streamed() const { return bool(st_); }
+  plane_store* store() { return st_ ? &st_->store() : nullptr; }
+  // The bytes the lattice's arrays and the step's buffers hold in memory.
+  std::size_t central_bytes() const {
+    if (st_) return st_->central_bytes();
+    return std::size_t(9) * shape().size() * sizeof(T) +
+           std::size_t(shape().n) * shape().n * (shape().n / 2 + 1) * 2 * sizeof(T);
+  }
 
   // max |D.u| over the lattice.
   double max_divergence() {
-    divergence(T(1));
-    return over_nodes([&](index_t q) { return double(std::abs(rhs_.v[q])); }).max;
+    planes(false);
+    double m = 0;
+    for (double v : max_) m = std::max(m, v);
+    return m;
   }
-  // Kinetic energy 1/2 rho sum |u|^2 h^3 and max |u|.
+  // Kinetic energy 1/2 rho sum |u|^2 h^3 and max |u| (per plane, then plane by plane in order:
+  // the same for any thread count and schedule).
   void energy(double& ke, double& umax) {
-    const sum_max s = over_nodes([&](index_t q) {
-      return double(u.c[0][q]) * u.c[0][q] + double(u.c[1][q]) * u.c[1][q] +
-             double(u.c[2][q]) * u.c[2][q];
-    });
-    ke = 0.5 * cfg_.rho * s.sum * double(h_) * h_ * h_;
-    umax = std::sqrt(s.max);
+    planes(true);
+    double s = 0, m = 0;
+    for (int k = 0; k < shape().n; ++k) s += sum_[k], m = std::max(m, max_[k]);
+    ke = 0.5 * cfg_.rho * s * double(h()) * h() * h();
+    umax = std::sqrt(m);
   }
-  const scalar_field<T>& pressure() const { return p_; }
+  // What the next step must leave measured or kept besides the state: the streamed step finds
+  // the energy and max |D.u| in its pass, and keeps the pressure, only when asked (each costs
+  // a little); the phases step keeps the pressure and measures on demand.
+  void want(bool energy, bool divergence, bool pressure) {
+    if (st_) st_->want(energy, divergence, pressure);
+  }
 
   // The fiber groups, their positions X^n brought up to date from the markers.
-  const std::vector<fiber_group<T>>& fibers() { return fm_.fibers(); }
+  const std::vector<fiber_group<T>>& fibers() { return fib_.markers().fibers(); }
+
+  // Plane k of velocity component c (c = 3: the pressure) into out (shape().sz values).
+  void read_plane(int c, int k, T* out) {
+    if (st_) return st_->read_plane(c, k, out);
+    const T* src = c < 3 ? ph_->u[c] + k * shape().sz : ph_->pressure().data() + k * shape().sz;
+    std::copy(src, src + shape().sz, out);
+  }
+  // fn(k, q) for each plane k of the state in turn, q[c] its velocity components and q[3] its
+  // pressure (shape().sz values each, addressed i + sy j).
+  template <class F>
+  void each_plane(F&& fn) {
+    const grid_shape& g = shape();
+    std::vector<T> b(4 * g.sz);
+    const T* q[4] = {b.data(), b.data() + g.sz, b.data() + 2 * g.sz, b.data() + 3 * g.sz};
+    for (int k = 0; k < g.n; ++k) {
+      for (int c = 0; c < 4; ++c) read_plane(c, k, b.data() + c * g.sz);
+      fn(k, q);
+    }
+  }
+  // The velocity's arrays themselves, to set or read (not for a store in files). Call
+  // velocity_changed() after setting it.
+  vec_view<T> velocity() { return ph_ ? view(ph_->u) : st_->velocity(); }
+  void velocity_changed() { ph_ ? ph_->velocity_changed() : st_->velocity_changed(); }
 
   // The whole state between steps (u^n and the markers'), saved and restored bit for bit.
+  // velocity = false keeps the markers only: the streamed step can still undo one step (its
+  // READ and WRITE copies), so u^n need not be copied (the last good state of a run).
   struct state {
-    std::vector<T> u[3];  // the padded lattice arrays
+    std::vector<T> u[3];  // the padded lattice arrays, plane after plane (empty: not saved)
     marker_state<T> markers;
+    long stamp = 0;  // the streamed step's steps_done() when saved
   };
-  void save_state(state& s) const {
-    for (int c = 0; c < 3; ++c) s.u[c].assign(u.c[c].begin(), u.c[c].end());
-    fm_.save(s.markers);
+  void save_state(state& s, bool velocity = true) {
+    const grid_shape& g = shape();
+    for (int c = 0; c < 3; ++c) {
+      s.u[c].clear();
+      if (!velocity && st_) continue;
+      s.u[c].resize(g.size());
+      for (int k = 0; k < g.n; ++k) read_plane(c, k, s.u[c].data() + k * g.sz);
+    }
+    fib_.markers().save(s.markers);
+    if (st_) s.stamp = st_->steps_done();
   }
   void restore_state(const state& s) {
-    for (int c = 0; c < 3; ++c) std::copy(s.u[c].begin(), s.u[c].end(), u.c[c].begin());
-    fm_.restore(s.markers);
-    un_valid_ = false;
+    const grid_shape& g = shape();
+    if (s.u[0].empty()) {  // the streamed step, at most one step later
+      if (st_->steps_done() == s.stamp + 1) st_->undo_step();
+      if (st_->steps_done() != s.stamp) throw std::logic_error("restore_state: u^n is gone");
+    } else
+      for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < g.n; ++k) set_plane(c, k, s.u[c].data() + k * g.sz);
+    if (st_) st_->store().flush();
+    fib_.markers().restore(s.markers);
+    velocity_changed();
   }
-  size_t marker_f_size() const { return fm_.f_size(); }
-  int points() const { return fm_.points(); }
-
-  // The velocity. Set it before the first step, or call velocity_changed() after setting it.
-  vec_field<T> u;
-  void velocity_changed() { un_valid_ = false; }
+  // Plane k of velocity component c from in (shape().sz values); call velocity_changed() after.
+  void set_plane(int c, int k, const T* in) {
+    if (st_) return st_->write_plane(c, k, in);
+    std::copy(in, in + shape().sz, ph_->u[c] + k * shape().sz);
+  }
+  // The markers' state alone (a checkpoint's).
+  void save_markers(marker_state<T>& m) const { fib_.markers().save(m); }
+  void restore_markers(const marker_state<T>& m) {
+    if (st_) st_->store().flush();
+    fib_.markers().restore(m);
+    velocity_changed();
+  }
+  size_t marker_f_size() const { return fib_.markers().f_size(); }
+  int points() const { return fib_.markers().points(); }
 
  private:
-  fiber_markers<T> fm_;
-  marker_set<T>& mk;  // fm_'s markers
-  struct sum_max {
-    double sum = 0, max = 0;
-  };
-  // Sum and max of value(q) >= 0 over every node: per plane in parallel, then plane by plane
-  // in order (the same result for any thread count).
-  template <class F>
-  sum_max over_nodes(F&& value) {
-#pragma omp parallel for schedule(static) num_threads(nt_)
-    for (int k = 0; k < g_.n; ++k) {
-      sum_max a;
-      for (int j = 0; j < g_.n; ++j)
-        for (int i = 0; i < g_.n; ++i) {
-          const double v = value(g_.at(i, j, k));
-          a.sum += v, a.max = std::max(a.max, v);
-        }
-      planes_[k] = a;
-    }
-    sum_max r;
-    for (const sum_max& a : planes_) r.sum += a.sum, r.max = std::max(r.max, a.max);
-    return r;
+  void planes(bool energy) {
+    if (ph_)
+      energy ? ph_->energy_planes(sum_, max_) : ph_->divergence_planes(sum_, max_);
+    else
+      energy ? st_->energy_planes(sum_, max_) : st_->divergence_planes(sum_, max_);
   }
-  void interpolate() {  // each thread its share of the batches of 64
-    const int nb = mk.padded / batch_size;
-#pragma omp parallel num_threads(nt_)
-    {
-      const auto [b0, b1] = share(nb, omp_get_thread_num(), omp_get_num_threads());
-      const int m0 = b0 * batch_size, count = (b1 - b0) * batch_size;
-      T* U[3] = {mk.u[0].data() + m0, mk.u[1].data() + m0, mk.u[2].data() + m0};
-      for (T* c : U) std::fill(c, c + count, T(0));
-      if (cfg_.simd)
-        simd::interp(cfg_.kernel, view(std::as_const(u)), h_, fm_.markers(m0, count), U);
-      else
-        ref::interp(cfg_.kernel, view(std::as_const(u)), h_, fm_.markers(m0, count), U);
-    }
-  }
-  void predict() {
-    fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
-      fg.X0.x[q] = mk.x[m] + dt_ * mk.u[0][m];
-      fg.X0.y[q] = mk.y[m] + dt_ * mk.u[1][m];
-      fg.X0.z[q] = mk.z[m] + dt_ * mk.u[2][m];
-    });
-    for (auto& fg : fm_.groups) fg.X0.fill_padding();
-  }
-  newton_params<T> params(const fiber_group<T>& fg) const {
-    // (46) with dq for da (a layer, Eq. 11), times dt^2 as in (55)
-    const double c = 3.0 / (8.0 * h_);
-    const double lam = cfg_.dt * cfg_.dt * cfg_.beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
-    const double tol = cfg_.newton_tol > 0 ? cfg_.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
-    return {T(lam), T(tol * h_), cfg_.newton_max_iter, cfg_.newton_fixed_point, true};
-  }
-  // Newton on the work items (a lane batch of a group, or one fiber with ref::) in parallel.
-  int implicit_forces() {
-    int worst = 0, failed = 0;
-    const int ni = int(items_.size());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nt_) reduction(max : worst, failed)
-    for (int i = 0; i < ni; ++i) {
-      auto& fg = fm_.groups[items_[i].group];
-      const int t = omp_get_thread_num(), l = items_[i].lane;
-      const int it = cfg_.simd ? simd::newton_lanes(fg.law, fg.ds, params(fg), fg.X0.cview(),
-                                                    fg.f.view(), l, fg.swork[t])
-                               : ref::newton_fiber(fg.law, fg.ds, params(fg), fg.X0.cview(),
-                                                   fg.f.view(), l, fg.work[t]);
-      worst = std::max(worst, it), failed = std::max(failed, int(it < 0));
-    }
-    if (failed) return -1;
-    fm_.for_markers([&](fiber_group<T>& fg, index_t q, int m) {
-      const T w = fg.dq * fg.ds;
-      mk.f[0][m] = w * fg.f.x[q], mk.f[1][m] = w * fg.f.y[q], mk.f[2][m] = w * fg.f.z[q];
-    });
-    return worst;
-  }
-  // u^n, the sweeps' convection coefficients, before the forces are added.
-  void save_un() {
-    const index_t size = g_.size();
-#pragma omp parallel num_threads(nt_)
-    {
-      const auto [q0, q1] = share(size, omp_get_thread_num(), omp_get_num_threads());
-      for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin() + q0, u.c[s].begin() + q1, un_[s] + q0);
-    }
-  }
-  // Each thread spreads into its planes, cut where the markers that reach them balance.
-  void spread_forces() {
-    const T scale = T(cfg_.dt / cfg_.rho);
-    const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
-#pragma omp parallel num_threads(nt_)
-    {
-#pragma omp single
-      plane_owners(fm_.sorted, omp_get_num_threads(), owners_);
-      const int t = omp_get_thread_num();
-      spread_planes(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f, fm_.sorted, owners_[t],
-                    owners_[t + 1], 0, g_.n, h_, scale, view(u));
-    }
-  }
-  // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
-  void sweep(int s) {
-    const adi_coeffs<T> cf{T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)), dt_ / (T(2) * h_)};
-#pragma omp parallel num_threads(nt_)
-    {
-      const int t = omp_get_thread_num();
-      const auto [o0, o1] = share(g_.n, t, omp_get_num_threads());
-      if (cfg_.simd)
-        simd::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
-      else
-        ref::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
-    }
-  }
-  // fn(t, first, end) on each thread's share of the n planes (or spectrum rows).
-  template <class F>
-  void by_planes(F&& fn) {
-#pragma omp parallel num_threads(nt_)
-    {
-      const int t = omp_get_thread_num();
-      const auto [k0, k1] = share(g_.n, t, omp_get_num_threads());
-      fn(t, k0, k1);
-    }
-  }
-  void project(timer& t) {
-    divergence(T(cfg_.rho / cfg_.dt));
-    t.lap(ph_project);
-    by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });  // (53)
-    t.lap(ph_fft);
-    by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });
-    t.lap(ph_zsolve);
-    by_planes([&](int, int k0, int k1) { poisson_.inverse(p_.data(), k0, k1); });
-    t.lap(ph_fft);
-    const T scale = T(cfg_.dt / cfg_.rho);
-    by_planes([&](int, int k0, int k1) {  // (51)-(52), then u^{n+1} kept while in cache
-      for (int k = k0; k < k1; ++k) {
-        if (cfg_.simd)
-          simd::grad_correct(p_.data(), h_, scale, view(u), k, k + 1);
-        else
-          ref::grad_correct(p_.data(), h_, scale, view(u), k, k + 1);
-        for (int c = 0; c < 3; ++c)
-          std::copy(u[c] + k * g_.sz, u[c] + (k + 1) * g_.sz, un_[c] + k * g_.sz);
-      }
-    });
-    un_valid_ = true;  // the next step's u^n
-    t.lap(ph_project);
-  }
-  void divergence(T scale) {  // rhs = scale D.u
-    by_planes([&](int, int k0, int k1) {
-      if (cfg_.simd)
-        simd::divergence(view(std::as_const(u)), h_, scale, rhs_.data(), k0, k1);
-      else
-        ref::divergence(view(std::as_const(u)), h_, scale, rhs_.data(), k0, k1);
-    });
-  }
-  struct work_item {
-    int group, lane;  // a group's lane batch (simd) or fiber (ref) for Newton
-  };
-  vec_field<T> un_;
-  scalar_field<T> rhs_, p_;
-  fourier_toeplitz<T> poisson_;
-  bool un_valid_ = false;                // un_ holds u (saved by the last projection)
-  std::vector<int> owners_;              // the spreading threads' planes
-  std::vector<work_item> items_;         // Newton's
-  std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread
-  std::vector<sum_max> planes_;          // per-plane partial reductions
+  step_config cfg_;
+  int nt_;
+  ib_fibers<T> fib_;
+  std::unique_ptr<phases_step<T>> ph_;
+  std::unique_ptr<streamed_step<T>> st_;
+  std::vector<double> sum_, max_;
 };
 
 }  // namespace ff

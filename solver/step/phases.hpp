@@ -18,13 +18,30 @@ enum phase {
   ph_zsolve,
   ph_project,
   ph_update,
+  ph_pass1,  // the streamed passes: spreading, x- and y-sweeps, z-elimination
+  ph_pass2,  // z back substitution, divergence, 2D FFT, Poisson elimination
+  ph_pass3,  // Poisson back substitution, inverse FFT, gradient, both interpolations
   ph_count
 };
 inline const char* phase_name(int p) {
-  static const char* names[] = {"interpolation", "fiber_forces", "spreading",   "adi_x",
-                                "adi_y",         "adi_z",        "poisson_fft", "poisson_zsolve",
-                                "projection",    "fiber_update"};
+  static const char* names[] = {"interpolation",
+                                "fiber_forces",
+                                "spreading",
+                                "adi_x",
+                                "adi_y",
+                                "adi_z",
+                                "poisson_fft",
+                                "poisson_zsolve",
+                                "projection",
+                                "fiber_update",
+                                "pass1_spread_sweeps",
+                                "pass2_zback_fft",
+                                "pass3_poisson_interp"};
   return names[p];
+}
+// The phases a schedule times (the others stay 0).
+inline bool schedule_phase(bool streamed, int p) {
+  return streamed ? (p == ph_newton || p == ph_update || p >= ph_pass1) : p < ph_pass1;
 }
 
 // Adds the time since the last lap to a phase's total.
@@ -47,6 +64,7 @@ struct step_config {
   int newton_fixed_point = 3;  // see newton_params::fixed_point
   bool simd = true;            // kernels: simd:: (vectorized) or ref:: (the scalar reference)
   int threads = 0;             // OpenMP threads of every phase; 0: omp_get_max_threads()
+  bool streamed = false;       // the schedule: phases over the lattice, or streamed passes
 };
 
 }  // namespace ff

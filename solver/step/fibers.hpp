@@ -1,0 +1,122 @@
+// The fiber side of a step, shared by both schedules: the markers (sorted by plane), the
+// predictor X0 = X^n + dt U^n, the implicit fiber forces (44)-(47) by Newton on lane batches,
+// and the two interaction kernels on a lattice view (any plane range, any ring of planes).
+#pragma once
+#include <omp.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "kernels/interp.hpp"
+#include "kernels/newton.hpp"
+#include "solver/step/fiber_markers.hpp"
+#include "solver/step/phases.hpp"
+#include "solver/step/scatter.hpp"
+
+namespace ff {
+
+template <class T>
+class ib_fibers {
+ public:
+  ib_fibers(const step_config& cfg, int threads, const std::vector<group_init>& init)
+      : cfg_(cfg),
+        h_(T(1) / cfg.n),
+        dt_(T(cfg.dt)),
+        nt_(threads),
+        fm_(cfg.n, nt_, cfg.simd, init),
+        mk(fm_.mk) {
+    const int lanes = cfg.simd ? simd::width<T> : 1;  // Newton's work items
+    for (size_t g = 0; g < fm_.groups.size(); ++g)
+      for (int l = 0; l < fm_.groups[g].X.nf; l += lanes) items_.push_back({int(g), l});
+  }
+
+  // (45)/(54): U = sum u delta_h(x - X) h^3 of the markers m0 <= m < m0 + count into mk.u (each
+  // thread its share of the batches of 64 when called from a team; else all of them).
+  void interpolate(const vec_view<const T>& u, int m0, int count) {
+    T* U[3] = {mk.u[0].data() + m0, mk.u[1].data() + m0, mk.u[2].data() + m0};
+    for (T* c : U) std::fill(c, c + count, T(0));
+    if (cfg_.simd)
+      simd::interp(cfg_.kernel, u, h_, fm_.markers(m0, count), U);
+    else
+      ref::interp(cfg_.kernel, u, h_, fm_.markers(m0, count), U);
+  }
+  void interpolate_all(const vec_view<const T>& u) {
+    const int nb = mk.padded / batch_size;
+#pragma omp parallel num_threads(nt_)
+    {
+      const auto [b0, b1] = share(nb, omp_get_thread_num(), omp_get_num_threads());
+      interpolate(u, b0 * batch_size, (b1 - b0) * batch_size);
+    }
+  }
+  void predict() {  // X0 = X^n + dt U^n
+    fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
+      fg.X0.x[q] = mk.x[m] + dt_ * mk.u[0][m];
+      fg.X0.y[q] = mk.y[m] + dt_ * mk.u[1][m];
+      fg.X0.z[q] = mk.z[m] + dt_ * mk.u[2][m];
+    });
+    for (auto& fg : fm_.groups) fg.X0.fill_padding();
+  }
+  // (44)-(47), (55): f* by Newton on the work items (a lane batch of a group, or one fiber with
+  // ref::) in parallel, then each marker's force times dq ds. Returns the iterations (max over
+  // fibers), -1 if Newton failed.
+  int implicit_forces() {
+    int worst = 0, failed = 0;
+    const int ni = int(items_.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt_) reduction(max : worst, failed)
+    for (int i = 0; i < ni; ++i) {
+      auto& fg = fm_.groups[items_[i].group];
+      const int t = omp_get_thread_num(), l = items_[i].lane;
+      const int it = cfg_.simd ? simd::newton_lanes(fg.law, fg.ds, params(fg), fg.X0.cview(),
+                                                    fg.f.view(), l, fg.swork[t])
+                               : ref::newton_fiber(fg.law, fg.ds, params(fg), fg.X0.cview(),
+                                                   fg.f.view(), l, fg.work[t]);
+      worst = std::max(worst, it), failed = std::max(failed, int(it < 0));
+    }
+    if (failed) return -1;
+    fm_.for_markers([&](fiber_group<T>& fg, index_t q, int m) {
+      const T w = fg.dq * fg.ds;
+      mk.f[0][m] = w * fg.f.x[q], mk.f[1][m] = w * fg.f.y[q], mk.f[2][m] = w * fg.f.z[q];
+    });
+    return worst;
+  }
+  // (48)-(49), spreading by plane owners: planes [p0, p1), rows [j0, j1) of F += scale F*.
+  void spread(const vec_view<T>& F, T scale, int p0, int p1, int j0, int j1) {
+    const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
+    spread_planes(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f, fm_.sorted, p0, p1, j0,
+                  j1, h_, scale, F);
+  }
+  // The markers of occurrence K of a plane index (scatter.hpp) into planes [lo, hi), rows
+  // [j0, j1): one piece of a streamed pass.
+  void spread_index(const vec_view<T>& F, T scale, int K, int lo, int hi, int j0, int j1) {
+    const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
+    ff::spread_index(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f, fm_.sorted, K, lo, hi,
+                     j0, j1, h_, scale, F);
+  }
+
+  fiber_markers<T>& markers() { return fm_; }
+  const fiber_markers<T>& markers() const { return fm_; }
+
+ private:
+  newton_params<T> params(const fiber_group<T>& fg) const {
+    // (46) with dq for da (a layer, Eq. 11), times dt^2 as in (55)
+    const double c = 3.0 / (8.0 * h_);
+    const double lam = cfg_.dt * cfg_.dt * cfg_.beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
+    const double tol = cfg_.newton_tol > 0 ? cfg_.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
+    return {T(lam), T(tol * h_), cfg_.newton_max_iter, cfg_.newton_fixed_point, true};
+  }
+  struct work_item {
+    int group, lane;  // a group's lane batch (simd) or fiber (ref) for Newton
+  };
+  step_config cfg_;
+  T h_, dt_;
+  int nt_;
+  fiber_markers<T> fm_;
+
+ public:
+  marker_set<T>& mk;  // fm_'s markers
+
+ private:
+  std::vector<work_item> items_;
+};
+
+}  // namespace ff

@@ -1,0 +1,180 @@
+// The step as phases, one after another, each a parallel region over independent instances of
+// the whole lattice (planes, lines, Fourier rows; points for the interaction): (44)-(54) in the
+// paper's order. The same arithmetic as the streamed schedule, bit for bit.
+#pragma once
+#include <omp.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "kernels/adi.hpp"
+#include "kernels/fourier_toeplitz.hpp"
+#include "kernels/stencil.hpp"
+#include "solver/step/fibers.hpp"
+
+namespace ff {
+
+template <class T>
+class phases_step {
+ public:
+  phases_step(const step_config& cfg, int threads)
+      : cfg_(cfg),
+        h_(T(1) / cfg.n),
+        dt_(T(cfg.dt)),
+        g_(make_shape<T>(cfg.n)),
+        nt_(threads),
+        u(g_),
+        un_(g_),
+        rhs_(g_),
+        p_(g_),
+        poisson_(g_, h_, cfg.simd, nt_) {
+    for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
+  }
+
+  // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
+  int step(ib_fibers<T>& fib, timer& t) {
+    fib.markers().sort(h_);  // X^n, plane indices, the sort by plane
+    t.lap(ph_update);
+    fib.interpolate_all(view(std::as_const(u)));  // (45): U^n = sum u^n delta_h(x - X^n) h^3
+    t.lap(ph_interp);
+    fib.predict();                          // X0 = X^n + dt U^n
+    const int its = fib.implicit_forces();  // (44)-(47), (55): f* by Newton
+    t.lap(ph_newton);
+    if (its < 0) return its;
+    if (!un_valid_) save_un();  // u^n convects the sweeps (else kept by the last projection)
+    t.lap(ph_adi_x);
+    spread_forces(fib);  // (48)-(49): u = u^n + dt/rho F*, by plane owners
+    t.lap(ph_spread);
+    for (int s = 0; s < 3; ++s) sweep(s), t.lap(ph_adi_x + s);  // (50)
+    project(t);                                                 // (51)-(53)
+    fib.interpolate_all(view(std::as_const(u)));                // (54): U = interp(u^{n+1}, X^n)
+    t.lap(ph_interp);
+    fib.markers().advance(dt_);  // X^{n+1} = X^n + dt U
+    t.lap(ph_update);
+    return its;
+  }
+
+  // Per plane k: the sum and max of value(q) >= 0 over its nodes (in node order).
+  template <class F>
+  void over_planes(std::vector<double>& sum, std::vector<double>& max, F&& value) {
+    sum.assign(g_.n, 0), max.assign(g_.n, 0);
+#pragma omp parallel for schedule(static) num_threads(nt_)
+    for (int k = 0; k < g_.n; ++k) {
+      double s = 0, m = 0;
+      for (int j = 0; j < g_.n; ++j)
+        for (int i = 0; i < g_.n; ++i) {
+          const double v = value(g_.at(i, j, k));
+          s += v, m = std::max(m, v);
+        }
+      sum[k] = s, max[k] = m;
+    }
+  }
+  // Per plane: sum |u|^2 and its max, max |D.u|.
+  void energy_planes(std::vector<double>& sum, std::vector<double>& max) {
+    over_planes(sum, max, [&](index_t q) {
+      return double(u.c[0][q]) * u.c[0][q] + double(u.c[1][q]) * u.c[1][q] +
+             double(u.c[2][q]) * u.c[2][q];
+    });
+  }
+  void divergence_planes(std::vector<double>& sum, std::vector<double>& max) {
+    divergence(T(1));
+    over_planes(sum, max, [&](index_t q) { return double(std::abs(rhs_.v[q])); });
+  }
+
+  const grid_shape& shape() const { return g_; }
+  const scalar_field<T>& pressure() const { return p_; }
+  void velocity_changed() { un_valid_ = false; }
+
+ private:
+  // u^n, the sweeps' convection coefficients, before the forces are added.
+  void save_un() {
+    const index_t size = g_.size();
+#pragma omp parallel num_threads(nt_)
+    {
+      const auto [q0, q1] = share(size, omp_get_thread_num(), omp_get_num_threads());
+      for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin() + q0, u.c[s].begin() + q1, un_[s] + q0);
+    }
+  }
+  // Each thread spreads into its planes, cut where the markers that reach them balance.
+  void spread_forces(ib_fibers<T>& fib) {
+#pragma omp parallel num_threads(nt_)
+    {
+#pragma omp single
+      plane_owners(fib.markers().sorted, omp_get_num_threads(), owners_);
+      const int t = omp_get_thread_num();
+      fib.spread(view(u), T(cfg_.dt / cfg_.rho), owners_[t], owners_[t + 1], 0, g_.n);
+    }
+  }
+  // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
+  void sweep(int s) {
+    const adi_coeffs<T> cf{T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)), dt_ / (T(2) * h_)};
+#pragma omp parallel num_threads(nt_)
+    {
+      const int t = omp_get_thread_num();
+      const auto [o0, o1] = share(g_.n, t, omp_get_num_threads());
+      if (cfg_.simd)
+        simd::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
+      else
+        ref::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
+    }
+  }
+  // fn(t, first, end) on each thread's share of the n planes (or spectrum rows).
+  template <class F>
+  void by_planes(F&& fn) {
+#pragma omp parallel num_threads(nt_)
+    {
+      const int t = omp_get_thread_num();
+      const auto [k0, k1] = share(g_.n, t, omp_get_num_threads());
+      fn(t, k0, k1);
+    }
+  }
+  void project(timer& t) {
+    divergence(T(cfg_.rho / cfg_.dt));
+    t.lap(ph_project);
+    by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });  // (53)
+    t.lap(ph_fft);
+    by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });
+    t.lap(ph_zsolve);
+    by_planes([&](int, int k0, int k1) { poisson_.inverse(p_.data(), k0, k1); });
+    t.lap(ph_fft);
+    const T scale = T(cfg_.dt / cfg_.rho);
+    by_planes([&](int, int k0, int k1) {  // (51)-(52), then u^{n+1} kept while in cache
+      for (int k = k0; k < k1; ++k) {
+        if (cfg_.simd)
+          simd::grad_correct(p_.data(), h_, scale, view(u), k, k + 1);
+        else
+          ref::grad_correct(p_.data(), h_, scale, view(u), k, k + 1);
+        for (int c = 0; c < 3; ++c)
+          std::copy(u[c] + k * g_.sz, u[c] + (k + 1) * g_.sz, un_[c] + k * g_.sz);
+      }
+    });
+    un_valid_ = true;  // the next step's u^n
+    t.lap(ph_project);
+  }
+  void divergence(T scale) {  // rhs = scale D.u
+    by_planes([&](int, int k0, int k1) {
+      if (cfg_.simd)
+        simd::divergence(view(std::as_const(u)), h_, scale, rhs_.data(), k0, k1);
+      else
+        ref::divergence(view(std::as_const(u)), h_, scale, rhs_.data(), k0, k1);
+    });
+  }
+
+  step_config cfg_;
+  T h_, dt_;
+  grid_shape g_;
+  int nt_;
+
+ public:
+  vec_field<T> u;  // the velocity between steps
+
+ private:
+  vec_field<T> un_;
+  scalar_field<T> rhs_, p_;
+  fourier_toeplitz<T> poisson_;
+  bool un_valid_ = false;                // un_ holds u (saved by the last projection)
+  std::vector<int> owners_;              // the spreading threads' planes
+  std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread
+};
+
+}  // namespace ff
