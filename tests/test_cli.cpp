@@ -177,7 +177,7 @@ TEST(Cli, BenchStepWritesEveryEntry) {
   for (const auto& e : j["results"]) {
     EXPECT_EQ(e["grid"], 16);
     EXPECT_EQ(e["precision"], "double");
-    EXPECT_EQ(e["phases"].size(), 10u);
+    EXPECT_EQ(e["phases"].size(), 10u);  // the phases schedule's
     for (const auto& [name, sec] : e["phases"].items()) EXPECT_GT(sec.get<double>(), 0) << name;
     EXPECT_EQ(e["steps"], 2);
     const double s = e["seconds_per_step"], f = e["fft3d_seconds"];

@@ -47,7 +47,8 @@ snapshot run_to(const converge_options& o, int n, const fs::path& out) {
     s.px.insert(s.px.end(), g.x.begin(), g.x.end()),
         s.py.insert(s.py.end(), g.y.begin(), g.y.end()),
         s.pz.insert(s.pz.end(), g.z.begin(), g.z.end());
-  ib_solver<double> solver(scene_config(sc, true), init);
+  ib_solver<double> solver(scene_config(sc, true, streamed_schedule(o.schedule)), init);
+  solver.want(false, false, true);  // the pressure for the planes written at the end
   const auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < s.steps; ++i)
     if (solver.step() < 0)
@@ -145,6 +146,7 @@ int converge_command(const converge_options& o) {
         throw input_error("--grids must double from one grid to the next (injection)");
     if (!(o.time > 0)) throw input_error("--time must be > 0");
     if (o.threads < 0) throw input_error("--threads must be >= 1");
+    streamed_schedule(o.schedule);
     if (o.threads > 0) omp_set_num_threads(o.threads);
     if (out.empty()) out = fs::path("out") / "converge";
     fs::create_directories(out);

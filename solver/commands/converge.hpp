@@ -12,6 +12,7 @@ struct converge_options {
   double time = 44.0 / 4096;            // the paper's comparison time: 44 steps at 64^3
   std::string out;                      // default out/converge
   int threads = 0;                      // 0: OpenMP's default
+  std::string schedule;                 // phases (default) or streamed
 };
 
 int converge_command(const converge_options& o);

@@ -21,6 +21,7 @@ CLI::App* add_study(CLI::App& app, const char* name, const char* what, ff::study
                 std::string("Output directory (default out/<scene name>-") + name + ")");
   c->add_option("--threads", o.threads, "OpenMP threads of each run")->capture_default_str();
   c->add_flag("--quick", o.quick, "The small version (a minute or less)");
+  c->add_option("--schedule", o.schedule, "phases or streamed: the schedule of every run");
   return c;
 }
 
@@ -122,6 +123,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   conv->add_option("--out", co.out, "Output directory (default out/converge)");
   conv->add_option("--threads", co.threads, "OpenMP threads (default: OpenMP's choice)");
+  conv->add_option("--schedule", co.schedule, "phases (default) or streamed");
   conv->footer(
       "Writes DIR/convergence.json (grids, time, table1, table2, shell, steps, dt, seconds) "
       "and DIR/convergence.md. dt and beta follow the scene's scaling at each grid.");

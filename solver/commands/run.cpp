@@ -50,6 +50,7 @@ struct runner {
   std::vector<std::string> checkpoints;
   std::string fingerprint;        // of the scene file, for the checkpoints (read once)
   std::uint64_t io0[2] = {0, 0};  // the store's bytes read and written before the first step
+  double wait0 = 0;               // and its waits
 
   runner(const scene& sc_, const run_options& o_, const fs::path& out_,
          const std::vector<group_init>& init_, const store_options& so)
@@ -179,7 +180,9 @@ struct runner {
                         ", the scene stops at " + std::to_string(sc.steps) +
                         ": give --steps N to run N more");
     steps = end;
-    if (s.store()) io0[0] = s.store()->bytes_read(), io0[1] = s.store()->bytes_written();
+    if (s.store())
+      io0[0] = s.store()->bytes_read(), io0[1] = s.store()->bytes_written(),
+      wait0 = s.store()->wait_seconds();
     progress bar(end - n0, cfg.dt, o.quiet, n0);
     for (int n = n0 + 1; n <= end; ++n) {
       if (!advance(n, end)) {
@@ -217,7 +220,9 @@ struct runner {
     j["store_bytes_read"] = s.store() ? double(s.store()->bytes_read() - io0[0]) / ran_steps : 0.0;
     j["store_bytes_written"] =
         s.store() ? double(s.store()->bytes_written() - io0[1]) / ran_steps : 0.0;
-    if (s.store() && s.store()->files()) j["store_ring_planes"] = s.store()->ring();
+    if (s.store() && s.store()->files())
+      j["store_ring_planes"] = s.store()->ring(),
+      j["store_wait_seconds_per_step"] = (s.store()->wait_seconds() - wait0) / ran_steps;
     j["precision"] = sizeof(T) == 8 ? "double" : "float";
     int fibers = 0, points = 0;
     for (const auto& gi : init) fibers += gi.nf, points += gi.nf * gi.np;

@@ -70,6 +70,7 @@ nlohmann::json fit_boundary(const nlohmann::json& runs, double h) {
 int stability_command(const study_options& o) {
   return exit_status_of([&] {
     if (o.threads < 1) throw input_error("--threads must be >= 1");
+    streamed_schedule(o.schedule);
     const scene sc = load_scene(o.scene, o.sets);
     if (sc.kind != "torus")
       throw input_error("stability: the torus scene only (it varies torus.stiffness)");
@@ -91,6 +92,7 @@ int stability_command(const study_options& o) {
                                         std::to_string(o.threads),
                                         "--diag-every",
                                         "1000000"};
+          if (!o.schedule.empty()) a.insert(a.end(), {"--schedule", o.schedule});
           for (const std::string& s : o.sets) a.insert(a.end(), {"--set", s});
           for (const std::string& s : {"grid=" + std::to_string(g.grid), "dt=" + exact(dt),
                                        "beta=" + exact(beta), "torus.stiffness=" + exact(k)})

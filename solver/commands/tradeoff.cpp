@@ -37,6 +37,7 @@ struct config {
                                   "--threads",
                                   std::to_string(o.threads),
                                   "--save-velocity"};
+    if (!o.schedule.empty()) a.insert(a.end(), {"--schedule", o.schedule});
     for (const std::string& s : o.sets) a.insert(a.end(), {"--set", s});
     for (const std::string& s : {"grid=" + std::to_string(grid), "dt=" + exact(dt()),
                                  "beta=" + exact(beta_over_dt * dt()), "kernel=" + kernel})
@@ -135,6 +136,7 @@ std::string default_tradeoff_dir(const std::string& scene, const std::vector<std
 int tradeoff_command(const study_options& o) {
   return exit_status_of([&] {
     if (o.threads < 1) throw input_error("--threads must be >= 1");
+    streamed_schedule(o.schedule);
     const fs::path out =
         o.out.empty() ? fs::path(default_tradeoff_dir(o.scene, o.sets)) : fs::path(o.out);
     load_scene(o.scene, o.sets);  // bad input stops here, before any run

@@ -16,6 +16,7 @@ struct study_options {
   std::string out;                // default out/<scene name>-tradeoff (or -stability)
   bool quick = false;             // the small version (tests)
   int threads = 2;
+  std::string schedule;  // of every run: phases (default) or streamed
 };
 
 int tradeoff_command(const study_options& o);

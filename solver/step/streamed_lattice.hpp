@@ -144,6 +144,10 @@ class streamed_lattice {
       out(sp_, P);
       if (P + 2 < g_.n) need(sp_, P + 2);
     }
+    for (int m = std::max(m0 - block_, 1); m < m0; ++m) {  // the next block's, read ahead
+      for (int c = 0; c < 3; ++c) st_.prefetch(uw_[c], m);
+      st_.prefetch(cp_, m), st_.prefetch(cz_, m);
+    }
   }
   void window_down_end() {
     for (int P = 0; P < 4; ++P) need(sp_, P);
@@ -157,6 +161,10 @@ class streamed_lattice {
     for (int P : grads) {
       need_u(uw_, P);
       for (int c = 0; c < 3; ++c) st_.dirty(uw_[c], P);
+    }
+    for (int P = E; P < E + block_ && P < g_.n; ++P) {  // the next block's, read ahead
+      st_.prefetch(sp_, P);
+      if (P >= 2) st_.prefetch(tmi_, zs_.M - P / 2), st_.prefetch(tz_, zs_.M - P / 2);
     }
   }
   void window_interp(int k0, int k1, bool read = false) {  // the boxes of indices k0 .. k1

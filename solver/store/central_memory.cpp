@@ -2,6 +2,7 @@
 #include "solver/store/central_memory.hpp"
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 
 #include "kernels/adi.hpp"
@@ -13,8 +14,12 @@ namespace ff {
 std::size_t parse_size(const std::string& s) {
   std::size_t i = 0;
   double v = 0;
-  while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i])))
-    v = v * 10 + (s[i++] - '0');
+  auto digit = [&](std::size_t k) {
+    return k < s.size() && std::isdigit(static_cast<unsigned char>(s[k]));
+  };
+  while (digit(i)) v = v * 10 + (s[i++] - '0');
+  if (i > 0 && i + 1 < s.size() && s[i] == '.' && digit(i + 1))
+    for (double f = 0.1; digit(++i); f /= 10) v += f * (s[i] - '0');
   const std::string unit = s.substr(i);
   const double m = unit.empty()                 ? 1
                    : unit == "K" || unit == "k" ? 1024.0
@@ -26,14 +31,16 @@ std::size_t parse_size(const std::string& s) {
   return std::size_t(v * m);
 }
 
+// Rounded up, so that the size printed is one that works.
 std::string format_size(std::size_t b) {
   char buf[40];
+  auto up = [](double v, double q) { return std::ceil(v * q) / q; };
   if (b >= (std::size_t(1) << 30))
-    std::snprintf(buf, sizeof buf, "%.2fG", double(b) / (1 << 30));
+    std::snprintf(buf, sizeof buf, "%.2fG", up(double(b) / (1 << 30), 100));
   else if (b >= (std::size_t(1) << 20))
-    std::snprintf(buf, sizeof buf, "%.1fM", double(b) / (1 << 20));
+    std::snprintf(buf, sizeof buf, "%.1fM", up(double(b) / (1 << 20), 10));
   else
-    std::snprintf(buf, sizeof buf, "%.0fK", double(b) / 1024);
+    std::snprintf(buf, sizeof buf, "%.0fK", up(double(b) / 1024, 1));
   return buf;
 }
 

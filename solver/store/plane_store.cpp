@@ -5,7 +5,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 
@@ -35,8 +37,8 @@ plane_store::plane_store(const store_options& o)
   if (ec || !fs::is_directory(dir_))
     throw output_error("cannot create the plane store directory '" + dir_.string() +
                        "': " + (ec ? ec.message() : std::string("not a directory")));
-  io_.emplace_back([this] { worker(true); });
-  io_.emplace_back([this] { worker(false); });
+  for (int t = 0; t < 2; ++t)  // two readers and two writers: two transfers each way in flight
+    io_.emplace_back([this] { worker(true); }), io_.emplace_back([this] { worker(false); });
 }
 
 plane_store::~plane_store() {
@@ -56,6 +58,7 @@ plane_store::~plane_store() {
     }
     std::free(r.mem);
   }
+  for (auto* p : pool_) std::free(p);
 }
 
 int plane_store::add(const std::string& name, std::size_t bytes, std::size_t stride, int planes) {
@@ -78,6 +81,12 @@ int plane_store::add(const std::string& name, std::size_t bytes, std::size_t str
       throw output_error(why(err) + " while making the plane store file '" + path + "' (" +
                          std::to_string(size >> 20) + " MiB)");
     r.slots.resize(ring_);
+    if (pool_.empty() || r.record > pool_record_) {  // 8 buffers of the largest record
+      for (auto* p : pool_) std::free(p);
+      pool_.assign(8, nullptr), free_.clear();
+      for (int b = 0; b < 8; ++b) pool_[b] = alloc_zeroed(r.record), free_.push_back(b);
+      pool_record_ = r.record;
+    }
   }
   arrays_.push_back(std::move(r));
   return int(arrays_.size()) - 1;
@@ -96,18 +105,37 @@ void plane_store::check() {
 
 // Waits until slot s of array a is neither being read into nor copied out.
 void plane_store::wait_slot(std::unique_lock<std::mutex>& lk, int a, int s) {
-  cv_.wait(lk, [&] {
+  auto ready = [&] {
     const slot_state& x = arrays_[a].slots[s];
     return !error_.empty() || (x.st != state::reading && x.st != state::writing);
-  });
+  };
+  if (!ready()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    cv_.wait(lk, ready);
+    waited_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   check();
 }
 
-// Slot s's dirty plane to the writer (the slot is free again once the writer has copied it).
-void plane_store::start_write(int a, int s) {
+// Slot s's dirty plane copied into a write buffer for the writer; the slot is free again.
+void plane_store::start_write(std::unique_lock<std::mutex>& lk, int a, int s) {
   slot_state& x = arrays_[a].slots[s];
   x.dirty = false, x.st = state::writing;
-  writes_.push_back({a, x.plane, s});
+  if (free_.empty()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    cv_.wait(lk, [&] { return !error_.empty() || !free_.empty(); });
+    waited_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (free_.empty()) return x.st = state::resident, void();  // an I/O error: it says so later
+  }
+  const int b = free_.back();
+  free_.pop_back();
+  array& r = arrays_[a];
+  const int K = x.plane;
+  lk.unlock();
+  std::memcpy(pool_[b], r.mem + std::size_t(s) * r.stride, r.bytes);
+  lk.lock();
+  x.st = state::resident;
+  writes_.push_back({a, K, s, b});
   cv_.notify_all();
 }
 
@@ -117,7 +145,7 @@ void plane_store::start_read(std::unique_lock<std::mutex>& lk, int a, int K) {
   wait_slot(lk, a, s);
   slot_state& x = arrays_[a].slots[s];
   if (x.plane == K) return;
-  if (x.plane >= 0 && x.dirty) start_write(a, s), wait_slot(lk, a, s);
+  if (x.plane >= 0 && x.dirty) start_write(lk, a, s);
   x.plane = K, x.st = state::reading, x.dirty = false;
   reads_.push_back({a, K, s});
   cv_.notify_all();
@@ -145,7 +173,7 @@ void plane_store::claim(int a, int K) {
   wait_slot(lk, a, s);
   slot_state& x = arrays_[a].slots[s];
   if (x.plane == K) return;
-  if (x.plane >= 0 && x.dirty) start_write(a, s), wait_slot(lk, a, s);
+  if (x.plane >= 0 && x.dirty) start_write(lk, a, s);
   x.plane = K, x.st = state::resident, x.dirty = false;
 }
 
@@ -162,7 +190,7 @@ void plane_store::flush() {
   for (int a = 0; a < int(arrays_.size()); ++a)
     for (int s = 0; s < ring_; ++s) {
       wait_slot(lk, a, s);
-      if (arrays_[a].slots[s].plane >= 0 && arrays_[a].slots[s].dirty) start_write(a, s);
+      if (arrays_[a].slots[s].plane >= 0 && arrays_[a].slots[s].dirty) start_write(lk, a, s);
     }
   cv_.wait(lk,
            [&] { return !error_.empty() || (reads_.empty() && writes_.empty() && busy_ == 0); });
@@ -197,16 +225,10 @@ void plane_store::transfer(bool reading, const request& q) {
                                                                                   std::free);
   static thread_local std::size_t cap = 0;
   if (cap < r.record) bounce.reset(alloc_zeroed(r.record)), cap = r.record;
-  unsigned char* buf = bounce.get();
+  unsigned char* buf = reading ? bounce.get() : pool_[q.buf];
   const off_t at = off_t(r.record) * q.K;
   unsigned char* s = r.mem + std::size_t(q.s) * r.stride;
   std::size_t done = 0;
-  if (!reading) {
-    std::memcpy(buf, s, r.bytes);
-    std::lock_guard<std::mutex> lk(m_);
-    r.slots[q.s].st = state::resident;  // the slot may be reused: the plane is in the buffer
-    cv_.notify_all();
-  }
   while (done < r.record) {
     const ssize_t k = reading ? ::pread(r.fd, buf + done, r.record - done, at + off_t(done))
                               : ::pwrite(r.fd, buf + done, r.record - done, at + off_t(done));
@@ -231,8 +253,11 @@ void plane_store::worker(bool reader) {
     cv_.wait(lk, [&] {
       if (stop_) return true;
       if (queue.empty()) return false;
-      const request& q = queue.front();  // a read waits for the writes of its plane and slot
-      return !reader || !(writing(q.a, q.K) || arrays_[q.a].slots[q.s].st == state::writing);
+      const request& q = queue.front();  // a read waits for the writes of its plane and slot;
+      if (!reader)                       // a write for the one of its plane under way
+        return std::none_of(inflight_.begin(), inflight_.end(),
+                            [&](const request& w) { return w.a == q.a && w.K == q.K; });
+      return !(writing(q.a, q.K) || arrays_[q.a].slots[q.s].st == state::writing);
     });
     if (stop_) return;
     const request q = queue.front();
@@ -245,12 +270,14 @@ void plane_store::worker(bool reader) {
     } catch (const std::exception& e) {
       lk.lock();
       if (error_.empty()) error_ = e.what();
+      if (!reader) free_.push_back(q.buf);
       --busy_;
       cv_.notify_all();
       continue;
     }
     lk.lock();
     --busy_;
+    if (!reader) free_.push_back(q.buf);
     if (reader)
       arrays_[q.a].slots[q.s].st = state::resident;
     else

@@ -68,6 +68,7 @@ class plane_store {
   std::size_t memory_bytes() const;  // what the arrays hold in memory
   std::uint64_t bytes_read() const { return read_; }
   std::uint64_t bytes_written() const { return written_; }
+  double wait_seconds() const { return waited_; }  // the computation waiting for transfers
 
  private:
   enum class state { empty, reading, resident, writing };
@@ -85,10 +86,11 @@ class plane_store {
   };
   struct request {
     int a, K, s;
+    int buf = -1;  // a write: its copy of the plane in the pool
   };
   void worker(bool reader);
   void start_read(std::unique_lock<std::mutex>& lk, int a, int K);
-  void start_write(int a, int s);
+  void start_write(std::unique_lock<std::mutex>& lk, int a, int s);
   void wait_slot(std::unique_lock<std::mutex>& lk, int a, int s);
   void check();  // rethrows an I/O thread's error
   void transfer(bool reading, const request& r);
@@ -104,10 +106,16 @@ class plane_store {
   std::condition_variable cv_;
   std::deque<request> reads_, writes_;
   std::vector<request> inflight_;  // writes under way
-  int busy_ = 0;                   // transfers under way
+  // Write buffers: a dirty plane is copied out of its slot at once (the slot is free again) and
+  // written from here while the computation goes on.
+  std::vector<unsigned char*> pool_;
+  std::vector<int> free_;
+  std::size_t pool_record_ = 0;
+  int busy_ = 0;  // transfers under way
   std::string error_;
   bool stop_ = false, defer_ = false;
   std::atomic<std::uint64_t> read_{0}, written_{0};
+  double waited_ = 0;
   std::vector<std::thread> io_;
 };
 
