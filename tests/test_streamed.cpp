@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "solver/step/ib.hpp"
+#include "solver/store/central_memory.hpp"
 
 namespace {
 
@@ -83,6 +84,26 @@ TEST(Streamed, SameStateAsPhasesInFiles) {
   for (int t : {1, 2}) compare<double>(48, t, true, so, 12);
   compare<float>(32, 2, true, so, 12);
   EXPECT_TRUE(std::filesystem::is_empty(so.dir));  // the files removed at the end
+}
+
+// What --central-memory counts before the run is what the run then holds (an upper bound
+// within 10%), for the rings it may choose.
+TEST(Streamed, CentralMemoryIsCountedBeforeTheRun) {
+  for (int n : {32, 48, 64})
+    for (int ring : {8, 16}) {
+      if (n % ring) continue;
+      ff::step_config cfg;
+      cfg.n = n, cfg.dt = ff::scene::paper_dt(n), cfg.beta = cfg.dt, cfg.threads = 2;
+      cfg.streamed = true;
+      ff::store_options so;
+      so.files = true, so.ring = ring;
+      so.dir = std::filesystem::temp_directory_path() / "ff_test_streamed_central";
+      ff::ib_solver<double> s(cfg, torus(n), so);
+      const double have = double(s.central_bytes()),
+                   said = double(ff::central_bytes(n, 8, ring, 2));
+      EXPECT_LE(have, said) << n << " " << ring;
+      EXPECT_GE(have, 0.9 * said) << n << " " << ring;
+    }
 }
 
 // One step undone from the READ copy (the last good state of a run that blew up), and the

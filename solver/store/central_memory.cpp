@@ -1,6 +1,7 @@
 // The central memory of a streamed step in files, counted as streamed_lattice allocates it.
 #include "solver/store/central_memory.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -53,8 +54,10 @@ std::size_t bytes_of(int n, int ring, int threads) {
   const std::size_t pb = g.sz * sizeof(T), sb = one.cplane * 2 * sizeof(T);
   const std::size_t tb = std::size_t(n) * zs.ld * sizeof(T), rec = 4096;
   auto round = [&](std::size_t b) { return (b + rec - 1) / rec * rec; };
-  // The store: u^n, u (3 each), cp, z, the pressure, the spectrum, two tables; bounce buffers.
-  std::size_t b = std::size_t(ring) * (9 * pb + sb + 2 * tb) + 2 * round(std::max(pb, sb));
+  // The store: u^n, u (3 each), cp, z, the pressure, the spectrum, two tables; 8 write buffers
+  // and the two readers' bounce buffers of the largest record.
+  const std::size_t rmax = round(std::max({pb, sb, tb}));
+  std::size_t b = std::size_t(ring) * (9 * pb + sb + 2 * tb) + (8 + 2) * rmax;
   const int block = std::max(2, std::min(8, (ring - 4) / 2 / 2 * 2));
   int bw = 8;
   while (bw < 2 * block + 4) bw *= 2;

@@ -62,7 +62,8 @@ plane_store::~plane_store() {
 }
 
 int plane_store::add(const std::string& name, std::size_t bytes, std::size_t stride, int planes) {
-  array r;
+  arrays_.emplace_back();  // owned from here on: freed and removed by the destructor
+  array& r = arrays_.back();
   r.name = files_ ? "fiberflow-" + std::to_string(::getpid()) + "-" + name + ".planes" : name;
   r.bytes = bytes, r.stride = stride, r.planes = planes;
   r.record = (bytes + page - 1) / page * page;
@@ -79,7 +80,7 @@ int plane_store::add(const std::string& name, std::size_t bytes, std::size_t str
     const off_t size = off_t(r.record) * planes;
     if (const int err = posix_fallocate(r.fd, 0, size))
       throw output_error(why(err) + " while making the plane store file '" + path + "' (" +
-                         std::to_string(size >> 20) + " MiB)");
+                         std::to_string((size + 1023) >> 10) + " KiB)");
     r.slots.resize(ring_);
     if (pool_.empty() || r.record > pool_record_) {  // 8 buffers of the largest record
       for (auto* p : pool_) std::free(p);
@@ -88,12 +89,11 @@ int plane_store::add(const std::string& name, std::size_t bytes, std::size_t str
       pool_record_ = r.record;
     }
   }
-  arrays_.push_back(std::move(r));
   return int(arrays_.size()) - 1;
 }
 
 std::size_t plane_store::memory_bytes() const {
-  std::size_t b = 0;
+  std::size_t b = pool_.size() * pool_record_;
   for (const auto& r : arrays_)
     b += (files_ ? std::size_t(ring_) : std::size_t(r.planes)) * r.stride;
   return b;
