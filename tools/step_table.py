@@ -13,7 +13,8 @@ def fmt(xs, scale=1.0, digits=2):
 
 def load(path):
     rows = json.load(open(path))["results"]
-    return {(r["grid"], r["threads"]): r for r in rows if r["precision"] == "double"}
+    return {(r["grid"], r["threads"]): r for r in rows
+            if r["precision"] == "double" and r.get("schedule", "phases") == "phases"}
 
 
 runs = [load(p) for p in sys.argv[1:]]

@@ -30,7 +30,7 @@ class streamed_lattice {
         gr_(ring_shape(g_, so.files ? so.ring : cfg.n)),
         nt_(threads),
         st_(so),
-        inplace_(so.files),
+        inplace_(so.files || small(cfg.n)),
         zs_(cfg.n, h_),
         ft_(g_, h_, cfg.simd, 1, 1),
         cf_{T(cfg.mu * cfg.dt / (cfg.rho * double(h_) * h_)), dt_ / (T(2) * h_)} {
@@ -51,10 +51,12 @@ class streamed_lattice {
         });
     st_.flush();
     for (auto* w : {&acc_, &y_, &x0_}) w->assign(std::size_t(g_.sz) * (w == &acc_ ? 5 : 3), T(0));
-    // Blocks of B planes: 2 in memory (measured against 4 and 8: the window stays in L2); in
-    // files as many as the ring holds (b >= 2 B + 4). The window rings hold a block and its
-    // neighbours; in files the store's ring is the window.
-    block_ = so.files ? std::max(2, std::min(8, (so.ring - 4) / 2 / 2 * 2)) : 2;
+    // Blocks of B planes. In memory: a lattice up to 64^3 (its arrays fit the last-level cache)
+    // is swept in place in blocks of 16; a larger one through window rings in blocks of 2 (the
+    // window near the cores), its planes leaving for the store past the cache (bench/RESULTS.md:
+    // the streamed schedule). In files: as many as the ring holds (b >= 2 B + 4), the store's
+    // ring the window.
+    block_ = so.files ? std::max(2, std::min(8, (so.ring - 4) / 2 / 2 * 2)) : small(n) ? 16 : 2;
     for (bw_ = 8; bw_ < 2 * block_ + 4;) bw_ *= 2;
     resident_ = so.files ? so.ring - block_ - 3 : n;
     if (!inplace_) {
@@ -75,6 +77,7 @@ class streamed_lattice {
   }
 
   plane_store& store() { return st_; }
+  static bool small(int n) { return n <= 64; }
   // What the store's arrays (in files: their rings) and the window buffers hold.
   std::size_t central_bytes() const {
     auto b = [](const auto& v) { return v.size() * sizeof(v[0]); };
