@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(FF_NATIVE "Compile for the build machine (-march=native)" ON)
 option(FF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FF_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+option(FF_FUZZ "Only the libFuzzer targets of the readers (clang; ASan + UBSan): tools/fuzz" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra)
@@ -26,6 +27,13 @@ if(FF_SANITIZE)
   # -O1: the sanitized build compiles in a third of the time of -O3 and still inlines.
   set(CMAKE_CXX_FLAGS_RELEASE "-O1 -DNDEBUG")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(FF_FUZZ)
+  set(CMAKE_CXX_FLAGS_RELEASE "-O1 -g")  # assertions on
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -50,6 +58,7 @@ add_library(ffcore STATIC
   solver/scene/scene_setup.cpp
   solver/scene/torus.cpp
   solver/scene/volume.cpp
+  solver/output/atomic_file.cpp
   solver/output/checkpoint.cpp
   solver/output/field.cpp
   solver/output/frames.cpp
@@ -57,6 +66,7 @@ add_library(ffcore STATIC
   solver/output/vtk.cpp
   solver/commands/bench_step.cpp
   solver/commands/converge.cpp
+  solver/commands/interrupt.cpp
   solver/commands/run.cpp
   solver/commands/stability.cpp
   solver/commands/tradeoff.cpp
@@ -73,6 +83,10 @@ add_executable(ff_wisdom tools/fft_wisdom.cpp)
 target_link_libraries(ff_wisdom PRIVATE ffcore)
 target_link_libraries(fiberflow PRIVATE ffcore CLI11::CLI11)
 
+if(FF_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 enable_testing()
 add_subdirectory(tests)
 if(FF_BUILD_BENCH)

@@ -56,8 +56,8 @@ void zsweep_forward(const adi_coeffs<T>& cf, int m, int n, const grid_shape& g, 
 // x_0 into d0 (plane 0's right side in, its solution out), from conv0 = u_z^n of plane 0 and the
 // last plane's forward values.
 template <class T>
-void zsweep_x0(const adi_coeffs<T>& cf, int n, const grid_shape& g, const T* conv0, T* const d0[3],
-               const zplanes<T>& last, const zsums<T>& s, const zlanes& r) {
+void zsweep_x0(const adi_coeffs<T>& cf, int /*n*/, const grid_shape& g, const T* conv0,
+               T* const d0[3], const zplanes<T>& last, const zsums<T>& s, const zlanes& r) {
   const T b = T(1) + T(2) * cf.nu;
   for (int j = r.j0; j < r.j1; ++j)
     for (int i = r.i0; i < r.i1; ++i) {
@@ -122,8 +122,8 @@ void zsweep_forward(const adi_coeffs<T>& cf, int m, int n, const grid_shape& g, 
 }
 
 template <class T>
-void zsweep_x0(const adi_coeffs<T>& cf, int n, const grid_shape& g, const T* conv0, T* const d0[3],
-               const zplanes<T>& last, const zsums<T>& s, const zlanes& r) {
+void zsweep_x0(const adi_coeffs<T>& cf, int /*n*/, const grid_shape& g, const T* conv0,
+               T* const d0[3], const zplanes<T>& last, const zsums<T>& s, const zlanes& r) {
   constexpr int W = width<T>;
   const vec<T> nu(cf.nu), gamma(cf.gamma), b(T(1) + T(2) * cf.nu);
   for (int j = r.j0; j < r.j1; ++j)

@@ -1,7 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB FF_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(ff_tests ${FF_TESTS})
+# the fuzz targets, replayed on tests/corpus by test_fuzz_corpus.cpp
+file(GLOB FF_FUZZ_TARGETS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+add_executable(ff_tests ${FF_TESTS} ${FF_FUZZ_TARGETS})
 target_link_libraries(ff_tests PRIVATE ffcore GTest::gtest_main)
 target_compile_definitions(ff_tests PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FF_BINARY="$<TARGET_FILE:fiberflow>")

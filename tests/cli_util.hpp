@@ -23,15 +23,19 @@ fs::path scratch(const std::string& name) {
   return d;
 }
 
-result run(const std::string& args, const fs::path& dir, const std::string& sub = "run") {
-  const std::string cmd = "timeout 300 " + std::string(FF_BINARY) + " " + sub + " " + args + " >" +
-                          (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
+result run(const std::string& args, const fs::path& dir, const std::string& sub = "run",
+           int timeout_s = 300) {
+  const std::string cmd = "timeout " + std::to_string(timeout_s) + " " + std::string(FF_BINARY) +
+                          " " + sub + " " + args + " >" + (dir / "stdout").string() + " 2>" +
+                          (dir / "stderr").string();
   const int rc = std::system(cmd.c_str());
   std::stringstream ss;
   ss << std::ifstream(dir / "stderr").rdbuf();
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
 }
 
-void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
 
 }  // namespace

@@ -1,5 +1,6 @@
 // fiberflow: the immersed-boundary method of Peskin & McQueen (1989).
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <iostream>
 
 #include "solver/commands/bench_step.hpp"
@@ -28,6 +29,7 @@ CLI::App* add_study(CLI::App& app, const char* name, const char* what, ff::study
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::signal(SIGXFSZ, SIG_IGN);  // a file over `ulimit -f` fails its write (EFBIG), said in a line
   CLI::App app{
       "fiberflow: elastic fibers in a viscous incompressible fluid (Peskin & McQueen 1989)"};
   app.require_subcommand(1);
@@ -41,7 +43,8 @@ int main(int argc, char** argv) {
       ->take_all()
       ->allow_extra_args(false);
   run->add_option("--out", ro.out, "Output directory (default out/<scene name>)");
-  run->add_option("--threads", ro.threads, "OpenMP threads (default: OpenMP's choice)");
+  run->add_option("--threads", ro.threads, "OpenMP threads (default: OpenMP's choice)")
+      ->check(CLI::Range(1, 4096));
   run->add_option("--steps", ro.steps, "Time steps (overrides the scene's 'steps')");
   run->add_option("--precision", ro.precision, "double or float")->capture_default_str();
   run->add_option("--kernels", ro.kernels, "simd (vectorized) or ref (scalar reference)")
@@ -136,11 +139,19 @@ int main(int argc, char** argv) {
                              "Stable and unstable runs over stiffness, dt and beta; writes "
                              "DIR/stability.json, stability_fit.json and stability.png",
                              so);
+  if (argc > 1 && argv[1][0] != '-') {
+    const auto subs = app.get_subcommands([&](CLI::App* c) { return c->get_name() == argv[1]; });
+    if (subs.empty()) {
+      std::cerr << "fiberflow: error: unknown command '" << ff::one_line(argv[1])
+                << "' (run, bench-step, converge, tradeoff, stability; see fiberflow --help)\n";
+      return ff::exit_bad_input;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::cerr << "fiberflow: error: " << e.what() << " (see fiberflow --help)\n";
+    std::cerr << "fiberflow: error: " << ff::one_line(e.what()) << " (see fiberflow --help)\n";
     return ff::exit_bad_input;
   }
   if (*run) return ff::run_command(ro);

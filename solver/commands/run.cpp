@@ -4,6 +4,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 
+#include "solver/commands/interrupt.hpp"
 #include "solver/commands/progress.hpp"
 #include "solver/commands/tradeoff.hpp"
 #include "solver/commands/trial.hpp"
@@ -28,6 +30,14 @@ namespace ff {
 namespace fs = std::filesystem;
 
 namespace {
+
+void make_directory(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw output_error("cannot create the output directory '" + dir.string() +
+                       "': " + (ec ? ec.message() : std::string("not a directory")));
+}
 
 // One run: the loop of steps and everything it writes, in pieces.
 template <class T>
@@ -60,15 +70,25 @@ struct runner {
         init(init_),
         cfg(scene_config(sc_, o_.kernels == "simd", streamed_schedule(o_.schedule) || so.files)),
         s(cfg, init_, so),
-        csv(out_ / "diagnostics.csv"),
         probe{sc_, init_, {}, {}, {}} {
     fingerprint = file_fingerprint(o.scene);
-    csv.precision(10);
-    csv << "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump\n";
     frames = {{"grid", sc.grid},
               {"dt", cfg.dt},
               {"centre_index", sc.grid / 2},
               {"frames", nlohmann::json::array()}};
+  }
+
+  // Opened once the input is known good: a refused restart leaves only error.txt.
+  void open_csv() {
+    csv.open(out / "diagnostics.csv");
+    if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
+    csv.precision(10);
+    csv << "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump\n";
+  }
+
+  void row_out(const diag_row& r) {
+    write_row(csv, r);
+    if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
   }
 
   diag_row record(int step, int its, bool full) {
@@ -79,7 +99,7 @@ struct runner {
     r.cfl = umax * cfg.dt * sc.grid;
     r.div = full ? s.max_divergence() : NAN;
     probe.measure(s, r, full);
-    if (full) write_row(csv, r);
+    if (full) row_out(r);
     ts.push_back(r.t), bumps.push_back(r.bump);
     return r;
   }
@@ -87,11 +107,7 @@ struct runner {
   // The state and step of a checkpoint; volume changes stay relative to the first run's start.
   void resume(const resume_point& rp) {
     read_state<T>(rp.header, rp.payload, s);
-    n0 = done = rp.header.value("step", 0);
-    first = last = record(n0, 0, true);
-    if (rp.header.contains("volumes_initial"))
-      first.vout = rp.header["volumes_initial"].value("outer", NAN),
-      first.vin = rp.header["volumes_initial"].value("inner", NAN);
+    n0 = done = checkpoint_step(rp.header);
   }
 
   nlohmann::json header(int step) const {
@@ -121,12 +137,13 @@ struct runner {
     write_checkpoint<T>(out / name, header(step), s);
     checkpoints.push_back((out / name).string());
     std::vector<fs::path> all;
-    for (const auto& e : fs::directory_iterator(out))
-      if (e.path().extension() == ".ck" &&
-          e.path().filename().string().rfind("checkpoint_", 0) == 0)
-        all.push_back(e.path());
+    std::error_code ec;
+    for (fs::directory_iterator e(out, ec), end; !ec && e != end; e.increment(ec))
+      if (e->path().extension() == ".ck" &&
+          e->path().filename().string().rfind("checkpoint_", 0) == 0)
+        all.push_back(e->path());
     std::sort(all.begin(), all.end());
-    for (size_t i = 0; i + 2 < all.size(); ++i) fs::remove(all[i]);
+    for (size_t i = 0; i + 2 < all.size(); ++i) fs::remove(all[i], ec);
     return (out / name).string();
   }
 
@@ -139,7 +156,7 @@ struct runner {
   void frame(int n) {
     const fs::path fdir = out / "frames";
     const bool planes = planes_due(n), vtk_due = this->vtk_due(n);
-    if (planes || vtk_due) fs::create_directories(fdir);
+    if (planes || vtk_due) make_directory(fdir);
     if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);
     if (vtk_due) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
   }
@@ -161,7 +178,7 @@ struct runner {
       message = (std::isfinite(row.ke) ? "CFL number " + std::to_string(row.cfl) + " > 1"
                                        : std::string("non-finite velocity")) +
                 " at step " + std::to_string(n);
-      if (n % o.diag_every != 0 && n != last_step) write_row(csv, row);  // the failed step's row
+      if (n % o.diag_every != 0 && n != last_step) row_out(row);  // the failed step's row
       return false;
     }
     its_max = std::max(its_max, its), done = n;
@@ -170,42 +187,83 @@ struct runner {
   }
 
   int run(const resume_point* rp) {
-    if (rp)
-      resume(*rp);
-    else
-      first = last = record(0, 0, true), frame(0);
+    if (rp) resume(*rp);
     const int end = o.steps >= 0 ? n0 + o.steps : sc.steps;
     if (end <= n0)
       throw input_error("the checkpoint is at step " + std::to_string(n0) +
                         ", the scene stops at " + std::to_string(sc.steps) +
                         ": give --steps N to run N more");
+    open_csv();
+    first = last = record(n0, 0, true);
+    if (rp)
+      first.vout = initial_volume(rp->header, "outer"),
+      first.vin = initial_volume(rp->header, "inner");
+    else
+      frame(0);
     steps = end;
     if (s.store())
       io0[0] = s.store()->bytes_read(), io0[1] = s.store()->bytes_written(),
       wait0 = s.store()->wait_seconds();
     progress bar(end - n0, cfg.dt, o.quiet, n0);
+    try {
+      loop(end, bar);
+      bar.finish();
+      finish(rp);
+    } catch (const output_error&) {
+      bar.finish();
+      status = "output failed";
+      try {  // what can still be said, if the disk lets it
+        write_atomically(out / "summary.json", summary(rp).dump(2) + "\n");
+      } catch (const output_error&) {
+      }
+      throw;
+    }
+    if (status == "ok") return exit_ok;
+    if (status == "interrupted") {
+      const int sig = interrupt_signal();
+      std::cerr << "fiberflow: interrupted by " << signal_name(sig) << " after step " << done
+                << "; checkpoint " << checkpoints.back() << " (go on: fiberflow run --restart "
+                << checkpoints.back() << ")\n";
+      return 128 + sig;
+    }
+    std::cerr << "fiberflow: unstable: " << message << " (diagnostics so far in " << out.string()
+              << ")\n";
+    return exit_unstable;
+  }
+
+  // Steps n0+1..end, each with its frames and checkpoint; stops at a blow-up (the last good
+  // state checkpointed) or an interrupt (the step finished, then checkpointed).
+  void loop(int end, progress& bar) {
     for (int n = n0 + 1; n <= end; ++n) {
       if (!advance(n, end)) {
         status = "unstable", failed = n;
         s.restore_state(good);
         message +=
             "; the last good state (step " + std::to_string(n - 1) + ") is in " + checkpoint(n - 1);
-        break;
+        return;
       }
       frame(n);
-      if (o.checkpoint_every > 0 && n % o.checkpoint_every == 0) checkpoint(n);
+      const bool due = o.checkpoint_every > 0 && n % o.checkpoint_every == 0;
+      if (due) checkpoint(n);
       bar.update(n - n0);
+      if (interrupt_signal() && n < end) {
+        status = "interrupted";
+        message = std::string("interrupted by ") + signal_name(interrupt_signal()) +
+                  " after step " + std::to_string(n);
+        if (!due) checkpoint(n);
+        return;
+      }
     }
-    bar.finish();
+  }
+
+  // The files written once at the end: diagnostics, frame indexes, velocity, summary.
+  void finish(const resume_point* rp) {
     csv.flush();
-    if (o.planes_every > 0) std::ofstream(out / "frames" / "index.json") << frames.dump(1) << "\n";
+    if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
+    if (o.planes_every > 0) write_atomically(out / "frames" / "index.json", frames.dump(1) + "\n");
     if (o.frames_every > 0) finish_pvd(out / "frames", vtk);
     if (o.save_velocity) write_velocity(out / "velocity.npy", s);
-    std::ofstream(out / "summary.json") << summary(rp).dump(2) << "\n";
-    if (status == "ok") return exit_ok;
-    std::cerr << "fiberflow: unstable: " << message << " (diagnostics so far in " << out.string()
-              << ")\n";
-    return exit_unstable;
+    write_atomically(out / "summary.json", summary(rp).dump(2) + "\n");
   }
 
   nlohmann::json summary(const resume_point* rp) {
@@ -268,6 +326,7 @@ struct runner {
 int run_command(const run_options& given) {
   run_options o = given;
   fs::path out = o.out;
+  catch_interrupts();
   try {
     if (o.scene.empty() && o.restart.empty())
       throw input_error("a scene file (or --restart CHECKPOINT) is needed");
@@ -292,27 +351,26 @@ int run_command(const run_options& given) {
     const std::size_t elem = o.precision == "float" ? 4 : 8;
     const store_options so = store_for(o, out, sc.grid, elem, omp_get_max_threads());
     check_memory(sc, elem, init, 1, !so.files);
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec || !fs::is_directory(out))
-      throw output_error("cannot create the output directory '" + out.string() +
-                         "': " + (ec ? ec.message() : std::string("not a directory")));
+    make_directory(out);
     const resume_point* from = o.restart.empty() ? nullptr : &rp;
     if (o.precision == "float") return runner<float>(sc, o, out, init, so).run(from);
     return runner<double>(sc, o, out, init, so).run(from);
   } catch (const input_error& e) {
-    std::cerr << "fiberflow: error: " << e.what() << "\n";
+    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
     if (!out.empty()) {
       std::error_code ec;
       fs::create_directories(out, ec);
-      std::ofstream(out / "error.txt") << e.what() << "\n";
+      std::ofstream(out / "error.txt") << one_line(e.what()) << "\n";
     }
     return exit_bad_input;
   } catch (const output_error& e) {
-    std::cerr << "fiberflow: error: " << e.what() << "\n";
+    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
+    return exit_output;
+  } catch (const fs::filesystem_error& e) {  // not expected: each file's errors say more
+    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
     return exit_output;
   } catch (const std::runtime_error& e) {  // a blow-up before the first step (the relaxation)
-    std::cerr << "fiberflow: unstable: " << e.what() << "\n";
+    std::cerr << "fiberflow: unstable: " << one_line(e.what()) << "\n";
     return exit_unstable;
   }
 }

@@ -55,13 +55,13 @@ int exit_status_of(F&& body) {
   try {
     return body();
   } catch (const input_error& e) {
-    std::cerr << "fiberflow: error: " << e.what() << "\n";
+    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
     return exit_bad_input;
   } catch (const output_error& e) {
-    std::cerr << "fiberflow: error: " << e.what() << "\n";
+    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
     return exit_output;
   } catch (const std::runtime_error& e) {
-    std::cerr << "fiberflow: unstable: " << e.what() << "\n";
+    std::cerr << "fiberflow: unstable: " << one_line(e.what()) << "\n";
     return exit_unstable;
   }
 }

@@ -1,12 +1,11 @@
 // Checkpoint files: atomic writes, the envelope (magic, version, checksum) and its checks.
 #include "solver/output/checkpoint.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iterator>
 
 #include "solver/output/summary.hpp"
@@ -23,73 +22,69 @@ std::uint64_t fnv(const std::string& bytes, size_t n) {
   return c.h;
 }
 
-void sync_path(const fs::path& p, int flags) {
-  const int fd = ::open(p.c_str(), flags);
-  if (fd >= 0) ::fsync(fd), ::close(fd);
+// The header's keys are of the types they are read as (a header that parses but does not fit
+// is refused here, not met later as a type error); those a restart needs are there.
+void check_header(const nlohmann::json& h, const std::string& name) {
+  using J = nlohmann::json;
+  const auto count = [](const J& v) {
+    return v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() >= 0);
+  };
+  const auto text = [](const J& v) { return v.is_string(); };
+  const auto real = [](const J& v) { return v.is_number() || v.is_null(); };  // NaN is null
+  const auto texts = [](const J& v) {
+    return v.is_array() &&
+           std::all_of(v.begin(), v.end(), [](const J& e) { return e.is_string(); });
+  };
+  const auto volumes = [&](const J& v) {
+    return v.is_object() && std::all_of(v.begin(), v.end(), real);
+  };
+  const auto step = [&](const J& v) { return count(v) && v.get<std::uint64_t>() <= 1u << 30; };
+  const struct {
+    const char* key;
+    bool required;
+    std::function<bool(const J&)> ok;
+    const char* what;
+  } keys[] = {{"scene_path", true, text, "a string"},
+              {"scene_fingerprint", true, text, "a string"},
+              {"precision", true, text, "a string"},
+              {"step", true, step, "a step number (0 to 2^30)"},
+              {"lattice_size", true, count, "a count"},
+              {"points", true, count, "a count"},
+              {"f_size", true, count, "a count"},
+              {"sets", false, texts, "a list of strings"},
+              {"kernels", false, text, "a string"},
+              {"volumes_initial", false, volumes, "an object of numbers"}};
+  for (const auto& k : keys) {
+    const auto it = h.find(k.key);
+    if (it == h.end()) {
+      if (k.required) throw input_error(name + ": the header has no '" + k.key + "'");
+    } else if (!k.ok(*it)) {
+      throw input_error(name + ": the header's '" + k.key + "' is not " + k.what);
+    }
+  }
 }
 
 }  // namespace
 
-void write_atomically(const fs::path& file, const std::string& bytes) {
-  const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
-  const fs::path tmp = dir / ("." + file.filename().string() + ".tmp");
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    o.write(bytes.data(), std::streamsize(bytes.size()));
-    o.flush();
-    if (!o) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw output_error("cannot write '" + file.string() + "'");
-    }
-  }
-  sync_path(tmp, O_RDONLY);
-  fs::rename(tmp, file);
-  sync_path(dir, O_RDONLY | O_DIRECTORY);
-}
-
 checkpoint_writer::checkpoint_writer(const fs::path& file, const nlohmann::json& header)
-    : file_(file), sum_(14695981039346656037ull) {
-  const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
-  tmp_ = dir / ("." + file.filename().string() + ".tmp");
-  f_ = std::fopen(tmp_.c_str(), "wb");
-  if (!f_) fail("cannot create");
+    : f_(file, true), sum_(14695981039346656037ull) {
   const std::string h = header.dump();
   const std::uint32_t v = checkpoint_version;
   const std::uint64_t len = h.size();
   put(magic, 8), put(&v, 4), put(&len, 8), put(h.data(), h.size());
 }
 
-checkpoint_writer::~checkpoint_writer() {
-  if (!f_) return;
-  std::fclose(f_);
-  std::error_code ec;
-  fs::remove(tmp_, ec);  // not closed: an error on the way, the old checkpoints stay
-}
-
-void checkpoint_writer::fail(const std::string& what) {
-  throw output_error(what + " the checkpoint '" + file_.string() + "': " + std::strerror(errno));
-}
-
 void checkpoint_writer::put(const void* p, std::size_t bytes) {
   checksum c{sum_};
   c.add(p, bytes);
   sum_ = c.h;
-  if (bytes && std::fwrite(p, 1, bytes, f_) != bytes) fail("cannot write");
+  f_.put(p, bytes);
 }
 
 void checkpoint_writer::close() {
   const std::uint64_t sum = sum_;
-  if (std::fwrite(&sum, 8, 1, f_) != 1 || std::fflush(f_) != 0 || ::fsync(fileno(f_)) != 0)
-    fail("cannot write");
-  std::fclose(f_);
-  f_ = nullptr;
-  std::error_code ec;
-  fs::rename(tmp_, file_, ec);
-  if (ec)
-    throw output_error("cannot write the checkpoint '" + file_.string() + "': " + ec.message());
-  const fs::path dir = file_.parent_path().empty() ? fs::path(".") : file_.parent_path();
-  sync_path(dir, O_RDONLY | O_DIRECTORY);
+  f_.put(&sum, 8);
+  f_.commit();
 }
 
 std::string checkpoint_bytes(const nlohmann::json& header, const std::string& payload) {
@@ -107,9 +102,16 @@ std::string checkpoint_bytes(const nlohmann::json& header, const std::string& pa
 
 nlohmann::json open_checkpoint(const fs::path& file, std::string& payload) {
   const std::string name = "checkpoint '" + file.string() + "'";
+  const std::string bad = unreadable_file(file.string(), "checkpoint");
+  if (!bad.empty()) throw input_error("checkpoint " + bad);
   std::ifstream in(file, std::ios::binary);
   if (!in) throw input_error(name + " not found");
   const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse_checkpoint(b, name, payload);
+}
+
+nlohmann::json parse_checkpoint(const std::string& b, const std::string& name,
+                                std::string& payload) {
   if (b.size() < 20 || b.compare(0, 8, std::string(magic, 8)) != 0)
     throw input_error(
         name + " is not a fiberflow checkpoint" +
@@ -128,8 +130,17 @@ nlohmann::json open_checkpoint(const fs::path& file, std::string& payload) {
     throw input_error(name + " is corrupted or truncated (checksum mismatch)");
   const nlohmann::json h = nlohmann::json::parse(b.substr(20, len), nullptr, false);
   if (!h.is_object()) throw input_error(name + " has an unreadable header");
+  check_header(h, name);
   payload = b.substr(20 + len, b.size() - 8 - 20 - len);
   return h;
+}
+
+int checkpoint_step(const nlohmann::json& h) { return int(h.at("step").get<std::uint64_t>()); }
+
+double initial_volume(const nlohmann::json& h, const char* layer) {
+  const auto v = h.find("volumes_initial");
+  if (v == h.end() || !v->contains(layer) || !(*v)[layer].is_number()) return NAN;
+  return (*v)[layer].get<double>();
 }
 
 std::string file_fingerprint(const fs::path& file) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "solver/commands/run.hpp"
+#include "solver/output/atomic_file.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/step/ib.hpp"
 #include "solver/store/plane_store.hpp"
@@ -20,24 +21,18 @@ namespace ff {
 
 constexpr std::uint32_t checkpoint_version = 1;
 
-// Writes `bytes` to `file` atomically: DIR/.NAME.tmp, fsync, rename, fsync of DIR. Throws
-// output_error when the file cannot be written.
-void write_atomically(const std::filesystem::path& file, const std::string& bytes);
-
 // A checkpoint written piece by piece (a lattice in files never whole in memory): put() the
-// payload's pieces, then close() adds the checksum, syncs and renames the file into place.
+// payload's pieces, then close() adds the checksum, syncs and renames the file into place. Not
+// closed (an error on the way): the temporary file goes, the older checkpoints stay.
 class checkpoint_writer {
  public:
   checkpoint_writer(const std::filesystem::path& file, const nlohmann::json& header);
-  ~checkpoint_writer();
   void put(const void* p, std::size_t bytes);
   void close();
 
  private:
-  std::filesystem::path file_, tmp_;
-  std::FILE* f_ = nullptr;
+  atomic_file f_;
   std::uint64_t sum_;
-  void fail(const std::string& what);
 };
 
 // The bytes of a checkpoint around its header and payload (magic, version, checksum).
@@ -45,6 +40,13 @@ std::string checkpoint_bytes(const nlohmann::json& header, const std::string& pa
 // Checks magic, version, length and checksum; returns the header, the payload into `payload`.
 // Throws input_error with the reason ("truncated", "corrupted", "format version").
 nlohmann::json open_checkpoint(const std::filesystem::path& file, std::string& payload);
+// The same from the file's bytes (name: the checkpoint's, for messages).
+nlohmann::json parse_checkpoint(const std::string& bytes, const std::string& name,
+                                std::string& payload);
+
+// The header's step, and a torus layer's volume at the first run's start (NaN if none).
+int checkpoint_step(const nlohmann::json& header);
+double initial_volume(const nlohmann::json& header, const char* layer);
 
 // A checkpoint to resume from (run --restart): its header and payload.
 struct resume_point {

@@ -4,6 +4,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "solver/output/atomic_file.hpp"
+
 namespace ff {
 
 void write_npy(const std::filesystem::path& file, const std::vector<int>& shape,
@@ -14,12 +16,10 @@ void write_npy(const std::filesystem::path& file, const std::vector<int>& shape,
   std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" + dims + "), }";
   header.append(63 - (10 + header.size()) % 64, ' ').push_back('\n');  // 64-byte aligned data
   const unsigned short len = static_cast<unsigned short>(header.size());
-  std::ofstream o(file, std::ios::binary);
-  o.write("\x93NUMPY\x01\x00", 8);
-  o.put(char(len & 0xff)).put(char(len >> 8));
-  o << header;
-  o.write(reinterpret_cast<const char*>(data), std::streamsize(count * sizeof(double)));
-  if (!o) throw std::runtime_error("cannot write " + file.string());
+  const char lead[10] = {'\x93', 'N', 'U', 'M', 'P', 'Y', 1, 0, char(len & 0xff), char(len >> 8)};
+  atomic_file o(file);
+  o.put(lead, 10), o.put(header), o.put(data, count * sizeof(double));
+  o.commit();
 }
 
 std::vector<double> read_npy(const std::filesystem::path& file, std::vector<int>& shape) {

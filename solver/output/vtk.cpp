@@ -2,8 +2,9 @@
 #include "solver/output/vtk.hpp"
 
 #include <cstdint>
-#include <fstream>
-#include <stdexcept>
+#include <sstream>
+
+#include "solver/output/atomic_file.hpp"
 
 namespace ff {
 
@@ -16,21 +17,20 @@ std::size_t vtk_appended::add(const void* p, std::size_t bytes) {
 
 void write_vtk_file(const std::filesystem::path& file, const std::string& type,
                     const std::string& body, const vtk_appended& a) {
-  std::ofstream o(file, std::ios::binary | std::ios::trunc);
-  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"" << type
-    << "\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-    << body << "<AppendedData encoding=\"raw\">\n_";
+  atomic_file o(file);
+  o.put("<?xml version=\"1.0\"?>\n<VTKFile type=\"" + type +
+        "\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n" + body +
+        "<AppendedData encoding=\"raw\">\n_");
   for (const auto& [p, bytes] : a.arrays) {
     const std::uint64_t n = bytes;
-    o.write(reinterpret_cast<const char*>(&n), sizeof n);
-    o.write(static_cast<const char*>(p), std::streamsize(bytes));
+    o.put(&n, sizeof n), o.put(p, bytes);
   }
-  o << "\n</AppendedData>\n</VTKFile>\n";
-  if (!o) throw std::runtime_error("cannot write " + file.string());
+  o.put(std::string("\n</AppendedData>\n</VTKFile>\n"));
+  o.commit();
 }
 
 void finish_pvd(const std::filesystem::path& dir, const nlohmann::json& index) {
-  std::ofstream o(dir / "frames.pvd", std::ios::trunc);
+  std::ostringstream o;
   o.precision(17);
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" "
        "byte_order=\"LittleEndian\">\n<Collection>\n";
@@ -39,6 +39,7 @@ void finish_pvd(const std::filesystem::path& dir, const nlohmann::json& index) {
       o << "<DataSet timestep=\"" << f["t"].get<double>() << "\" part=\"" << (k[2] == 'i' ? 0 : 1)
         << "\" file=\"" << f[k].get<std::string>() << "\"/>\n";
   o << "</Collection>\n</VTKFile>\n";
+  write_atomically(dir / "frames.pvd", o.str());
 }
 
 }  // namespace ff

@@ -1,5 +1,6 @@
 // Closed fibers from CSV: header fiber,x,y,z; rows of a fiber consecutive and in order.
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -61,9 +62,7 @@ void check_fiber(const raw_fiber& f, const std::string& file, long line) {
   }
 }
 
-std::vector<raw_fiber> parse(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw input_error(file + ": cannot be read");
+std::vector<raw_fiber> parse(std::istream& in, const std::string& file) {
   std::string s;
   long line = 0;
   std::vector<raw_fiber> fibers;
@@ -71,6 +70,7 @@ std::vector<raw_fiber> parse(const std::string& file) {
   while (std::getline(in, s)) {
     ++line;
     if (line == 1) {
+      if (s.rfind("\xEF\xBB\xBF", 0) == 0) s.erase(0, 3);  // a UTF-8 byte-order mark
       if (split(s) != std::vector<std::string>{"fiber", "x", "y", "z"})
         bad(file, 1, "header must be 'fiber,x,y,z'");
       continue;
@@ -109,7 +109,20 @@ std::vector<raw_fiber> parse(const std::string& file) {
 }  // namespace
 
 std::vector<group_init> read_fiber_file(const fiber_file_spec& spec) {
-  std::vector<raw_fiber> fibers = parse(spec.file);
+  const std::string bad = unreadable_file(spec.file, "fiber");
+  if (!bad.empty()) throw input_error("fiber file " + bad);
+  std::ifstream in(spec.file, std::ios::binary);
+  if (!in) throw input_error(spec.file + ": cannot be read");
+  return fibers_from(in, spec);
+}
+
+std::vector<group_init> read_fiber_text(const std::string& text, const fiber_file_spec& spec) {
+  std::istringstream in(text);
+  return fibers_from(in, spec);
+}
+
+std::vector<group_init> fibers_from(std::istream& in, const fiber_file_spec& spec) {
+  std::vector<raw_fiber> fibers = parse(in, spec.file);
   std::vector<std::vector<const raw_fiber*>> groups;
   for (auto& f : fibers) {
     const size_t n = f.x.size();

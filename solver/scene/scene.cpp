@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
 namespace ff {
@@ -258,7 +260,8 @@ void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& 
     require(ft.contains("file"), where + ": missing key 'file'");
     std::filesystem::path p = get_or<std::string>(ft, "file", "");
     f.file = (p.is_absolute() ? p : dir / p).string();
-    require(std::filesystem::is_regular_file(f.file), where + ": file '" + f.file + "' not found");
+    const std::string bad = unreadable_file(f.file, "fiber");
+    require(bad.empty(), where + ": file " + bad);
     require(ft.contains("law") && ft.contains("stiffness") && ft.contains("spacing"),
             where + ": needs keys law, stiffness and spacing");
     f.law = parse_law(get_or<std::string>(ft, "law", ""), where + ".law");
@@ -321,12 +324,45 @@ scene scene_from_table(const toml::table& t, const std::string& stem,
 
 }  // namespace
 
-scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+std::string one_line(const std::string& message) {
+  std::string out;
+  for (const char c : message) {
+    const auto b = static_cast<unsigned char>(c);
+    if (b >= 0x20 && b != 0x7f) {
+      out += c;
+    } else {
+      const char hex[] = "0123456789abcdef";
+      out += {'\\', 'x', hex[b >> 4], hex[b & 15]};
+    }
+  }
+  return out;
+}
+
+std::string unreadable_file(const std::string& path, const std::string& what) {
   namespace fs = std::filesystem;
-  require(fs::is_regular_file(path), "scene file '" + path + "' not found");
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (fs::is_regular_file(st)) return "";
+  const std::string p = "'" + path + "'";
+  if (fs::is_directory(st)) return p + " is a directory, not a " + what + " file";
+  return fs::exists(st) ? p + " is not a regular file" : p + " not found";
+}
+
+scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  const std::string bad = unreadable_file(path, "scene");
+  if (!bad.empty()) throw input_error("scene file " + bad);
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) throw input_error("scene file '" + path + "' cannot be read");
+  return scene_from_text(text, path, overrides);
+}
+
+scene scene_from_text(const std::string& text, const std::string& path,
+                      const std::vector<std::string>& overrides) {
+  namespace fs = std::filesystem;
   toml::table t;
   try {
-    t = toml::parse_file(path);
+    t = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << path << ":" << e.source().begin.line << ": " << e.description();

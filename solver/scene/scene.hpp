@@ -56,7 +56,15 @@ struct scene {
 };
 
 // Reads a scene file, applies `--set key=value` overrides, checks every key and value.
+// A message as one printable line: control bytes (a newline, a NUL of a binary file) as \xNN.
+std::string one_line(const std::string& message);
+// Why `path` cannot be read as a `what` file ("'P' is a directory, not a W file", "'P' is not a
+// regular file", "'P' not found"), or "" when it is a regular file.
+std::string unreadable_file(const std::string& path, const std::string& what);
 scene load_scene(const std::string& path, const std::vector<std::string>& overrides);
+// The same from the file's text (path: for messages and relative fiber files).
+scene scene_from_text(const std::string& text, const std::string& path,
+                      const std::vector<std::string>& overrides);
 
 // The torus scene with every key at its default (those of scenes/torus.toml) at lattice size grid.
 scene builtin_torus(int grid);

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "solver/step/ib.hpp"
 #include "solver/commands/run.hpp"
+#include "solver/step/ib.hpp"
 
 namespace ff {
 

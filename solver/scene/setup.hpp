@@ -1,5 +1,6 @@
 // Initial fiber configurations, in double precision, before the solver takes them in.
 #pragma once
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,9 @@ std::vector<group_init> build_torus(const torus_spec& t, int N);
 // Closed fibers from a CSV file (header fiber,x,y,z); fibers with the same point count and
 // length form one group.
 std::vector<group_init> read_fiber_file(const fiber_file_spec& f);
+// The same from a stream, or from the file's text (f.file names it in messages).
+std::vector<group_init> fibers_from(std::istream& in, const fiber_file_spec& f);
+std::vector<group_init> read_fiber_text(const std::string& text, const fiber_file_spec& f);
 
 // Volume enclosed by a layer's (fiber x point) quad mesh (divergence theorem on its triangles).
 double layer_volume(const group_init& g, const double* x, const double* y, const double* z, int ld);

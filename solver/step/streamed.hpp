@@ -81,7 +81,8 @@ class streamed_step : public streamed_interp<T> {
   // z-elimination of the block, rows split, and the planes below it leave the window.
   void pass_up_sweeps(ib_fibers<T>& fib) {
     const int n = g_.n, B = this->block_;
-    const auto [j0, j1] = my_rows();
+    const auto rows = my_rows();
+    const int j0 = rows.first, j1 = rows.second;
     const T scale = T(cfg_.dt / cfg_.rho);
     const auto& ms = fib.markers().sorted;
     auto count = [&](int K) { return ms.plane_end(wrap(K, n)) - ms.plane_begin(wrap(K, n)); };
@@ -119,7 +120,8 @@ class streamed_step : public streamed_interp<T> {
   // P % 2 of the two sub-lattices, each in its planes' order).
   void pass_down_fft() {
     const int n = g_.n, B = this->block_;
-    const auto [j0, j1] = my_rows();
+    const auto rows = my_rows();
+    const int j0 = rows.first, j1 = rows.second;
     int next = n - 1;  // the highest plane not yet transformed
     for (int K = n - 1; K >= 1; K -= B) {
       const int lo = std::max(K - B + 1, 1);

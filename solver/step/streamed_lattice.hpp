@@ -30,10 +30,10 @@ class streamed_lattice {
         gr_(ring_shape(g_, so.files ? so.ring : cfg.n)),
         nt_(threads),
         st_(so),
-        inplace_(so.files || small(cfg.n)),
         zs_(cfg.n, h_),
         ft_(g_, h_, cfg.simd, 1, 1),
-        cf_{T(cfg.mu * cfg.dt / (cfg.rho * double(h_) * h_)), dt_ / (T(2) * h_)} {
+        cf_{T(cfg.mu * cfg.dt / (cfg.rho * double(h_) * h_)), dt_ / (T(2) * h_)},
+        inplace_(so.files || small(cfg.n)) {
     const int n = g_.n;
     const std::size_t pb = g_.sz * sizeof(T), sb = ft_.spec().cplane * sizeof(std::complex<T>);
     for (int c = 0; c < 3; ++c) ur_[c] = st_.add("u" + std::to_string(c) + "_read", pb, pb, n);

@@ -1,0 +1,51 @@
+// The checkpoint reader: the bytes as a checkpoint, then the same bytes with the checksum they
+// should have (the fuzzer would not find it), so that mutations reach the header's and the
+// payload's checks; what reads is restored into a 8^3 torus solver of its precision, as
+// run --restart does (the seeds are checkpoints of that scene: tools/fuzz).
+#include <cstring>
+
+#include "solver/output/checkpoint.hpp"
+#include "solver/output/summary.hpp"
+#include "tests/fuzz/fuzz.hpp"
+
+namespace ff {
+namespace {
+
+template <class T>
+ib_solver<T>& solver() {
+  static const scene sc = builtin_torus(8);
+  static const std::vector<group_init> init = build_torus(sc.torus, sc.grid);
+  static ib_solver<T> s(scene_config(sc, true), init);
+  return s;
+}
+
+void restore(const std::string& bytes) {
+  std::string payload;
+  const nlohmann::json h = parse_checkpoint(bytes, "checkpoint 'fuzz.ck'", payload);
+  if (h.at("precision") == "float")
+    read_state<float>(h, payload, solver<float>());
+  else
+    read_state<double>(h, payload, solver<double>());
+  checkpoint_step(h), initial_volume(h, "outer"), initial_volume(h, "inner");
+}
+
+}  // namespace
+
+int fuzz_checkpoint(const std::uint8_t* data, std::size_t size) {
+  std::string b(reinterpret_cast<const char*>(data), size);
+  try {
+    restore(b);
+  } catch (const input_error&) {
+  }
+  if (b.size() < 28) return 0;
+  checksum c;
+  c.add(b.data(), b.size() - 8);
+  std::memcpy(&b[b.size() - 8], &c.h, 8);
+  try {
+    restore(b);
+  } catch (const input_error&) {
+  }
+  return 0;
+}
+
+}  // namespace ff
