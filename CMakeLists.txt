@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.20)
-project(fiberflow LANGUAGES CXX)
+project(fiberflow VERSION 0.9.0 LANGUAGES CXX)
+include(GNUInstallDirs)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -12,6 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(FF_NATIVE "Compile for the build machine (-march=native)" ON)
 option(FF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FF_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+option(FF_PYTHON "Build the Python module (pybind11)" ON)
 option(FF_FUZZ "Only the libFuzzer targets of the readers (clang; ASan + UBSan): tools/fuzz" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
@@ -51,6 +53,7 @@ find_library(FFTWF_OMP fftw3f_omp REQUIRED)
 
 # The kernel library: header kernels plus the solver driver.
 add_library(ffcore STATIC
+  solver/api/simulation.cpp
   solver/store/central_memory.cpp
   solver/store/plane_store.cpp
   solver/scene/fiber_file.cpp
@@ -73,9 +76,16 @@ add_library(ffcore STATIC
   solver/commands/trial.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
 target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_include_directories(ffcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${xsimd_INCLUDE_DIRS})
+target_include_directories(ffcore PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fiberflow> ${xsimd_INCLUDE_DIRS})
 target_link_libraries(ffcore PUBLIC PkgConfig::FFTW ${FFTW_OMP} ${FFTWF_OMP}
   OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+# The kernels are templates compiled in the user's code: the same target and rounding rules
+# as the library's (one vector width on both sides of a call).
+target_compile_options(ffcore INTERFACE -ffp-contract=off $<$<BOOL:${FF_NATIVE}>:-march=native>)
+set_target_properties(ffcore PROPERTIES OUTPUT_NAME fiberflow EXPORT_NAME fiberflow
+  POSITION_INDEPENDENT_CODE ON)
+add_library(fiberflow::fiberflow ALIAS ffcore)
 
 add_executable(fiberflow solver/commands/main.cpp)
 # Regenerates kernels/fftw_wisdom.inc: build/ff_wisdom > kernels/fftw_wisdom.inc
@@ -87,7 +97,11 @@ if(FF_FUZZ)
   add_subdirectory(tests/fuzz)
   return()
 endif()
+include(cmake/install.cmake)
 enable_testing()
+if(FF_PYTHON AND NOT FF_SANITIZE)
+  add_subdirectory(python)
+endif()
 add_subdirectory(tests)
 if(FF_BUILD_BENCH)
   add_subdirectory(bench)

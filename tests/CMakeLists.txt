@@ -9,3 +9,8 @@ target_compile_definitions(ff_tests PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}
   FF_BINARY="$<TARGET_FILE:fiberflow>")
 add_dependencies(ff_tests fiberflow)
 gtest_discover_tests(ff_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+if(NOT FF_SANITIZE)
+  add_test(NAME Install.TheExampleBuildsAgainstTheInstalledPackage
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_example.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(Install.TheExampleBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)
+endif()

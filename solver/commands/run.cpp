@@ -111,24 +111,8 @@ struct runner {
   }
 
   nlohmann::json header(int step) const {
-    nlohmann::json h = {{"scene_path", fs::weakly_canonical(o.scene).string()},
-                        {"scene_fingerprint", fingerprint},
-                        {"scene_name", sc.name},
-                        {"sets", o.sets},
-                        {"kernels", o.kernels},
-                        {"grid", sc.grid},
-                        {"step", step},
-                        {"time", step * cfg.dt},
-                        {"dt", cfg.dt},
-                        {"beta", cfg.beta},
-                        {"rho", cfg.rho},
-                        {"mu", cfg.mu},
-                        {"kernel", kernel_name(cfg.kernel)},
-                        {"newton_tol", cfg.newton_tol},
-                        {"newton_max_iter", cfg.newton_max_iter},
-                        {"newton_fixed_point", cfg.newton_fixed_point}};
-    if (sc.kind == "torus") h["volumes_initial"] = {{"outer", first.vout}, {"inner", first.vin}};
-    return h;
+    return checkpoint_header(sc, cfg, {o.scene, fingerprint, o.sets, o.kernels}, step, first.vout,
+                             first.vin);
   }
   // DIR/checkpoint_<step>.ck, atomically; the last two are kept.
   std::string checkpoint(int step) {

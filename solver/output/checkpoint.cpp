@@ -151,6 +151,28 @@ std::string file_fingerprint(const fs::path& file) {
   return c.hex();
 }
 
+nlohmann::json checkpoint_header(const scene& sc, const step_config& cfg,
+                                 const checkpoint_origin& from, int step, double vout, double vin) {
+  nlohmann::json h = {{"scene_path", fs::weakly_canonical(from.scene_path).string()},
+                      {"scene_fingerprint", from.fingerprint},
+                      {"scene_name", sc.name},
+                      {"sets", from.sets},
+                      {"kernels", from.kernels},
+                      {"grid", sc.grid},
+                      {"step", step},
+                      {"time", step * cfg.dt},
+                      {"dt", cfg.dt},
+                      {"beta", cfg.beta},
+                      {"rho", cfg.rho},
+                      {"mu", cfg.mu},
+                      {"kernel", kernel_name(cfg.kernel)},
+                      {"newton_tol", cfg.newton_tol},
+                      {"newton_max_iter", cfg.newton_max_iter},
+                      {"newton_fixed_point", cfg.newton_fixed_point}};
+  if (sc.kind == "torus") h["volumes_initial"] = {{"outer", vout}, {"inner", vin}};
+  return h;
+}
+
 // --restart FILE: the scene, its overrides, precision and kernels from the checkpoint, which
 // must belong to the scene file as it is now.
 resume_point open_restart(run_options& o) {

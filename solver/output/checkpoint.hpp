@@ -48,6 +48,18 @@ nlohmann::json parse_checkpoint(const std::string& bytes, const std::string& nam
 int checkpoint_step(const nlohmann::json& header);
 double initial_volume(const nlohmann::json& header, const char* layer);
 
+// What a checkpoint says of where its run came from: the scene file (its fingerprint: it must
+// not change before a restart), the --set overrides and the kernels.
+struct checkpoint_origin {
+  std::string scene_path, fingerprint;
+  std::vector<std::string> sets;
+  std::string kernels;
+};
+// The header of a checkpoint at `step` (write_checkpoint adds the sizes); vout, vin: a torus's
+// layer volumes at the first run's start.
+nlohmann::json checkpoint_header(const scene& sc, const step_config& cfg,
+                                 const checkpoint_origin& from, int step, double vout, double vin);
+
 // A checkpoint to resume from (run --restart): its header and payload.
 struct resume_point {
   nlohmann::json header;

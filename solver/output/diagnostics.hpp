@@ -44,7 +44,7 @@ struct torus_probe {
   }
 };
 
-void write_row(std::ofstream& f, const diag_row& r) {
+inline void write_row(std::ofstream& f, const diag_row& r) {
   auto num = [&](double v) {
     if (std::isnan(v))
       f << ",";
@@ -58,7 +58,7 @@ void write_row(std::ofstream& f, const diag_row& r) {
   f << "\n";
 }
 
-double rel_change(double a, double b) { return (b - a) / a; }
+inline double rel_change(double a, double b) { return (b - a) / a; }
 
 template <class T>
 std::string state_checksum(ib_solver<T>& s) {

@@ -66,6 +66,19 @@ void write_vti(const std::filesystem::path& file, ib_solver<T>& s) {
                  a);
 }
 
+// The tension at point k of fiber l: the mean of sigma over its two links (35).
+template <class T>
+T point_tension(const fiber_group<T>& fg, int l, int k) {
+  const auto& X = fg.X;
+  const auto link = [&](int a, int b) {  // sigma of the link a -> b
+    const size_t qa = size_t(a) * X.ld + l, qb = size_t(b) * X.ld + l;
+    const T dx = X.x[qb] - X.x[qa], dy = X.y[qb] - X.y[qa], dz = X.z[qb] - X.z[qa];
+    return fg.law.sigma(std::sqrt(dx * dx + dy * dy + dz * dz) / fg.ds);
+  };
+  const int prev = (k + X.np - 1) % X.np, next = (k + 1) % X.np;
+  return T(0.5) * (link(prev, k) + link(k, next));
+}
+
 // Point (group, fiber l, point k) is number offset(group) + l np + k: fiber after fiber.
 // tension: the mean of sigma over the point's two links (35); force: f* of (44)-(47).
 template <class T>
@@ -78,15 +91,9 @@ void write_vtp(const std::filesystem::path& file, ib_solver<T>& s) {
       const std::int64_t base = std::int64_t(xyz.size() / 3);
       for (int k = 0; k < X.np; ++k) {
         const size_t q = size_t(k) * X.ld + l;
-        const auto link = [&](int a, int b) {  // sigma of the link a -> b
-          const size_t qa = size_t(a) * X.ld + l, qb = size_t(b) * X.ld + l;
-          const T dx = X.x[qb] - X.x[qa], dy = X.y[qb] - X.y[qa], dz = X.z[qb] - X.z[qa];
-          return fg.law.sigma(std::sqrt(dx * dx + dy * dy + dz * dz) / fg.ds);
-        };
-        const int prev = (k + X.np - 1) % X.np, next = (k + 1) % X.np;
         xyz.insert(xyz.end(), {X.x[q], X.y[q], X.z[q]});
         force.insert(force.end(), {fg.f.x[q], fg.f.y[q], fg.f.z[q]});
-        tension.push_back(T(0.5) * (link(prev, k) + link(k, next)));
+        tension.push_back(point_tension(fg, l, k));
         conn.push_back(base + k);
       }
       conn.push_back(base);  // closed

@@ -62,11 +62,39 @@ void check_fiber(const raw_fiber& f, const std::string& file, long line) {
   }
 }
 
+// One row (fiber id, point): the checks of a CSV row and of the fiber it ends.
+struct rows {
+  const std::string& file;
+  std::vector<raw_fiber> fibers;
+  std::map<long, bool> seen;
+
+  void add(long id, const double p[3], long line) {
+    if (id < 0) bad(file, line, "fiber id must be an integer >= 0");
+    const char* col[3] = {"x", "y", "z"};
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(p[c])) bad(file, line, std::string("column ") + col[c] + " is not finite");
+    for (int c = 0; c < 3; ++c)
+      if (p[c] < 0 || p[c] > 1) bad(file, line, "point outside the unit box [0, 1]^3");
+    if (fibers.empty() || fibers.back().id != id) {
+      if (!fibers.empty()) check_fiber(fibers.back(), file, line - 1);
+      if (seen[id]) bad(file, line, "rows of fiber " + std::to_string(id) + " are not consecutive");
+      seen[id] = true;
+      fibers.push_back({id, {}, {}, {}, {}});
+    }
+    fibers.back().x.push_back(p[0]), fibers.back().y.push_back(p[1]),
+        fibers.back().z.push_back(p[2]), fibers.back().line.push_back(line);
+  }
+  std::vector<raw_fiber> done(long line) {
+    if (fibers.empty()) bad(file, line, "no fibers in the file");
+    check_fiber(fibers.back(), file, line);
+    return std::move(fibers);
+  }
+};
+
 std::vector<raw_fiber> parse(std::istream& in, const std::string& file) {
   std::string s;
   long line = 0;
-  std::vector<raw_fiber> fibers;
-  std::map<long, bool> seen;
+  rows r{file, {}, {}};
   while (std::getline(in, s)) {
     ++line;
     if (line == 1) {
@@ -90,21 +118,12 @@ std::vector<raw_fiber> parse(std::istream& in, const std::string& file) {
       bad(file, line, "fiber id must be an integer >= 0");
     const double p[3] = {number(cols[1], file, line, "x"), number(cols[2], file, line, "y"),
                          number(cols[3], file, line, "z")};
-    for (double v : p)
-      if (v < 0 || v > 1) bad(file, line, "point outside the unit box [0, 1]^3");
-    if (fibers.empty() || fibers.back().id != id) {
-      if (!fibers.empty()) check_fiber(fibers.back(), file, line - 1);
-      if (seen[id]) bad(file, line, "rows of fiber " + std::to_string(id) + " are not consecutive");
-      seen[id] = true;
-      fibers.push_back({id, {}, {}, {}, {}});
-    }
-    fibers.back().x.push_back(p[0]), fibers.back().y.push_back(p[1]),
-        fibers.back().z.push_back(p[2]), fibers.back().line.push_back(line);
+    r.add(id, p, line);
   }
-  if (fibers.empty()) bad(file, line, "no fibers in the file");
-  check_fiber(fibers.back(), file, line);
-  return fibers;
+  return r.done(line);
 }
+
+std::vector<group_init> grouped(std::vector<raw_fiber> fibers, const fiber_file_spec& spec);
 
 }  // namespace
 
@@ -122,7 +141,21 @@ std::vector<group_init> read_fiber_text(const std::string& text, const fiber_fil
 }
 
 std::vector<group_init> fibers_from(std::istream& in, const fiber_file_spec& spec) {
-  std::vector<raw_fiber> fibers = parse(in, spec.file);
+  return grouped(parse(in, spec.file), spec);
+}
+
+// Inline points (a scene's fibers[].points, NumPy arrays from Python): row r is "line" r + 1 of
+// the messages, which name spec.file ("fibers[0].points").
+std::vector<group_init> fibers_from_points(const fiber_file_spec& spec) {
+  rows r{spec.file, {}, {}};
+  const std::size_t n = spec.points.size() / 3;
+  for (std::size_t i = 0; i < n; ++i)
+    r.add(spec.ids.empty() ? 0 : spec.ids[i], &spec.points[3 * i], long(i + 1));
+  return grouped(r.done(long(n)), spec);
+}
+
+namespace {
+std::vector<group_init> grouped(std::vector<raw_fiber> fibers, const fiber_file_spec& spec) {
   std::vector<std::vector<const raw_fiber*>> groups;
   for (auto& f : fibers) {
     const size_t n = f.x.size();
@@ -157,5 +190,7 @@ std::vector<group_init> fibers_from(std::istream& in, const fiber_file_spec& spe
   }
   return out;
 }
+
+}  // namespace
 
 }  // namespace ff

@@ -13,7 +13,7 @@
 namespace ff {
 namespace {
 
-enum class ktype { integer, real, string };
+enum class ktype { integer, real, string, points, ids };
 
 struct key_info {
   const char* path;  // "fibers[].file" for keys inside [[fibers]] tables
@@ -57,6 +57,9 @@ const key_info schema[] = {
      "> 0: first relax the unperturbed torus this long (fluid then set to rest), then add the "
      "bump to the relaxed shape; default 0 (the bump on the approximate equilibrium)"},
     {"fibers[].file", ktype::string, "CSV with header fiber,x,y,z (path relative to the scene)"},
+    {"fibers[].points", ktype::points,
+     "instead of file: the points inline, [[x, y, z], ...] (rows of a fiber consecutive)"},
+    {"fibers[].fiber", ktype::ids, "with points: each point's fiber id (default: all 0)"},
     {"fibers[].law", ktype::string, "\"linear\", \"quadratic\" or \"slack\""},
     {"fibers[].stiffness", ktype::real, "k of the law (> 0)"},
     {"fibers[].spacing", ktype::real, "transverse spacing dq of neighbouring fibers (> 0)"},
@@ -123,8 +126,22 @@ void check_table(const toml::table& t, const std::string& prefix);
 
 void check_node(const std::string& path, const toml::node& v) {
   if (const auto* sub = v.as_table()) return check_table(*sub, path + ".");
+  if (const auto* arr = v.as_array(); arr && path != "fibers") {
+    const key_info* k = find_key(path);
+    if (!k || (k->type != ktype::points && k->type != ktype::ids)) unknown_key(path);
+    const auto number3 = [](const toml::node& e) {
+      const auto* r = e.as_array();
+      return r && r->size() == 3 &&
+             std::all_of(r->begin(), r->end(), [](const toml::node& x) { return x.is_number(); });
+    };
+    for (const auto& e : *arr)
+      if (k->type == ktype::points ? !number3(e) : !e.is_integer())
+        throw input_error(
+            "key '" + display(path) + "' must be " +
+            (k->type == ktype::points ? "a list of [x, y, z] numbers" : "a list of integers"));
+    return;
+  }
   if (const auto* arr = v.as_array()) {
-    if (path != "fibers") unknown_key(path);
     for (const auto& el : *arr) {
       if (!el.is_table()) throw input_error("'fibers' must be an array of tables ([[fibers]])");
       check_table(*el.as_table(), "fibers[].");
@@ -250,6 +267,20 @@ void read_torus(const toml::table& t, torus_spec& s) {
   check_law(s.law, s.stiffness, s.rest_length, "torus");
 }
 
+// fibers[i].points = [[x, y, z], ...] and fiber = [id, ...] (types checked by check_node).
+void read_points(const toml::table& ft, const std::string& where, fiber_file_spec& f) {
+  f.file = where + ".points";
+  for (const auto& row : *ft.get_as<toml::array>("points"))
+    for (const auto& x : *row.as_array()) f.points.push_back(x.value<double>().value_or(NAN));
+  require(!f.points.empty(), where + ": points is empty (no fibers)");
+  if (const auto* ids = ft.get_as<toml::array>("fiber")) {
+    for (const auto& id : *ids) f.ids.push_back(long(id.value<std::int64_t>().value_or(-1)));
+    require(f.ids.size() * 3 == f.points.size(),
+            where + ": 'fiber' has " + std::to_string(f.ids.size()) + " ids for " +
+                std::to_string(f.points.size() / 3) + " points");
+  }
+}
+
 void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& sc) {
   const auto* arr = t.get_as<toml::array>("fibers");
   require(arr && !arr->empty(), "a 'fibers' scene needs at least one [[fibers]] table");
@@ -257,11 +288,18 @@ void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& 
     const auto& ft = *arr->get(i)->as_table();
     const std::string where = "fibers[" + std::to_string(i) + "]";
     fiber_file_spec f;
-    require(ft.contains("file"), where + ": missing key 'file'");
-    std::filesystem::path p = get_or<std::string>(ft, "file", "");
-    f.file = (p.is_absolute() ? p : dir / p).string();
-    const std::string bad = unreadable_file(f.file, "fiber");
-    require(bad.empty(), where + ": file " + bad);
+    require(ft.contains("file") != ft.contains("points"),
+            where + (ft.contains("file") ? ": give file or points, not both"
+                                         : ": missing key 'file' (or points)"));
+    if (ft.contains("points")) {
+      read_points(ft, where, f);
+    } else {
+      require(!ft.contains("fiber"), where + ": 'fiber' goes with points, not file");
+      std::filesystem::path p = get_or<std::string>(ft, "file", "");
+      f.file = (p.is_absolute() ? p : dir / p).string();
+      const std::string bad = unreadable_file(f.file, "fiber");
+      require(bad.empty(), where + ": file " + bad);
+    }
     require(ft.contains("law") && ft.contains("stiffness") && ft.contains("spacing"),
             where + ": needs keys law, stiffness and spacing");
     f.law = parse_law(get_or<std::string>(ft, "law", ""), where + ".law");

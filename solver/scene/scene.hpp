@@ -29,7 +29,9 @@ struct torus_spec {
 };
 
 struct fiber_file_spec {
-  std::string file;  // resolved path
+  std::string file;  // resolved path; for inline points, "fibers[i].points" (for messages)
+  std::vector<double> points;  // inline points x y z, row after row (empty: read the file)
+  std::vector<long> ids;       // their fibers (empty: all fiber 0)
   law_kind law = law_kind::linear;
   double stiffness = 0;
   double spacing = 0;      // dq: transverse spacing of neighbouring fibers
@@ -55,12 +57,12 @@ struct scene {
   static double paper_dt(int n) { return (1.0 / 4096) * (64.0 / n) * (64.0 / n); }
 };
 
-// Reads a scene file, applies `--set key=value` overrides, checks every key and value.
 // A message as one printable line: control bytes (a newline, a NUL of a binary file) as \xNN.
 std::string one_line(const std::string& message);
 // Why `path` cannot be read as a `what` file ("'P' is a directory, not a W file", "'P' is not a
 // regular file", "'P' not found"), or "" when it is a regular file.
 std::string unreadable_file(const std::string& path, const std::string& what);
+// Reads a scene file, applies `--set key=value` overrides, checks every key and value.
 scene load_scene(const std::string& path, const std::vector<std::string>& overrides);
 // The same from the file's text (path: for messages and relative fiber files).
 scene scene_from_text(const std::string& text, const std::string& path,

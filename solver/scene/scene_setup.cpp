@@ -66,7 +66,8 @@ std::vector<group_init> scene_fibers(const scene& sc, bool relax) {
     return relax && sc.torus.relax_time > 0 ? relaxed_torus(sc) : build_torus(sc.torus, sc.grid);
   std::vector<group_init> init;
   for (const auto& f : sc.fibers)
-    for (auto& g : read_fiber_file(f)) init.push_back(std::move(g));
+    for (auto& g : f.points.empty() ? read_fiber_file(f) : fibers_from_points(f))
+      init.push_back(std::move(g));
   return init;
 }
 

@@ -27,6 +27,8 @@ std::vector<group_init> read_fiber_file(const fiber_file_spec& f);
 // The same from a stream, or from the file's text (f.file names it in messages).
 std::vector<group_init> fibers_from(std::istream& in, const fiber_file_spec& f);
 std::vector<group_init> read_fiber_text(const std::string& text, const fiber_file_spec& f);
+// The same from f.points and f.ids (a scene's inline points), with the same checks.
+std::vector<group_init> fibers_from_points(const fiber_file_spec& f);
 
 // Volume enclosed by a layer's (fiber x point) quad mesh (divergence theorem on its triangles).
 double layer_volume(const group_init& g, const double* x, const double* y, const double* z, int ld);

@@ -97,6 +97,8 @@ class ib_solver {
   // The velocity's arrays themselves, to set or read (not for a store in files). Call
   // velocity_changed() after setting it.
   vec_view<T> velocity() { return ph_ ? view(ph_->u) : st_->velocity(); }
+  // The pressure's array in place (the phases schedule keeps it; nullptr for the streamed one).
+  const T* pressure() const { return ph_ ? ph_->pressure().data() : nullptr; }
   void velocity_changed() { ph_ ? ph_->velocity_changed() : st_->velocity_changed(); }
 
   // The whole state between steps (u^n and the markers'), saved and restored bit for bit.

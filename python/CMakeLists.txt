@@ -1,0 +1,27 @@
+# The Python module `fiberflow` (pybind11), into build/python/: PYTHONPATH=build/python.
+if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)  # Debian's, with its NumPy and matplotlib
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG)
+if(NOT pybind11_FOUND)
+  message(WARNING "pybind11 not found: no Python module (tools/setup installs pybind11-dev)")
+  return()
+endif()
+pybind11_add_module(fiberflow_py fiberflow_module.cpp)
+set_target_properties(fiberflow_py PROPERTIES OUTPUT_NAME fiberflow
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(fiberflow_py PRIVATE ffcore)
+install(TARGETS fiberflow_py LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
+  add_test(NAME Python.Module COMMAND ${Python_EXECUTABLE} -m unittest -v test_module
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.Module PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};FF_BINARY=$<TARGET_FILE:fiberflow>;FF_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  foreach(ex torus fibers_from_numpy)
+    add_test(NAME Python.Example.${ex} COMMAND ${Python_EXECUTABLE}
+      ${PROJECT_SOURCE_DIR}/examples/python/${ex}.py WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(Python.Example.${ex} PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};MPLBACKEND=Agg")
+  endforeach()
+endif()
