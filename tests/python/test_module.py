@@ -146,6 +146,25 @@ class Module(unittest.TestCase):
         self.assertEqual((sim.steps_done, sim.state_checksum()), good)
         self.assertTrue(math.isfinite(sim.diagnostics()["kinetic_energy"]))
 
+    def test_the_gil_is_released_while_stepping(self):
+        # Python runs beside the step: the longest pause of a loop in this thread while another
+        # thread steps is far below the step's duration (held, it would be all of it).
+        import threading
+        import time
+        sim = fiberflow.Simulation(TORUS, set={"grid": 32}, threads=1)
+        worker = threading.Thread(target=sim.step, args=(150,))
+        t0 = last = time.perf_counter()
+        gap = 0.0
+        worker.start()
+        while worker.is_alive():
+            now = time.perf_counter()
+            gap, last = max(gap, now - last), now
+        duration = time.perf_counter() - t0
+        worker.join()
+        self.assertEqual(sim.steps_done, 150)
+        self.assertGreater(duration, 0.2)
+        self.assertLess(gap, 0.5 * duration)
+
     def test_checkpoint_and_restart_continue_bit_for_bit_in_python_and_the_cli(self):
         for scene in (TORUS, {"grid": 32, "steps": 10}):
             a = fiberflow.Simulation(scene, set={"grid": 32})
