@@ -12,7 +12,8 @@ pybind11_add_module(fiberflow_py fiberflow_module.cpp)
 set_target_properties(fiberflow_py PROPERTIES OUTPUT_NAME fiberflow
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(fiberflow_py PRIVATE ffcore)
-install(TARGETS fiberflow_py LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+# lib/python3/dist-packages: on sys.path of Debian's python3 for the prefix /usr; else PYTHONPATH
+install(TARGETS fiberflow_py LIBRARY DESTINATION lib/python3/dist-packages)
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   add_test(NAME Python.Module COMMAND ${Python_EXECUTABLE} -m unittest -v test_module
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)

@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -17,7 +18,7 @@ using ff::simulation;
 namespace {
 
 // A scene dict as TOML text: scalars, then tables ([a.b]), then arrays of tables ([[fibers]]);
-// NumPy arrays as nested lists; floats with 17 digits (read back bit for bit).
+// NumPy arrays as nested lists; floats as their shortest round trip (read back bit for bit).
 struct toml_writer {
   std::ostringstream out;
 
@@ -51,8 +52,8 @@ struct toml_writer {
       if (std::isnan(d)) return "nan";
       if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
       char b[32];
-      std::snprintf(b, sizeof b, "%.17g", d);
-      std::string s = b;
+      const auto end = std::to_chars(b, b + sizeof b, d).ptr;  // shortest round trip, no locale
+      std::string s(b, end);
       return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;
     }
     if (py::isinstance<py::str>(v)) return quoted(v.cast<std::string>());

@@ -16,5 +16,8 @@ printf 'grid = 32\nsteps = 40\n' >"$T/torus.toml"
 "$T/prefix/bin/fiberflow" run "$T/torus.toml" --quiet --out "$T/cli"
 want=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['state_checksum'])" "$T/cli/summary.json")
 grep -q "state checksum $want" "$T/run.log" || { echo "example's checksum is not the CLI's ($want)"; exit 1; }
-PKG_CONFIG_PATH="$T/prefix/lib/pkgconfig" pkg-config --cflags --libs fiberflow | grep -q -- "-lfiberflow"
-echo "installed package: example built and ran, checksum $want as the CLI's; pkg-config fiberflow ok"
+# the same example through pkg-config alone (its prefix is where the .pc file is)
+pc=$(PKG_CONFIG_PATH="$T/prefix/lib/pkgconfig" pkg-config --cflags --libs fiberflow)
+g++ -std=c++17 -O2 "$SRC/examples/cpp/torus_volumes.cpp" -o "$T/pc_example" $pc
+(cd "$T" && "$T/pc_example") | grep -q "state checksum $want" || { echo "pkg-config build differs"; exit 1; }
+echo "installed package: example built (CMake and pkg-config) and ran, checksum $want as the CLI's"

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "solver/commands/run.hpp"
 #include "solver/scene/scene.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
@@ -35,7 +36,7 @@ TEST(FuzzCorpus, TheSceneTargetReadsEveryCorpusFile) {
 TEST(FuzzCorpus, TheCsvTargetReadsEveryCorpusFile) { EXPECT_GE(replay("csv", ff::fuzz_csv), 20); }
 
 TEST(FuzzCorpus, TheCheckpointTargetReadsEveryCorpusFile) {
-  replay("checkpoint", ff::fuzz_checkpoint);
+  EXPECT_GE(replay("checkpoint", ff::fuzz_checkpoint), 10);
   replay("scene", ff::fuzz_checkpoint);  // text is not a checkpoint: refused at the magic
 }
 
@@ -49,8 +50,8 @@ TEST(FuzzCorpus, EveryCorpusSceneIsRefusedByTheReader) {
     EXPECT_THROW(
         {
           const ff::scene sc = ff::scene_from_text(ss.str(), ff::fuzz_dir() + "/scene.toml", {});
-          // what reads is refused later, when its fibers are built or its memory counted
-          if (sc.kind == "fibers") throw ff::input_error("fibers: built by the run");
+          // what reads is refused when its fibers are read or its memory counted, as by run
+          if (sc.kind == "fibers") ff::check_memory(sc, 8, ff::scene_fibers(sc, false));
           if (sc.grid > 512) throw ff::input_error("grid: the memory check");
         },
         ff::input_error)

@@ -106,15 +106,22 @@ TEST(Hardening, SigtermSavesAndTheRestartIsBitwiseTheUninterruptedRun) {
   interrupt_and_restart(SIGTERM, "SIGTERM");
 }
 
+// The second SIGINT lands 3 ms after the first, inside the step under way (a 96^3 step and its
+// checkpoint take far longer): the run ends there, says nothing and writes no summary, and the
+// checkpoints already written restart.
 TEST(Hardening, ASecondSigintEndsAtOnceAndLeavesThePreviousCheckpointValid) {
   const fs::path d = scratch("signal_twice");
-  write(d / "t.toml", torus32);
+  write(d / "t.toml", "grid = 96\nsteps = 200\n");
   const pid_t pid = spawn(
-      "--quiet --checkpoint-every 1 --out " + (d / "run").string() + " " + (d / "t.toml").string(),
+      "--quiet --checkpoint-every 2 --out " + (d / "run").string() + " " + (d / "t.toml").string(),
       d);
-  ASSERT_TRUE(wait_for(d / "run" / "checkpoint_00000005.ck", 120));
-  kill(pid, SIGINT), kill(pid, SIGINT);
+  ASSERT_TRUE(wait_for(d / "run" / "checkpoint_00000002.ck", 300));
+  kill(pid, SIGINT);
+  std::this_thread::sleep_for(std::chrono::milliseconds(3));
+  kill(pid, SIGINT);
   EXPECT_EQ(wait_status(pid), 130);
+  EXPECT_EQ(text_of(d / "stderr"), "");  // not the first signal's line: it ended at once
+  EXPECT_FALSE(fs::exists(d / "run" / "summary.json"));
   const auto ck = checkpoints(d / "run");
   ASSERT_FALSE(ck.empty());
   EXPECT_EQ(

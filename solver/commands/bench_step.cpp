@@ -191,7 +191,7 @@ int bench_step_command(const bench_options& o) {
     if (!o.out.empty()) {
       std::ofstream f(o.out);
       if (!f) throw input_error("cannot write '" + o.out + "'");
-      f << out.dump(2) << "\n";
+      f << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     }
     return int(exit_ok);
   });

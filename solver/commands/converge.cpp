@@ -167,7 +167,8 @@ int converge_command(const converge_options& o) {
       j["steps"][std::to_string(x.n)] = x.steps, j["dt"][std::to_string(x.n)] = x.dt;
       j["seconds"][std::to_string(x.n)] = x.seconds;
     }
-    std::ofstream(out / "convergence.json") << j.dump(2) << "\n";
+    std::ofstream(out / "convergence.json")
+        << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     write_md(j, out / "convergence.md");
     return int(exit_ok);
   });

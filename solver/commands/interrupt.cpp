@@ -3,16 +3,17 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <csignal>
 
 namespace ff {
 namespace {
 
-volatile std::sig_atomic_t caught = 0;
+std::atomic<int> caught{0};  // lock-free: the signal may land on any thread
+static_assert(std::atomic<int>::is_always_lock_free);
 
 extern "C" void on_interrupt(int sig) {
-  if (caught) _exit(128 + sig);  // the second: at once (async-signal-safe)
-  caught = sig;
+  if (caught.exchange(sig)) _exit(128 + sig);  // the second: at once (async-signal-safe)
 }
 
 }  // namespace
@@ -26,7 +27,7 @@ void catch_interrupts() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-int interrupt_signal() { return caught; }
+int interrupt_signal() { return caught.load(); }
 
 const char* signal_name(int sig) {
   return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";

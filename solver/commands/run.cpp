@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -126,7 +127,9 @@ struct runner {
       if (e->path().extension() == ".ck" &&
           e->path().filename().string().rfind("checkpoint_", 0) == 0)
         all.push_back(e->path());
-    std::sort(all.begin(), all.end());
+    const auto step_of = [](const fs::path& p) { return std::atoll(p.stem().c_str() + 11); };
+    std::sort(all.begin(), all.end(),
+              [&](const fs::path& a, const fs::path& b) { return step_of(a) < step_of(b); });
     for (size_t i = 0; i + 2 < all.size(); ++i) fs::remove(all[i], ec);
     return (out / name).string();
   }
@@ -197,7 +200,9 @@ struct runner {
       bar.finish();
       status = "output failed";
       try {  // what can still be said, if the disk lets it
-        write_atomically(out / "summary.json", summary(rp).dump(2) + "\n");
+        write_atomically(
+            out / "summary.json",
+            summary(rp).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
       } catch (const output_error&) {
       }
       throw;
@@ -205,13 +210,16 @@ struct runner {
     if (status == "ok") return exit_ok;
     if (status == "interrupted") {
       const int sig = interrupt_signal();
-      std::cerr << "fiberflow: interrupted by " << signal_name(sig) << " after step " << done
-                << "; checkpoint " << checkpoints.back() << " (go on: fiberflow run --restart "
-                << checkpoints.back() << ")\n";
+      std::cerr << one_line("fiberflow: interrupted by " + std::string(signal_name(sig)) +
+                            " after step " + std::to_string(done) + "; checkpoint " +
+                            checkpoints.back() + " (go on: fiberflow run --restart " +
+                            checkpoints.back() + ")")
+                << "\n";
       return 128 + sig;
     }
-    std::cerr << "fiberflow: unstable: " << message << " (diagnostics so far in " << out.string()
-              << ")\n";
+    std::cerr << one_line("fiberflow: unstable: " + message + " (diagnostics so far in " +
+                          out.string() + ")")
+              << "\n";
     return exit_unstable;
   }
 
@@ -244,10 +252,14 @@ struct runner {
   void finish(const resume_point* rp) {
     csv.flush();
     if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
-    if (o.planes_every > 0) write_atomically(out / "frames" / "index.json", frames.dump(1) + "\n");
+    if (o.planes_every > 0)
+      write_atomically(out / "frames" / "index.json",
+                       frames.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
     if (o.frames_every > 0) finish_pvd(out / "frames", vtk);
     if (o.save_velocity) write_velocity(out / "velocity.npy", s);
-    write_atomically(out / "summary.json", summary(rp).dump(2) + "\n");
+    write_atomically(
+        out / "summary.json",
+        summary(rp).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   }
 
   nlohmann::json summary(const resume_point* rp) {
@@ -326,6 +338,7 @@ int run_command(const run_options& given) {
     if (o.planes_every < 0 || o.planes_start < 0 || o.frames_every < 0 || o.checkpoint_every < 0)
       throw input_error("--planes, --planes-start, --frames and --checkpoint-every must be >= 0");
     if (o.steps == 0 || o.steps < -1) throw input_error("--steps must be >= 1");
+    if (o.steps > 1000000000) throw input_error("--steps must be <= 1000000000");
     if (o.threads < 0) throw input_error("--threads must be >= 1");
     scene sc = load_scene(o.scene, o.sets);
     if (out.empty()) out = fs::path("out") / sc.name;
@@ -355,6 +368,9 @@ int run_command(const run_options& given) {
     return exit_output;
   } catch (const std::runtime_error& e) {  // a blow-up before the first step (the relaxation)
     std::cerr << "fiberflow: unstable: " << one_line(e.what()) << "\n";
+    return exit_unstable;
+  } catch (const std::exception& e) {  // not expected (out of memory...): still one line
+    std::cerr << "fiberflow: error: internal error: " << one_line(e.what()) << "\n";
     return exit_unstable;
   }
 }

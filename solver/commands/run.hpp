@@ -63,6 +63,9 @@ int exit_status_of(F&& body) {
   } catch (const std::runtime_error& e) {
     std::cerr << "fiberflow: unstable: " << one_line(e.what()) << "\n";
     return exit_unstable;
+  } catch (const std::exception& e) {  // not expected (out of memory...): still one line
+    std::cerr << "fiberflow: error: internal error: " << one_line(e.what()) << "\n";
+    return exit_unstable;
   }
 }
 

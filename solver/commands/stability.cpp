@@ -114,13 +114,14 @@ int stability_command(const study_options& o) {
           runs.push_back(r);
         }
     const nlohmann::json fit = fit_boundary(runs, 1.0 / g.grid);
-    std::ofstream(out / "stability.json") << runs.dump(1) << "\n";
+    std::ofstream(out / "stability.json")
+        << runs.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     std::ofstream(out / "stability_fit.json")
         << nlohmann::json({{"grid", g.grid},
                            {"paper_dt", dt0},
                            {"calibrated_stiffness", sc.torus.stiffness},
                            {"explicit_boundary", fit}})
-               .dump(1)
+               .dump(1, ' ', false, nlohmann::json::error_handler_t::replace)
         << "\n";
     draw_with("plot_stability.py", out);
     std::cout << "stability: " << runs.size() << " runs in " << (out / "stability.json");

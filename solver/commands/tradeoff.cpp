@@ -161,8 +161,10 @@ int tradeoff_command(const study_options& o) {
                 << ", " << runs.back()["seconds"].get<double>() << " s\n";
     }
     mark_pareto(runs);
-    std::ofstream(out / "tradeoff.json") << runs.dump(1) << "\n";
-    std::ofstream(out / "reference.json") << rj.dump(1) << "\n";
+    std::ofstream(out / "tradeoff.json")
+        << runs.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    std::ofstream(out / "reference.json")
+        << rj.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     write_md(runs, rj, out / "tradeoff.md");
     draw_with("plot_tradeoff.py", out);
     std::cout << "tradeoff: " << runs.size() << " configurations in " << (out / "tradeoff.json")

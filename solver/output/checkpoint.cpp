@@ -68,7 +68,7 @@ void check_header(const nlohmann::json& h, const std::string& name) {
 
 checkpoint_writer::checkpoint_writer(const fs::path& file, const nlohmann::json& header)
     : f_(file, true), sum_(14695981039346656037ull) {
-  const std::string h = header.dump();
+  const std::string h = header.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   const std::uint32_t v = checkpoint_version;
   const std::uint64_t len = h.size();
   put(magic, 8), put(&v, 4), put(&len, 8), put(h.data(), h.size());
@@ -88,7 +88,7 @@ void checkpoint_writer::close() {
 }
 
 std::string checkpoint_bytes(const nlohmann::json& header, const std::string& payload) {
-  const std::string h = header.dump();
+  const std::string h = header.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   std::string out(magic, 8);
   const std::uint32_t v = checkpoint_version;
   const std::uint64_t len = h.size();
@@ -153,7 +153,8 @@ std::string file_fingerprint(const fs::path& file) {
 
 nlohmann::json checkpoint_header(const scene& sc, const step_config& cfg,
                                  const checkpoint_origin& from, int step, double vout, double vin) {
-  nlohmann::json h = {{"scene_path", fs::weakly_canonical(from.scene_path).string()},
+  std::error_code ec;
+  nlohmann::json h = {{"scene_path", fs::weakly_canonical(from.scene_path, ec).string()},
                       {"scene_fingerprint", from.fingerprint},
                       {"scene_name", sc.name},
                       {"sets", from.sets},
@@ -182,9 +183,10 @@ resume_point open_restart(run_options& o) {
   if (!o.sets.empty())
     throw input_error("--restart takes the scene and its parameters from the checkpoint: no --set");
   const std::string path = h.value("scene_path", "");
-  if (!o.scene.empty() && fs::weakly_canonical(o.scene).string() != path)
+  std::error_code ec;  // a path a header makes up (too long, ...) is bad input, not an I/O error
+  if (!o.scene.empty() && fs::weakly_canonical(o.scene, ec).string() != path)
     throw input_error("the checkpoint is of scene '" + path + "', not '" + o.scene + "'");
-  if (!fs::is_regular_file(path))
+  if (!fs::is_regular_file(path, ec))
     throw input_error("the checkpoint's scene file '" + path + "' is gone");
   if (file_fingerprint(path) != h.value("scene_fingerprint", ""))
     throw input_error("the scene file '" + path + "' changed since the checkpoint was written");

@@ -3,10 +3,12 @@
 // "FFCKPT\0\0", u32 format version, u64 header length, the header (JSON), the arrays (u, the
 // markers' x y z, their order, f*) in the run's precision, u64 FNV-1a of all before it.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -121,13 +123,29 @@ void read_state(const nlohmann::json& header, const std::string& payload, ib_sol
   size_t at = 0;
   const grid_shape& g = s.shape();
   std::vector<T> plane;
+  const auto finite = [](const std::vector<T>& v, std::size_t from, std::size_t to, T bound) {
+    for (std::size_t q = from; q < to; ++q)
+      if (!(std::abs(v[q]) <= bound)) return false;  // NaN fails too
+    return true;
+  };
+  const T huge = std::numeric_limits<T>::max();
   for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < g.n; ++k)
-      take_array(payload, at, plane, size_t(g.sz)), s.set_plane(c, k, plane.data());
-  for (auto* a : {&st.markers.x, &st.markers.y, &st.markers.z})
+    for (int k = 0; k < g.n; ++k) {
+      take_array(payload, at, plane, size_t(g.sz));
+      for (int j = 0; j < g.n; ++j)
+        if (!finite(plane, size_t(g.sy) * j, size_t(g.sy) * j + g.n, huge))
+          throw input_error("checkpoint velocity is not finite (plane " + std::to_string(k) + ")");
+      s.set_plane(c, k, plane.data());
+    }
+  for (auto* a : {&st.markers.x, &st.markers.y, &st.markers.z}) {
     take_array(payload, at, *a, size_t(s.points()));
+    if (!finite(*a, 0, a->size(), T(1000)))  // markers wander periodically, never this far
+      throw input_error("checkpoint marker positions are not finite or beyond |x| <= 1000");
+  }
   take_array(payload, at, st.markers.point, size_t(s.points()));
   take_array(payload, at, st.markers.f, s.marker_f_size());
+  if (!finite(st.markers.f, 0, st.markers.f.size(), huge))
+    throw input_error("checkpoint fiber forces are not finite");
   if (at != payload.size()) throw input_error("checkpoint payload has trailing bytes");
   std::vector<char> seen(st.markers.point.size(), 0);
   for (int p : st.markers.point)

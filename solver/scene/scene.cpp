@@ -155,6 +155,9 @@ void check_node(const std::string& path, const toml::node& v) {
 
 void check_table(const toml::table& t, const std::string& prefix) {
   for (const auto& [key, v] : t) {
+    if (key.str().find('.') != std::string_view::npos)  // "fluid.mu" = 1 is one key, not fluid.mu
+      throw input_error("key \"" + std::string(key.str()) +
+                        "\" is quoted with a '.' inside: write it unquoted, or as a table");
     const std::string path = prefix + std::string(key.str());
     if (v.is_table() && !find_key(path)) {
       bool known_prefix = false;

@@ -1,6 +1,6 @@
 // The scene reader with --set overrides. Input: a scene's text, then (optional) a line "%%" and
-// one override key=value per line. A scene that reads is taken on as a run would: its torus
-// built (lattices up to 32^3) and the memory check.
+// one override key=value per line. A scene that reads is taken on as a run would: its fibers
+// read (files, inline points) or its torus built (lattices up to 32^3), and the memory check.
 #include <filesystem>
 #include <fstream>
 #include <vector>
@@ -22,7 +22,10 @@ int fuzz_scene(const std::uint8_t* data, std::size_t size) {
     }
   try {
     const scene sc = scene_from_text(in.substr(0, cut), fuzz_dir() + "/scene.toml", sets);
-    if (sc.kind == "torus" && sc.grid <= 32) check_memory(sc, 8, build_torus(sc.torus, sc.grid));
+    if (sc.kind == "fibers")  // its fiber files or inline points, read and checked
+      check_memory(sc, 8, scene_fibers(sc, false));
+    else if (sc.grid <= 32)
+      check_memory(sc, 8, build_torus(sc.torus, sc.grid));
   } catch (const input_error&) {
   }
   return 0;

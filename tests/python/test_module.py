@@ -91,6 +91,7 @@ class Module(unittest.TestCase):
             ({"gird": 32}, "gird = 32\n"),
             ({"grid": 31}, "grid = 31\n"),
             ({"torus": {"stiffness": -1.0}}, "[torus]\nstiffness = -1.0\n"),
+            ({"fluid.mu": 0.5}, '"fluid.mu" = 0.5\n'),  # a dotted name is not a table
         ]
         fib = '[[fibers]]\nlaw = "linear"\nstiffness = 1.0\nspacing = 0.03\npoints = '
         pts = ring()
@@ -156,14 +157,21 @@ class Module(unittest.TestCase):
         t0 = last = time.perf_counter()
         gap = 0.0
         worker.start()
+        refused = 0
         while worker.is_alive():
             now = time.perf_counter()
             gap, last = max(gap, now - last), now
+            try:
+                sim.points()  # while it steps: refused, not raced
+            except fiberflow.InputError as e:
+                refused += "busy in another thread" in str(e)
         duration = time.perf_counter() - t0
         worker.join()
         self.assertEqual(sim.steps_done, 150)
         self.assertGreater(duration, 0.2)
         self.assertLess(gap, 0.5 * duration)
+        self.assertGreater(refused, 0)
+        self.assertEqual(sim.points().shape[1], 3)  # free again
 
     def test_checkpoint_and_restart_continue_bit_for_bit_in_python_and_the_cli(self):
         for scene in (TORUS, {"grid": 32, "steps": 10}):
