@@ -58,6 +58,7 @@ add_library(ffcore STATIC
   solver/store/plane_store.cpp
   solver/scene/fiber_file.cpp
   solver/scene/scene.cpp
+  solver/scene/scene_keys.cpp
   solver/scene/scene_setup.cpp
   solver/scene/torus.cpp
   solver/scene/volume.cpp

@@ -1,4 +1,5 @@
-// Scene parsing and validation: unknown keys, wrong types and out-of-range values are refused.
+// Scene parsing and validation: out-of-range values are refused (the keys and their types:
+// scene_keys.cpp).
 #include "solver/scene/scene.hpp"
 
 #include <toml++/toml.h>
@@ -10,203 +11,10 @@
 #include <iterator>
 #include <sstream>
 
+#include "solver/scene/scene_keys.hpp"
+
 namespace ff {
 namespace {
-
-enum class ktype { integer, real, string, points, ids };
-
-struct key_info {
-  const char* path;  // "fibers[].file" for keys inside [[fibers]] tables
-  ktype type;
-  const char* help;
-};
-
-const key_info schema[] = {
-    {"name", ktype::string, "scene name (default: the file's stem); output goes to out/<name>"},
-    {"scene", ktype::string,
-     "\"torus\" (the paper's test problem) or \"fibers\" (CSV files); default fibers when "
-     "there are [[fibers]] tables, else torus"},
-    {"grid", ktype::integer, "lattice points per axis N (even, >= 8); h = 1/N"},
-    {"steps", ktype::integer, "time steps to run (>= 1)"},
-    {"dt", ktype::real, "time step (> 0); default the paper's 2^-12 (64/N)^2"},
-    {"beta", ktype::real, "implicit-force parameter of (46) (>= 0; 0 = explicit); default dt"},
-    {"kernel", ktype::string, "delta function: \"cosine\" (40) or \"peskin4\""},
-    {"fluid.rho", ktype::real, "density (> 0), default 1"},
-    {"fluid.mu", ktype::real, "viscosity (> 0), default 0.125"},
-    {"newton.tol", ktype::real,
-     "Newton stop: max residual / h (> 0); default 1e-10 double, 1e-4 float"},
-    {"newton.max_iter", ktype::integer,
-     "Newton iterations before the step fails (>= 1), default 30"},
-    {"newton.fixed_point", ktype::integer,
-     "first iterations that may be fixed-point steps X <- X0 + lam f(X), kept while each cuts "
-     "the residual 10x (default 3; 0: Newton only)"},
-    {"torus.major_radius", ktype::real, "R, default 0.25"},
-    {"torus.minor_radius", ktype::real,
-     "r of the outer layer; default sqrt(2) n R / m (equilibrium pitch)"},
-    {"torus.m", ktype::integer, "short (poloidal) turns per fiber, default 3"},
-    {"torus.n", ktype::integer, "long (toroidal) turns per fiber, default 1"},
-    {"torus.wavenumber", ktype::integer, "bumps of the radius perturbation, default 3"},
-    {"torus.amplitude", ktype::real, "relative perturbation eps of the tube radius, default 0.05"},
-    {"torus.law", ktype::string, "tension law: \"linear\", \"quadratic\" or \"slack\" (default)"},
-    {"torus.stiffness", ktype::real,
-     "k of the law (> 0), tension per unit transverse length; default 3400"},
-    {"torus.rest_length", ktype::real, "slack law: rest stretch t0 (0 <= t0 < 2), default 0.93"},
-    {"torus.layer_gap", ktype::real, "distance between the layers in h, default 0.5"},
-    {"torus.spacing", ktype::real, "fiber and point spacing in h, default 0.5"},
-    {"torus.relax_time", ktype::real,
-     "> 0: first relax the unperturbed torus this long (fluid then set to rest), then add the "
-     "bump to the relaxed shape; default 0 (the bump on the approximate equilibrium)"},
-    {"fibers[].file", ktype::string, "CSV with header fiber,x,y,z (path relative to the scene)"},
-    {"fibers[].points", ktype::points,
-     "instead of file: the points inline, [[x, y, z], ...] (rows of a fiber consecutive)"},
-    {"fibers[].fiber", ktype::ids, "with points: each point's fiber id (default: all 0)"},
-    {"fibers[].law", ktype::string, "\"linear\", \"quadratic\" or \"slack\""},
-    {"fibers[].stiffness", ktype::real, "k of the law (> 0)"},
-    {"fibers[].spacing", ktype::real, "transverse spacing dq of neighbouring fibers (> 0)"},
-    {"fibers[].rest_length", ktype::real, "slack law: rest stretch t0 (0 <= t0 < 2)"},
-};
-
-const key_info* find_key(const std::string& p) {
-  for (const auto& k : schema)
-    if (p == k.path) return &k;
-  return nullptr;
-}
-
-// Edits (insert, delete, substitute, swap two neighbours) from a to b: "gird" is 1 from "grid".
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  const std::size_t m = b.size() + 1;
-  std::vector<std::size_t> d((a.size() + 1) * m);
-  for (std::size_t i = 0; i <= a.size(); ++i)
-    for (std::size_t j = 0; j <= b.size(); ++j) {
-      std::size_t& v = d[i * m + j];
-      if (i == 0 || j == 0) {
-        v = i + j;
-        continue;
-      }
-      v = std::min({d[(i - 1) * m + j] + 1, d[i * m + j - 1] + 1,
-                    d[(i - 1) * m + j - 1] + (a[i - 1] != b[j - 1])});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
-        v = std::min(v, d[(i - 2) * m + j - 2] + 1);
-    }
-  return d.back();
-}
-
-std::string display(std::string p) {  // fibers[].file -> fibers.file for messages
-  auto at = p.find("[]");
-  if (at != std::string::npos) p.erase(at, 2);
-  return p;
-}
-
-[[noreturn]] void unknown_key(const std::string& path) {
-  std::string best;
-  std::size_t bd = 1000;
-  for (const auto& k : schema) {
-    const std::size_t d = edit_distance(display(path), display(k.path));
-    if (d < bd) bd = d, best = display(k.path);
-  }
-  std::string msg = "unknown key '" + display(path) + "'";
-  const std::size_t len = display(path).size();
-  if (bd <= 2 && 2 * bd < len) msg += " (did you mean '" + best + "'?)";
-  throw input_error(msg);
-}
-
-void check_type(const std::string& path, const toml::node& v, ktype t) {
-  const bool ok = (t == ktype::integer && v.is_integer()) ||
-                  (t == ktype::real && (v.is_floating_point() || v.is_integer())) ||
-                  (t == ktype::string && v.is_string());
-  if (!ok) {
-    const char* want = t == ktype::integer ? "an integer"
-                       : t == ktype::real  ? "a number"
-                                           : "a string";
-    throw input_error("key '" + display(path) + "' must be " + want);
-  }
-}
-
-void check_table(const toml::table& t, const std::string& prefix);
-
-void check_node(const std::string& path, const toml::node& v) {
-  if (const auto* sub = v.as_table()) return check_table(*sub, path + ".");
-  if (const auto* arr = v.as_array(); arr && path != "fibers") {
-    const key_info* k = find_key(path);
-    if (!k || (k->type != ktype::points && k->type != ktype::ids)) unknown_key(path);
-    const auto number3 = [](const toml::node& e) {
-      const auto* r = e.as_array();
-      return r && r->size() == 3 &&
-             std::all_of(r->begin(), r->end(), [](const toml::node& x) { return x.is_number(); });
-    };
-    for (const auto& e : *arr)
-      if (k->type == ktype::points ? !number3(e) : !e.is_integer())
-        throw input_error(
-            "key '" + display(path) + "' must be " +
-            (k->type == ktype::points ? "a list of [x, y, z] numbers" : "a list of integers"));
-    return;
-  }
-  if (const auto* arr = v.as_array()) {
-    for (const auto& el : *arr) {
-      if (!el.is_table()) throw input_error("'fibers' must be an array of tables ([[fibers]])");
-      check_table(*el.as_table(), "fibers[].");
-    }
-    return;
-  }
-  const key_info* k = find_key(path);
-  if (!k) unknown_key(path);
-  check_type(path, v, k->type);
-}
-
-void check_table(const toml::table& t, const std::string& prefix) {
-  for (const auto& [key, v] : t) {
-    if (key.str().find('.') != std::string_view::npos)  // "fluid.mu" = 1 is one key, not fluid.mu
-      throw input_error("key \"" + std::string(key.str()) +
-                        "\" is quoted with a '.' inside: write it unquoted, or as a table");
-    const std::string path = prefix + std::string(key.str());
-    if (v.is_table() && !find_key(path)) {
-      bool known_prefix = false;
-      for (const auto& k : schema) known_prefix |= std::string(k.path).rfind(path + ".", 0) == 0;
-      if (!known_prefix) unknown_key(path);
-    }
-    check_node(path, v);
-  }
-}
-
-// --set a.b=value: the value is parsed as TOML (numbers, strings, booleans), else a string.
-void apply_override(toml::table& root, const std::string& kv) {
-  const auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw input_error("--set expects key=value, got '" + kv + "'");
-  const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
-  toml::table parsed;
-  try {
-    parsed = toml::parse("v = " + value);
-  } catch (const toml::parse_error&) {
-    parsed = toml::table{{"v", value}};
-  }
-  toml::table* t = &root;
-  std::string rest = key;
-  for (auto dot = rest.find('.'); dot != std::string::npos; dot = rest.find('.')) {
-    const std::string part = rest.substr(0, dot);
-    rest = rest.substr(dot + 1);
-    if (part == "fibers") {  // fibers.<i>.key
-      auto* arr = t->get_as<toml::array>("fibers");
-      const auto dot2 = rest.find('.');
-      std::size_t idx = 0;
-      try {
-        idx = std::stoul(rest.substr(0, dot2));
-      } catch (...) {
-        throw input_error("--set " + key + ": expected fibers.<index>.<key>");
-      }
-      if (!arr || idx >= arr->size() || dot2 == std::string::npos)
-        throw input_error("--set " + key + ": no such [[fibers]] entry");
-      t = arr->get(idx)->as_table();
-      rest = rest.substr(dot2 + 1);
-      continue;
-    }
-    if (!t->contains(part)) t->insert(part, toml::table{});
-    t = t->get_as<toml::table>(part);
-    if (!t) throw input_error("--set " + key + ": '" + part + "' is not a table");
-  }
-  t->insert_or_assign(rest, *parsed.get("v"));
-}
-
 law_kind parse_law(const std::string& s, const std::string& where) {
   if (s == "linear") return law_kind::linear;
   if (s == "quadratic") return law_kind::quadratic;
@@ -416,12 +224,6 @@ scene scene_from_text(const std::string& text, const std::string& path,
 scene builtin_torus(int grid) {
   toml::table t{{"scene", "torus"}, {"grid", grid}};
   return scene_from_table(t, "torus", ".");
-}
-
-std::string scene_keys_help() {
-  std::ostringstream os;
-  for (const auto& k : schema) os << "  " << display(k.path) << ": " << k.help << "\n";
-  return os.str();
 }
 
 const char* law_name(law_kind k) {

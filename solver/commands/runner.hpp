@@ -1,0 +1,318 @@
+// The run command's loop (private to solver/commands/run.cpp): one run, its steps, blow-up
+// detection, interrupts, and everything it writes, in pieces.
+#pragma once
+#include <omp.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numeric>
+
+#include "solver/commands/interrupt.hpp"
+#include "solver/commands/progress.hpp"
+#include "solver/commands/run.hpp"
+#include "solver/output/checkpoint.hpp"
+#include "solver/output/diagnostics.hpp"
+#include "solver/output/frames.hpp"
+#include "solver/output/summary.hpp"
+#include "solver/output/vtk.hpp"
+#include "solver/step/ib.hpp"
+
+namespace ff {
+namespace run_detail {
+namespace fs = std::filesystem;
+
+inline void make_directory(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw output_error("cannot create the output directory '" + dir.string() +
+                       "': " + (ec ? ec.message() : std::string("not a directory")));
+}
+
+// One run: the loop of steps and everything it writes, in pieces.
+template <class T>
+struct runner {
+  using state = typename ib_solver<T>::state;
+  const scene& sc;
+  const run_options& o;
+  const fs::path out;
+  const std::vector<group_init>& init;
+  const step_config cfg;
+  ib_solver<T> s;
+  std::ofstream csv;
+  torus_probe<T> probe;
+  std::vector<double> ts, bumps, times;
+  diag_row first{}, last{};
+  nlohmann::json frames, vtk;  // the frames' indexes
+  state good;                  // the state before the step under way: the last good state
+  int n0 = 0, steps = 0, done = 0, its_max = 0, failed = 0;
+  std::string status = "ok", message;
+  std::vector<std::string> checkpoints;
+  std::string fingerprint;        // of the scene file, for the checkpoints (read once)
+  std::uint64_t io0[2] = {0, 0};  // the store's bytes read and written before the first step
+  double wait0 = 0;               // and its waits
+
+  runner(const scene& sc_, const run_options& o_, const fs::path& out_,
+         const std::vector<group_init>& init_, const store_options& so)
+      : sc(sc_),
+        o(o_),
+        out(out_),
+        init(init_),
+        cfg(scene_config(sc_, o_.kernels == "simd", streamed_schedule(o_.schedule) || so.files)),
+        s(cfg, init_, so),
+        probe{sc_, init_, {}, {}, {}} {
+    fingerprint = file_fingerprint(o.scene);
+    frames = {{"grid", sc.grid},
+              {"dt", cfg.dt},
+              {"centre_index", sc.grid / 2},
+              {"frames", nlohmann::json::array()}};
+  }
+
+  // Opened once the input is known good: a refused restart leaves only error.txt.
+  void open_csv() {
+    csv.open(out / "diagnostics.csv");
+    if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
+    csv.precision(10);
+    csv << "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump\n";
+  }
+
+  void row_out(const diag_row& r) {
+    write_row(csv, r);
+    if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
+  }
+
+  diag_row record(int step, int its, bool full) {
+    diag_row r{};
+    r.step = step, r.t = step * cfg.dt, r.its = its;
+    double umax;
+    s.energy(r.ke, umax);
+    r.cfl = umax * cfg.dt * sc.grid;
+    r.div = full ? s.max_divergence() : NAN;
+    probe.measure(s, r, full);
+    if (full) row_out(r);
+    ts.push_back(r.t), bumps.push_back(r.bump);
+    return r;
+  }
+
+  // The state and step of a checkpoint; volume changes stay relative to the first run's start.
+  void resume(const resume_point& rp) {
+    read_state<T>(rp.header, rp.payload, s);
+    n0 = done = checkpoint_step(rp.header);
+  }
+
+  nlohmann::json header(int step) const {
+    return checkpoint_header(sc, cfg, {o.scene, fingerprint, o.sets, o.kernels}, step, first.vout,
+                             first.vin);
+  }
+  // DIR/checkpoint_<step>.ck, atomically; the last two are kept.
+  std::string checkpoint(int step) {
+    char name[40];
+    std::snprintf(name, sizeof name, "checkpoint_%08d.ck", step);
+    write_checkpoint<T>(out / name, header(step), s);
+    checkpoints.push_back((out / name).string());
+    std::vector<fs::path> all;
+    std::error_code ec;
+    for (fs::directory_iterator e(out, ec), end; !ec && e != end; e.increment(ec))
+      if (e->path().extension() == ".ck" &&
+          e->path().filename().string().rfind("checkpoint_", 0) == 0)
+        all.push_back(e->path());
+    const auto step_of = [](const fs::path& p) { return std::atoll(p.stem().c_str() + 11); };
+    std::sort(all.begin(), all.end(),
+              [&](const fs::path& a, const fs::path& b) { return step_of(a) < step_of(b); });
+    for (size_t i = 0; i + 2 < all.size(); ++i) fs::remove(all[i], ec);
+    return (out / name).string();
+  }
+
+  bool planes_due(int n) const {
+    return o.planes_every > 0 &&
+           (n == 0 || (n >= o.planes_start && (n - o.planes_start) % o.planes_every == 0));
+  }
+  bool vtk_due(int n) const { return o.frames_every > 0 && n % o.frames_every == 0; }
+  bool frame_due(int n) const { return planes_due(n) || vtk_due(n); }
+  void frame(int n) {
+    const fs::path fdir = out / "frames";
+    const bool planes = planes_due(n), vtk_due = this->vtk_due(n);
+    if (planes || vtk_due) make_directory(fdir);
+    if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);
+    if (vtk_due) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
+  }
+
+  // Step n; false (status, message, failed set) when it blew up.
+  bool advance(int n, int last_step) {
+    s.save_state(good, false);  // the streamed step keeps u^n itself until the next step
+    const bool full = n % o.diag_every == 0 || n == last_step;
+    s.want(true, full, frame_due(n));
+    const auto t0 = std::chrono::steady_clock::now();
+    const int its = s.step();
+    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (its < 0) {
+      message = "Newton did not converge for the fiber forces at step " + std::to_string(n);
+      return false;
+    }
+    const diag_row row = record(n, its, full);
+    if (!std::isfinite(row.ke) || !std::isfinite(row.cfl) || row.cfl > 1) {
+      message = (std::isfinite(row.ke) ? "CFL number " + std::to_string(row.cfl) + " > 1"
+                                       : std::string("non-finite velocity")) +
+                " at step " + std::to_string(n);
+      if (n % o.diag_every != 0 && n != last_step) row_out(row);  // the failed step's row
+      return false;
+    }
+    its_max = std::max(its_max, its), done = n;
+    if (!std::isnan(row.div)) last = row;  // the last full row: volume changes are taken to it
+    return true;
+  }
+
+  int run(const resume_point* rp) {
+    if (rp) resume(*rp);
+    const int end = o.steps >= 0 ? n0 + o.steps : sc.steps;
+    if (end <= n0)
+      throw input_error("the checkpoint is at step " + std::to_string(n0) +
+                        ", the scene stops at " + std::to_string(sc.steps) +
+                        ": give --steps N to run N more");
+    open_csv();
+    first = last = record(n0, 0, true);
+    if (rp)
+      first.vout = initial_volume(rp->header, "outer"),
+      first.vin = initial_volume(rp->header, "inner");
+    else
+      frame(0);
+    steps = end;
+    if (s.store())
+      io0[0] = s.store()->bytes_read(), io0[1] = s.store()->bytes_written(),
+      wait0 = s.store()->wait_seconds();
+    progress bar(end - n0, cfg.dt, o.quiet, n0);
+    try {
+      loop(end, bar);
+      bar.finish();
+      finish(rp);
+    } catch (const output_error&) {
+      bar.finish();
+      status = "output failed";
+      try {  // what can still be said, if the disk lets it
+        write_atomically(
+            out / "summary.json",
+            summary(rp).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+      } catch (const output_error&) {
+      }
+      throw;
+    }
+    if (status == "ok") return exit_ok;
+    if (status == "interrupted") {
+      const int sig = interrupt_signal();
+      std::cerr << one_line("fiberflow: interrupted by " + std::string(signal_name(sig)) +
+                            " after step " + std::to_string(done) + "; checkpoint " +
+                            checkpoints.back() + " (go on: fiberflow run --restart " +
+                            checkpoints.back() + ")")
+                << "\n";
+      return 128 + sig;
+    }
+    std::cerr << one_line("fiberflow: unstable: " + message + " (diagnostics so far in " +
+                          out.string() + ")")
+              << "\n";
+    return exit_unstable;
+  }
+
+  // Steps n0+1..end, each with its frames and checkpoint; stops at a blow-up (the last good
+  // state checkpointed) or an interrupt (the step finished, then checkpointed).
+  void loop(int end, progress& bar) {
+    for (int n = n0 + 1; n <= end; ++n) {
+      if (!advance(n, end)) {
+        status = "unstable", failed = n;
+        s.restore_state(good);
+        message +=
+            "; the last good state (step " + std::to_string(n - 1) + ") is in " + checkpoint(n - 1);
+        return;
+      }
+      frame(n);
+      const bool due = o.checkpoint_every > 0 && n % o.checkpoint_every == 0;
+      if (due) checkpoint(n);
+      bar.update(n - n0);
+      if (interrupt_signal() && n < end) {
+        status = "interrupted";
+        message = std::string("interrupted by ") + signal_name(interrupt_signal()) +
+                  " after step " + std::to_string(n);
+        if (!due) checkpoint(n);
+        return;
+      }
+    }
+  }
+
+  // The files written once at the end: diagnostics, frame indexes, velocity, summary.
+  void finish(const resume_point* rp) {
+    csv.flush();
+    if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
+    if (o.planes_every > 0)
+      write_atomically(out / "frames" / "index.json",
+                       frames.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+    if (o.frames_every > 0) finish_pvd(out / "frames", vtk);
+    if (o.save_velocity) write_velocity(out / "velocity.npy", s);
+    write_atomically(
+        out / "summary.json",
+        summary(rp).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  }
+
+  nlohmann::json summary(const resume_point* rp) {
+    nlohmann::json j;
+    j["scene"] = sc.name, j["kind"] = sc.kind, j["grid"] = sc.grid, j["steps"] = steps;
+    j["steps_completed"] = done, j["dt"] = cfg.dt, j["beta"] = cfg.beta, j["t_end"] = done * cfg.dt;
+    j["rho"] = sc.rho, j["mu"] = sc.mu, j["kernel"] = kernel_name(sc.kernel);
+    j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
+    j["schedule"] = s.streamed() ? "streamed" : "phases";
+    const int ran_steps = std::max(1, done - n0);
+    j["central_memory_bytes"] = s.central_bytes();
+    j["store_bytes_read"] = s.store() ? double(s.store()->bytes_read() - io0[0]) / ran_steps : 0.0;
+    j["store_bytes_written"] =
+        s.store() ? double(s.store()->bytes_written() - io0[1]) / ran_steps : 0.0;
+    if (s.store() && s.store()->files())
+      j["store_ring_planes"] = s.store()->ring(),
+      j["store_wait_seconds_per_step"] = (s.store()->wait_seconds() - wait0) / ran_steps;
+    j["precision"] = sizeof(T) == 8 ? "double" : "float";
+    int fibers = 0, points = 0;
+    for (const auto& gi : init) fibers += gi.nf, points += gi.nf * gi.np;
+    j["fibers"] = fibers, j["fiber_points"] = points;
+    j["status"] = status;
+    if (!message.empty()) j["message"] = message;
+    if (failed) j["failed_step"] = failed;
+    if (rp) j["restarted_from"] = o.restart, j["first_step"] = n0;
+    if (!checkpoints.empty()) j["checkpoints"] = checkpoints;
+    j["volume_change"] = nlohmann::json::object();
+    if (sc.kind == "torus") {
+      j["volume_change"] = {{"outer", rel_change(first.vout, last.vout)},
+                            {"inner", rel_change(first.vin, last.vin)},
+                            {"between", rel_change(first.vout - first.vin, last.vout - last.vin)}};
+      j["volumes_initial"] = {
+          {"outer", first.vout}, {"inner", first.vin}, {"between", first.vout - first.vin}};
+      j["stiffness"] = sc.torus.stiffness, j["rest_length"] = sc.torus.rest_length;
+    }
+    double ke, umax;
+    s.energy(ke, umax);
+    j["max_divergence"] = umax > 0 ? s.max_divergence() * s.h() / umax : 0.0;
+    j["kinetic_energy"] = ke;
+    j["newton_iterations_max"] = its_max;
+    const auto period = sc.kind == "torus" ? estimate_period(ts, bumps) : std::nullopt;
+    j["period"] = period ? nlohmann::json(*period) : nlohmann::json(nullptr);
+    j["state_checksum"] = state_checksum(s);
+    j["seconds_per_step"] = {
+        {"median", median(times)},
+        {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};
+    if (!o.chosen.empty()) j["tolerance_choice"] = o.chosen;
+    j["wall_seconds"] = std::accumulate(times.begin(), times.end(), 0.0);
+    j["peak_rss_mb"] = peak_rss_mb();
+    nlohmann::json phases;
+    const int ran = done - n0;
+    for (int p = 0; p < ph_count; ++p) phases[phase_name(p)] = ran ? s.phase_seconds[p] / ran : 0.0;
+    j["phase_seconds_per_step"] = phases;
+    return j;
+  }
+};
+
+}  // namespace run_detail
+}  // namespace ff
