@@ -104,14 +104,15 @@ nlohmann::json open_checkpoint(const fs::path& file, std::string& payload) {
   const std::string name = "checkpoint '" + file.string() + "'";
   const std::string bad = unreadable_file(file.string(), "checkpoint");
   if (!bad.empty()) throw input_error("checkpoint " + bad);
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw input_error(name + " not found");
-  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return parse_checkpoint(b, name, payload);
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  if (!in) throw input_error(name + " cannot be read");
+  std::string b(std::size_t(in.tellg()), '\0');  // read once, at its size: no regrowth
+  in.seekg(0).read(b.data(), std::streamsize(b.size()));
+  if (!in) throw input_error(name + " cannot be read");
+  return parse_checkpoint(std::move(b), name, payload);  // the payload keeps b's memory
 }
 
-nlohmann::json parse_checkpoint(const std::string& b, const std::string& name,
-                                std::string& payload) {
+nlohmann::json parse_checkpoint(std::string b, const std::string& name, std::string& payload) {
   if (b.size() < 20 || b.compare(0, 8, std::string(magic, 8)) != 0)
     throw input_error(
         name + " is not a fiberflow checkpoint" +
@@ -131,7 +132,8 @@ nlohmann::json parse_checkpoint(const std::string& b, const std::string& name,
   const nlohmann::json h = nlohmann::json::parse(b.substr(20, len), nullptr, false);
   if (!h.is_object()) throw input_error(name + " has an unreadable header");
   check_header(h, name);
-  payload = b.substr(20 + len, b.size() - 8 - 20 - len);
+  b.resize(b.size() - 8), b.erase(0, 20 + len);  // in place: one copy of a large lattice
+  payload = std::move(b);
   return h;
 }
 

@@ -42,9 +42,9 @@ std::string checkpoint_bytes(const nlohmann::json& header, const std::string& pa
 // Checks magic, version, length and checksum; returns the header, the payload into `payload`.
 // Throws input_error with the reason ("truncated", "corrupted", "format version").
 nlohmann::json open_checkpoint(const std::filesystem::path& file, std::string& payload);
-// The same from the file's bytes (name: the checkpoint's, for messages).
-nlohmann::json parse_checkpoint(const std::string& bytes, const std::string& name,
-                                std::string& payload);
+// The same from the file's bytes (name: the checkpoint's, for messages); the payload takes
+// over their memory.
+nlohmann::json parse_checkpoint(std::string bytes, const std::string& name, std::string& payload);
 
 // The header's step, and a torus layer's volume at the first run's start (NaN if none).
 int checkpoint_step(const nlohmann::json& header);
