@@ -4,9 +4,9 @@
 
 #include <omp.h>
 
-#include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 
 #include "solver/commands/run.hpp"
 #include "solver/output/checkpoint.hpp"
@@ -23,7 +23,7 @@ struct simulation::impl {
   std::string text;  // the scene's TOML when given as text (written beside a checkpoint)
   std::vector<group_init> init;
   step_config cfg;
-  std::atomic<bool> busy{false};   // stepping or checkpointing (the GIL released in Python)
+  std::mutex busy;                 // held by a step, a checkpoint or a read of the state
   int n = 0;                       // steps done
   double vout0 = NAN, vin0 = NAN;  // the torus's layer volumes at the first run's start
   virtual ~impl() = default;
@@ -119,14 +119,16 @@ struct solver_of final : simulation::impl {
   void read(const resume_point& rp) override { read_state<T>(rp.header, rp.payload, *s); }
 };
 
-// One call at a time: a second thread's call while a step runs is refused, not raced.
+// One call at a time. A step or checkpoint (the GIL released in Python) waits for a read under
+// way; a read (the GIL held: it must not wait) during a step is refused, not raced.
 struct one_at_a_time {
-  std::atomic<bool>& busy;
-  explicit one_at_a_time(std::atomic<bool>& b) : busy(b) {
-    if (busy.exchange(true))
+  std::unique_lock<std::mutex> lock;
+  one_at_a_time(std::mutex& m, bool wait) : lock(m, std::defer_lock) {
+    if (wait)
+      lock.lock();
+    else if (!lock.try_lock())
       throw input_error("the simulation is busy in another thread (a step or a checkpoint)");
   }
-  ~one_at_a_time() { busy = false; }
 };
 
 std::unique_ptr<simulation::impl> make(const scene& sc, const simulation_options& o, bool relax) {
@@ -189,7 +191,7 @@ simulation simulation::restart(const std::string& file, int threads) {
 }
 
 std::map<std::string, double> simulation::step(int n) {
-  one_at_a_time g(p_->busy);
+  one_at_a_time g(p_->busy, true);
   if (n < 1) throw input_error("steps must be >= 1, got " + std::to_string(n));
   if (p_->o.threads > 0) omp_set_num_threads(p_->o.threads);
   int its = 0;
@@ -198,7 +200,7 @@ std::map<std::string, double> simulation::step(int n) {
 }
 
 std::map<std::string, double> simulation::diagnostics() {
-  one_at_a_time g(p_->busy);
+  one_at_a_time g(p_->busy, false);
   return as_map(p_->measure(0));
 }
 int simulation::steps_done() const { return p_->n; }
@@ -206,42 +208,42 @@ double simulation::time() const { return p_->n * p_->cfg.dt; }
 const scene& simulation::scene_of() const { return p_->sc; }
 const std::string& simulation::precision() const { return p_->o.precision; }
 std::string simulation::state_checksum() {
-  one_at_a_time g(p_->busy);
+  one_at_a_time g(p_->busy, false);
   return p_->checksum();
 }
 lattice_array simulation::field(int c) {
-  one_at_a_time g(p_->busy);
+  one_at_a_time g(p_->busy, false);
   if (c < 0 || c > 3) throw input_error("field: component " + std::to_string(c) + " of 0..3");
   return p_->field(c);
 }
 
 std::vector<double> simulation::points() {
-  one_at_a_time g(p_->busy);
+  one_at_a_time g(p_->busy, false);
   std::vector<double> v;
   p_->fibers(&v, nullptr, nullptr, nullptr);
   return v;
 }
 std::vector<double> simulation::forces() {
-  one_at_a_time g(p_->busy);
+  one_at_a_time g(p_->busy, false);
   std::vector<double> v;
   p_->fibers(nullptr, &v, nullptr, nullptr);
   return v;
 }
 std::vector<double> simulation::tensions() {
-  one_at_a_time g(p_->busy);
+  one_at_a_time g(p_->busy, false);
   std::vector<double> v;
   p_->fibers(nullptr, nullptr, &v, nullptr);
   return v;
 }
 std::vector<int> simulation::fiber_sizes() {
-  one_at_a_time g(p_->busy);
+  one_at_a_time g(p_->busy, false);
   std::vector<int> v;
   p_->fibers(nullptr, nullptr, nullptr, &v);
   return v;
 }
 
 void simulation::checkpoint(const std::string& file) {
-  one_at_a_time g(p_->busy);
+  one_at_a_time g(p_->busy, true);
   checkpoint_origin from = p_->from;
   for (const auto& f : p_->sc.fibers)  // a restart reads the scene text from another directory
     if (from.scene_path.empty() && f.points.empty() && !fs::path(f.file).is_absolute())
