@@ -186,6 +186,22 @@ TEST(Hardening, KillNineAtRandomMomentsAlwaysLeavesTheNewestCheckpointReadable) 
   EXPECT_GE(with_checkpoint, 25);  // most kills come after the first checkpoint
 }
 
+// A run killed in a directory where an earlier run ended leaves no summary of that earlier run
+// to be taken for its own.
+TEST(Hardening, AKilledRunLeavesNoEarlierRunsSummary) {
+  const fs::path d = scratch("stale"), out = d / "run";
+  write(d / "t.toml", "grid = 32\nsteps = 2000\n"), write(d / "short.toml", torus32);
+  ASSERT_EQ(
+      run("--quiet --steps 2 --out " + out.string() + " " + (d / "short.toml").string(), d).status,
+      0);
+  ASSERT_TRUE(fs::exists(out / "summary.json"));
+  const pid_t pid = spawn(
+      "--quiet --checkpoint-every 1 --out " + out.string() + " " + (d / "t.toml").string(), d);
+  ASSERT_TRUE(wait_for(out / "checkpoint_00000003.ck", 120));
+  kill(pid, SIGKILL), wait_status(pid);
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
+
 // A tmpfs of `mb` MiB at d/disk (root only; the test skips otherwise).
 bool small_disk(const fs::path& dir, int mb) {
   fs::create_directories(dir);

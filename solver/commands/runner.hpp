@@ -178,6 +178,8 @@ struct runner {
                         ", the scene stops at " + std::to_string(sc.steps) +
                         ": give --steps N to run N more");
     open_csv();
+    std::error_code ec;  // an earlier run's verdict would sit beside this run's files until the end
+    fs::remove(out / "summary.json", ec), fs::remove(out / "error.txt", ec);
     first = last = record(n0, 0, true);
     if (rp)
       first.vout = initial_volume(rp->header, "outer"),
