@@ -64,27 +64,12 @@ struct solver_of final : simulation::impl {
     s = std::make_unique<ib_solver<T>>(cfg, init);
     probe.reset(new torus_probe<T>{sc, init, {}, {}, {}});
   }
-  diag_row measure(int its) override {
-    diag_row r{};
-    r.step = n, r.t = n * cfg.dt, r.its = its;
-    double umax;
-    s->energy(r.ke, umax);
-    r.cfl = umax * cfg.dt * sc.grid;
-    r.div = s->max_divergence();
-    probe->measure(*s, r, true);
-    return r;
-  }
+  diag_row measure(int its) override { return measure_row(*s, *probe, cfg, n, its, true); }
   int advance() override {  // as run's advance(): the state before the step is kept
     s->save_state(good, false);
     const int its = s->step();
-    std::string why;
-    if (its < 0) why = "Newton did not converge for the fiber forces";
-    double ke = 0, umax = 0;
-    if (its >= 0) s->energy(ke, umax);
-    const double cfl = umax * cfg.dt * sc.grid;
-    if (its >= 0 && !std::isfinite(ke)) why = "non-finite velocity";
-    if (its >= 0 && std::isfinite(ke) && !(cfl <= 1))
-      why = "CFL number " + std::to_string(cfl) + " > 1";
+    const std::string why =
+        blow_up_reason(its, its < 0 ? diag_row{} : measure_row(*s, *probe, cfg, n + 1, its, false));
     if (!why.empty()) {
       s->restore_state(good);
       throw unstable_error(why + " at step " + std::to_string(n + 1) +

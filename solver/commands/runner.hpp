@@ -90,13 +90,7 @@ struct runner {
   }
 
   diag_row record(int step, int its, bool full) {
-    diag_row r{};
-    r.step = step, r.t = step * cfg.dt, r.its = its;
-    double umax;
-    s.energy(r.ke, umax);
-    r.cfl = umax * cfg.dt * sc.grid;
-    r.div = full ? s.max_divergence() : NAN;
-    probe.measure(s, r, full);
+    const diag_row r = measure_row(s, probe, cfg, step, its, full);
     if (full) row_out(r);
     ts.push_back(r.t), bumps.push_back(r.bump);
     return r;
@@ -154,14 +148,12 @@ struct runner {
     const int its = s.step();
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     if (its < 0) {
-      message = "Newton did not converge for the fiber forces at step " + std::to_string(n);
+      message = blow_up_reason(its, {}) + " at step " + std::to_string(n);
       return false;
     }
     const diag_row row = record(n, its, full);
-    if (!std::isfinite(row.ke) || !std::isfinite(row.cfl) || row.cfl > 1) {
-      message = (std::isfinite(row.ke) ? "CFL number " + std::to_string(row.cfl) + " > 1"
-                                       : std::string("non-finite velocity")) +
-                " at step " + std::to_string(n);
+    if (const std::string why = blow_up_reason(its, row); !why.empty()) {
+      message = why + " at step " + std::to_string(n);
       if (n % o.diag_every != 0 && n != last_step) row_out(row);  // the failed step's row
       return false;
     }

@@ -44,6 +44,30 @@ struct torus_probe {
   }
 };
 
+// The row of a solver's state after `step` (its: Newton iterations); full: with max |D.u| and the
+// volumes (the energy, CFL number and bump always).
+template <class T>
+diag_row measure_row(ib_solver<T>& s, torus_probe<T>& probe, const step_config& cfg, int step,
+                     int its, bool full) {
+  diag_row r{};
+  r.step = step, r.t = step * cfg.dt, r.its = its;
+  double umax;
+  s.energy(r.ke, umax);
+  r.cfl = umax * cfg.dt * cfg.n;
+  r.div = full ? s.max_divergence() : NAN;
+  probe.measure(s, r, full);
+  return r;
+}
+
+// Why a step blew up, "" if it did not: Newton failed (its < 0; r is then not looked at), a
+// non-finite velocity, or a CFL number above 1.
+inline std::string blow_up_reason(int its, const diag_row& r) {
+  if (its < 0) return "Newton did not converge for the fiber forces";
+  if (!std::isfinite(r.ke)) return "non-finite velocity";
+  if (!std::isfinite(r.cfl) || r.cfl > 1) return "CFL number " + std::to_string(r.cfl) + " > 1";
+  return "";
+}
+
 inline void write_row(std::ofstream& f, const diag_row& r) {
   auto num = [&](double v) {
     if (std::isnan(v))
