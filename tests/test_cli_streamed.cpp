@@ -122,7 +122,7 @@ TEST(CliStreamed, AFullDiskExitsFour) {
 // A run that blows up in the streamed schedule keeps its last good state (the READ copy) as the
 // phases schedule does: the same checkpoint, byte for byte.
 TEST(CliStreamed, BlowUpKeepsTheSameLastGoodState) {
-  const fs::path d = scratch("blowup");
+  const fs::path d = scratch("blowup_streamed");
   const std::string args =
       torus +
       " --set grid=32 --set torus.rest_length=0.95 --set torus.stiffness=7200 --steps 60 --quiet";
@@ -139,7 +139,7 @@ TEST(CliStreamed, BlowUpKeepsTheSameLastGoodState) {
 }
 
 TEST(CliStreamed, BenchStepTimesBothSchedules) {
-  const fs::path d = scratch("bench");
+  const fs::path d = scratch("bench_schedules");  // not Cli's "bench": ctest runs them at once
   const result r =
       run("--grid 16 --threads 2 --schedule phases,streamed --steps 2 --warmup 1 --out " +
               (d / "b.json").string(),
