@@ -10,7 +10,9 @@
 
 namespace ff {
 
-enum class kernel_kind { cosine, peskin4 };
+enum class kernel_kind { cosine, peskin4, bspline3 };
+// The fluid-fiber interaction: the paper's (41)-(42), or the divergence-free pair (divfree.hpp).
+enum class interaction_kind { paper, divfree };
 
 namespace ref {
 
@@ -30,9 +32,21 @@ T phi_peskin4(T r) {
   return T(0);
 }
 
+// The cubic B-spline (C^2; reproduces linear functions, constant second moment): the kernel of
+// the divergence-free interaction, whose velocity is a derivative of the interpolant.
+template <class T>
+T phi_bspline3(T r) {
+  const T a = std::abs(r);
+  if (a < T(1)) return T(2) / T(3) - a * a + a * a * a / T(2);
+  if (a < T(2)) return (T(2) - a) * (T(2) - a) * (T(2) - a) / T(6);
+  return T(0);
+}
+
 template <class T>
 T phi(kernel_kind kind, T r) {
-  return kind == kernel_kind::cosine ? phi_cosine(r) : phi_peskin4(r);
+  return kind == kernel_kind::cosine    ? phi_cosine(r)
+         : kind == kernel_kind::peskin4 ? phi_peskin4(r)
+                                        : phi_bspline3(r);
 }
 
 // One axis of the stencil: s = X/h in lattice units; nodes i0 .. i0+3 (unwrapped) get the
@@ -149,6 +163,10 @@ void axis_weights(kernel_kind kind, const vec<T>& s, T n, T (*w)[batch_size], T*
     const auto sc = sincos_quarter(f);
     const vec<T> q(T(0.25));
     w0 = q - q * sc.first, w1 = q + q * sc.second, w2 = q + q * sc.first, w3 = q - q * sc.second;
+  } else if (kind == kernel_kind::bspline3) {  // (1-f)^3, 3f^3-6f^2+4, 3g^3-6g^2+4, f^3 (/6)
+    const vec<T> o(T(1)), g = o - f, s(T(1) / T(6)), f2 = f * f, g2 = g * g;
+    w0 = s * (g2 * g), w3 = s * (f2 * f);
+    w1 = s * (T(3) * f2 * f - T(6) * f2 + T(4)), w2 = s * (T(3) * g2 * g - T(6) * g2 + T(4));
   } else {
     const vec<T> r = xsimd::sqrt(vec<T>(T(1)) + vec<T>(T(4)) * f * (vec<T>(T(1)) - f));
     const vec<T> e(T(0.125)), a = (vec<T>(T(3)) - f - f) * e, b = (vec<T>(T(1)) + f + f) * e;

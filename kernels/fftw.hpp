@@ -41,6 +41,14 @@ struct fftw_api;
     static void c2r(plan p, std::complex<T>* c, T* r) {                                        \
       P##_execute_dft_c2r(p, reinterpret_cast<cpx*>(c), r);                                    \
     }                                                                                          \
+    /* An in-place complex 1D transform of n values (sign FFTW_FORWARD or FFTW_BACKWARD). */   \
+    static plan plan_line(int n, std::complex<T>* a, int sign) {                               \
+      auto* c = reinterpret_cast<cpx*>(a);                                                     \
+      return P##_plan_dft_1d(n, c, c, sign, FFTW_ESTIMATE);                                    \
+    }                                                                                          \
+    static void dft(plan p, std::complex<T>* a) {                                              \
+      P##_execute_dft(p, reinterpret_cast<cpx*>(a), reinterpret_cast<cpx*>(a));                \
+    }                                                                                          \
     static void destroy(plan p) { P##_destroy_plan(p); }                                       \
     static void forget_wisdom() { P##_forget_wisdom(); }                                       \
     static bool import_wisdom(const char* w) { return P##_import_wisdom_from_string(w) != 0; } \

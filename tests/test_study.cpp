@@ -18,15 +18,17 @@ TEST(Study, QuickTradeoffHasEveryKeyAndATrueParetoFront) {
   const result r = run(torus + " --quick --out " + (d / "t").string(), d, "tradeoff");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(d / "t" / "tradeoff.png"));
+  EXPECT_TRUE(fs::exists(d / "t" / "tradeoff_volume.png"));
   const auto runs = read_json(d / "t" / "tradeoff.json");
   ASSERT_TRUE(runs.is_array());
   EXPECT_GE(runs.size(), 20u);
-  std::set<std::string> precisions;
+  std::set<std::string> precisions, interactions;
   for (const auto& x : runs) {
-    for (const char* k : {"grid", "precision", "dt", "kernel", "beta", "seconds", "peak_rss_mb",
-                          "error_L2", "error_max", "status", "pareto"})
+    for (const char* k : {"grid", "precision", "dt", "kernel", "interaction", "beta", "seconds",
+                          "peak_rss_mb", "error_L2", "error_max", "volume_loss", "status", "pareto"})
       EXPECT_TRUE(x.contains(k)) << k;
     precisions.insert(x["precision"].get<std::string>());
+    interactions.insert(x["interaction"].get<std::string>());
     if (x["status"] != "ok") continue;
     EXPECT_GT(x["peak_rss_mb"].get<double>(), 1.0);
     EXPECT_TRUE(std::isfinite(x["error_L2"].get<double>()));
@@ -40,6 +42,7 @@ TEST(Study, QuickTradeoffHasEveryKeyAndATrueParetoFront) {
     EXPECT_EQ(x["pareto"].get<bool>(), !dominated) << x.dump();
   }
   EXPECT_EQ(precisions, (std::set<std::string>{"double", "float"}));
+  EXPECT_EQ(interactions, (std::set<std::string>{"paper", "divfree"}));
   // The error falls with the grid: 32^3 against the 64^3 reference is better than 16^3.
   auto err = [&](int n) {
     for (const auto& x : runs)

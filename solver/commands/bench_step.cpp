@@ -140,11 +140,13 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
     nlohmann::json r, ph;
     r["grid"] = sc.grid, r["threads"] = what[i].first, r["schedule"] = what[i].second;
     r["precision"] = sizeof(T) == 8 ? "double" : "float";
+    r["interaction"] = interaction_name(sc.interaction);
     r["steps"] = steps, r["seconds_per_step"] = median(ts);
     r["seconds_per_step_min"] = *std::min_element(ts.begin(), ts.end());
     const bool streamed = tt.solver[i]->streamed();
     for (int p = 0; p < ph_count; ++p)
-      if (schedule_phase(streamed, p)) ph[phase_name(p)] = median(tt.phase_s[i][p]);
+      if (schedule_phase(streamed, p, sc.interaction == interaction_kind::divfree))
+        ph[phase_name(p)] = median(tt.phase_s[i][p]);
     r["phases"] = ph;
     const double fft = median(tt.fft_s[tt.yardstick[i]]);
     r["fft3d_seconds"] = fft, r["step_over_fft3d"] = median(ts) / fft;

@@ -258,6 +258,7 @@ struct runner {
     j["scene"] = sc.name, j["kind"] = sc.kind, j["grid"] = sc.grid, j["steps"] = steps;
     j["steps_completed"] = done, j["dt"] = cfg.dt, j["beta"] = cfg.beta, j["t_end"] = done * cfg.dt;
     j["rho"] = sc.rho, j["mu"] = sc.mu, j["kernel"] = kernel_name(sc.kernel);
+    j["interaction"] = interaction_name(sc.interaction);
     j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
     j["schedule"] = s.streamed() ? "streamed" : "phases";
     const int ran_steps = std::max(1, done - n0);

@@ -22,6 +22,7 @@ struct config {
   int grid;
   std::string precision, scaling, kernel;  // scaling: "h^2" (the paper's) or "h"
   double beta_over_dt;                     // 1: the paper's beta = dt
+  std::string interaction = "paper";       // or "divfree" (its kernel: bspline3)
   // The scaling's dt (2^-12 at 64^3), shortened where needed to reach the time in whole steps.
   int steps() const {
     const double r = 64.0 / grid, base = scaling == "h^2" ? r * r / 4096 : r / 4096;
@@ -39,14 +40,16 @@ struct config {
                                   "--save-velocity"};
     if (!o.schedule.empty()) a.insert(a.end(), {"--schedule", o.schedule});
     for (const std::string& s : o.sets) a.insert(a.end(), {"--set", s});
-    for (const std::string& s : {"grid=" + std::to_string(grid), "dt=" + exact(dt()),
-                                 "beta=" + exact(beta_over_dt * dt()), "kernel=" + kernel})
+    for (const std::string& s :
+         {"grid=" + std::to_string(grid), "dt=" + exact(dt()), "beta=" + exact(beta_over_dt * dt()),
+          "kernel=" + kernel, "interaction=" + interaction})
       a.insert(a.end(), {"--set", s});
     return a;
   }
   std::string id() const {
     return std::to_string(grid) + "_" + precision + "_dt" + (scaling == "h" ? "h" : "h2") + "_" +
-           kernel + "_beta" + exact(beta_over_dt);
+           kernel + "_beta" + exact(beta_over_dt) +
+           (interaction == "paper" ? "" : "_" + interaction);
   }
 };
 
@@ -62,6 +65,9 @@ std::vector<config> configurations(bool quick) {
   const std::vector<int> beta_grids = quick ? grids : std::vector<int>{32, 64, 128};
   for (int n : beta_grids)
     for (double b : {4.0, 16.0}) c.push_back({n, "double", "h^2", "cosine", b});
+  for (int n : grids)  // the divergence-free interaction (docs/volume.md) at the paper's dt
+    for (const char* p : {"double", "float"})
+      c.push_back({n, p, "h^2", "bspline3", 1.0, "divfree"});
   return c;
 }
 
@@ -87,6 +93,7 @@ nlohmann::json run_config(const config& c, const study_options& o, const fs::pat
                       {"dt_scaling", c.scaling},
                       {"steps", c.steps()},
                       {"kernel", c.kernel},
+                      {"interaction", c.interaction},
                       {"beta", c.beta_over_dt * c.dt()},
                       {"beta_over_dt", c.beta_over_dt},
                       {"status", trial_status(t)},
@@ -97,6 +104,13 @@ nlohmann::json run_config(const config& c, const study_options& o, const fs::pat
   r["error_L2"] = r["error_max"] = nullptr;
   if (t.summary.is_object() && t.summary.contains("failed_step"))
     r["failed_step"] = t.summary["failed_step"];
+  r["volume_loss"] = nullptr;  // max |relative change| of the chambers (a torus scene)
+  if (t.exit_status == 0 && t.summary.is_object() && t.summary["volume_change"].is_object()) {
+    double m = 0;
+    for (const auto& [k, v] : t.summary["volume_change"].items())
+      if (v.is_number()) m = std::max(m, std::abs(v.get<double>()));
+    r["volume_loss"] = m;
+  }
   const fs::path v = out / "runs" / c.id() / "velocity.npy";
   if (t.exit_status == 0 && fs::exists(v)) {
     const rel_norms e = relative_difference(load_velocity(v), ref);
@@ -113,17 +127,20 @@ void write_md(const nlohmann::json& runs, const nlohmann::json& ref, const fs::p
         "and Max), u_ref trilinear from the reference (exact at shared nodes). Reference: "
      << ref["grid"].get<int>() << "^3, double, cosine kernel, dt " << ref["dt"].get<double>()
      << ", beta = dt (" << ref["seconds"].get<double>() << " s).\n\n"
-     << "| grid | precision | dt (scaling) | kernel | beta/dt | seconds | peak RSS MB | error L2 "
-        "| error Max | status | Pareto |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| grid | precision | dt (scaling) | kernel | interaction | beta/dt | seconds | peak RSS "
+        "MB | error L2 | error Max | volume loss | status | Pareto |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const auto num = [](const nlohmann::json& v) {
+    return v.is_number() ? readable(v.get<double>()) : std::string("-");
+  };
   for (const auto& r : runs) {
     md << "| " << r["grid"] << " | " << r["precision"].get<std::string>() << " | "
        << r["dt"].get<double>() << " (" << r["dt_scaling"].get<std::string>() << ") | "
-       << r["kernel"].get<std::string>() << " | " << r["beta_over_dt"] << " | "
-       << r["seconds"].get<double>() << " | " << r["peak_rss_mb"].get<double>() << " | "
-       << (r["error_L2"].is_null() ? std::string("-") : readable(r["error_L2"].get<double>()))
-       << " | "
-       << (r["error_max"].is_null() ? std::string("-") : readable(r["error_max"].get<double>()))
-       << " | " << r["status"].get<std::string>() << " | " << (r["pareto"] ? "yes" : "") << " |\n";
+       << r["kernel"].get<std::string>() << " | " << r.value("interaction", "paper") << " | "
+       << r["beta_over_dt"] << " | " << r["seconds"].get<double>() << " | "
+       << r["peak_rss_mb"].get<double>() << " | " << num(r["error_L2"]) << " | "
+       << num(r["error_max"]) << " | " << num(r.value("volume_loss", nlohmann::json())) << " | "
+       << r["status"].get<std::string>() << " | " << (r["pareto"] ? "yes" : "") << " |\n";
   }
 }
 
@@ -190,8 +207,9 @@ nlohmann::json pick_configuration(const nlohmann::json& runs, double tol, std::s
   const auto& b = *best;
   why = "grid " + std::to_string(b["grid"].get<int>()) + ", " + b["precision"].get<std::string>() +
         ", dt " + readable(b["dt"].get<double>()) + " (proportional to " +
-        b["dt_scaling"].get<std::string>() + "), " + b["kernel"].get<std::string>() +
-        " kernel, beta = " + readable(b["beta_over_dt"].get<double>()) + " dt: error_L2 " +
+        b["dt_scaling"].get<std::string>() + "), " + b["kernel"].get<std::string>() + " kernel, " +
+        b.value("interaction", "paper") +
+        " interaction, beta = " + readable(b["beta_over_dt"].get<double>()) + " dt: error_L2 " +
         readable(b["error_L2"].get<double>()) + " in " + readable(b["seconds"].get<double>()) +
         " s, the cheapest of " + std::to_string(below) + " configurations within " + readable(tol) +
         " (of " + std::to_string(runs.size()) + ")";
@@ -220,7 +238,8 @@ int apply_tolerance(run_options& o) {
   std::cout << "fiberflow: " << o.chosen << "\n";
   for (const std::string& s :
        {"grid=" + std::to_string(c["grid"].get<int>()), "dt=" + exact(c["dt"].get<double>()),
-        "beta=" + exact(c["beta"].get<double>()), "kernel=" + c["kernel"].get<std::string>()})
+        "beta=" + exact(c["beta"].get<double>()), "kernel=" + c["kernel"].get<std::string>(),
+        "interaction=" + c.value("interaction", "paper")})
     o.sets.push_back(s);
   o.precision = c["precision"].get<std::string>();
   return 0;

@@ -169,6 +169,7 @@ nlohmann::json checkpoint_header(const scene& sc, const step_config& cfg,
                       {"rho", cfg.rho},
                       {"mu", cfg.mu},
                       {"kernel", kernel_name(cfg.kernel)},
+                      {"interaction", interaction_name(cfg.interaction)},
                       {"newton_tol", cfg.newton_tol},
                       {"newton_max_iter", cfg.newton_max_iter},
                       {"newton_fixed_point", cfg.newton_fixed_point}};

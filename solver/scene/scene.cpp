@@ -139,9 +139,18 @@ void read_top(const toml::table& t, scene& sc) {
   require(!t.contains("dt") || (std::isfinite(sc.dt) && sc.dt > 0), "dt must be > 0");
   sc.beta = get_or(t, "beta", -1.0);
   require(!t.contains("beta") || (std::isfinite(sc.beta) && sc.beta >= 0), "beta must be >= 0");
+  const std::string in = get_or<std::string>(t, "interaction", "paper");
+  require(in == "paper" || in == "divfree", "unknown interaction '" + in + "' (paper, divfree)");
+  sc.interaction = in == "paper" ? interaction_kind::paper : interaction_kind::divfree;
   const std::string k = get_or<std::string>(t, "kernel", "cosine");
-  require(k == "cosine" || k == "peskin4", "unknown kernel '" + k + "' (cosine, peskin4)");
-  sc.kernel = k == "cosine" ? kernel_kind::cosine : kernel_kind::peskin4;
+  require(k == "cosine" || k == "peskin4" || k == "bspline3",
+          "unknown kernel '" + k + "' (cosine, peskin4, bspline3)");
+  sc.kernel = k == "cosine"    ? kernel_kind::cosine
+              : k == "peskin4" ? kernel_kind::peskin4
+                               : kernel_kind::bspline3;
+  // the divergence-free pair's velocity is the interpolant's curl: second order only with the
+  // B-spline's constant second moment, so it takes that kernel whatever `kernel` says
+  if (sc.interaction == interaction_kind::divfree) sc.kernel = kernel_kind::bspline3;
   sc.rho = get_or(t, "fluid.rho", sc.rho);
   sc.mu = get_or(t, "fluid.mu", sc.mu);
   require(std::isfinite(sc.rho) && sc.rho > 0, "fluid.rho must be > 0");
@@ -229,6 +238,11 @@ scene builtin_torus(int grid) {
 const char* law_name(law_kind k) {
   return k == law_kind::linear ? "linear" : k == law_kind::quadratic ? "quadratic" : "slack";
 }
-const char* kernel_name(kernel_kind k) { return k == kernel_kind::cosine ? "cosine" : "peskin4"; }
+const char* interaction_name(interaction_kind k) {
+  return k == interaction_kind::paper ? "paper" : "divfree";
+}
+const char* kernel_name(kernel_kind k) {
+  return k == kernel_kind::cosine ? "cosine" : k == kernel_kind::peskin4 ? "peskin4" : "bspline3";
+}
 
 }  // namespace ff

@@ -46,6 +46,7 @@ struct scene {
   double beta = -1;  // < 0: the paper's scaling beta = dt
   double rho = 1, mu = 0.125;
   kernel_kind kernel = kernel_kind::cosine;
+  interaction_kind interaction = interaction_kind::paper;
   double newton_tol = 0;  // 0: by precision (1e-10 h in double, 1e-4 h in float)
   int newton_max_iter = 30;
   int newton_fixed_point = 3;  // fixed-point first iterations (see newton_params)
@@ -76,5 +77,6 @@ std::string scene_keys_help();
 
 const char* law_name(law_kind k);
 const char* kernel_name(kernel_kind k);
+const char* interaction_name(interaction_kind k);
 
 }  // namespace ff

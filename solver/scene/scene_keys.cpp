@@ -27,7 +27,13 @@ const key_info schema[] = {
     {"steps", ktype::integer, "time steps to run (>= 1)"},
     {"dt", ktype::real, "time step (> 0); default the paper's 2^-12 (64/N)^2"},
     {"beta", ktype::real, "implicit-force parameter of (46) (>= 0; 0 = explicit); default dt"},
-    {"kernel", ktype::string, "delta function: \"cosine\" (40) or \"peskin4\""},
+    {"kernel", ktype::string,
+     "delta function of the paper's interaction: \"cosine\" (40), the default, \"peskin4\", "
+     "or \"bspline3\" (cubic B-spline; interaction = \"divfree\" always uses it)"},
+    {"interaction", ktype::string,
+     "spreading and interpolation: \"paper\" (41)-(42), the default, or \"divfree\" (the curl "
+     "of the interpolated vector potential: no volume leak; bspline3 kernel, phases schedule; "
+     "docs/volume.md)"},
     {"fluid.rho", ktype::real, "density (> 0), default 1"},
     {"fluid.mu", ktype::real, "viscosity (> 0), default 0.125"},
     {"newton.tol", ktype::real,

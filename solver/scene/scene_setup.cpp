@@ -75,7 +75,11 @@ step_config scene_config(const scene& sc, bool simd, bool streamed) {
   step_config cfg;
   cfg.streamed = streamed;
   cfg.n = sc.grid, cfg.dt = sc.dt_or_default(), cfg.beta = sc.beta_or_default();
-  cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel;
+  cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel, cfg.interaction = sc.interaction;
+  if (streamed && sc.interaction != interaction_kind::paper)
+    throw input_error(
+        "interaction = \"divfree\" runs with the phases schedule only (its vector potentials "
+        "are whole-lattice solves): drop --schedule streamed / --store files");
   cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T
   cfg.newton_max_iter = sc.newton_max_iter;
   cfg.newton_fixed_point = sc.newton_fixed_point;

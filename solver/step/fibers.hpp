@@ -32,21 +32,35 @@ class ib_fibers {
 
   // (45)/(54): U = sum u delta_h(x - X) h^3 of the markers m0 <= m < m0 + count into mk.u (each
   // thread its share of the batches of 64 when called from a team; else all of them).
-  void interpolate(const vec_view<const T>& u, int m0, int count) {
+  // The divergence-free interaction: u is the vector potential A, and U = curl interp A + mean,
+  // mean[3] the lattice's mean velocity (divfree.hpp).
+  void interpolate(const vec_view<const T>& u, int m0, int count, const T* mean = nullptr) {
     T* U[3] = {mk.u[0].data() + m0, mk.u[1].data() + m0, mk.u[2].data() + m0};
     for (T* c : U) std::fill(c, c + count, T(0));
-    if (cfg_.simd)
+    if (curl()) {
+      const point_view<T> X = fm_.markers(m0, count);
+      cfg_.simd ? simd::curl_interp(u, h_, X, U) : ref::curl_interp(u, h_, X, U);
+      for (int s = 0; s < 3; ++s)
+        for (int m = 0; m < count; ++m) U[s][m] += mean[s];
+    } else if (cfg_.simd)
       simd::interp(cfg_.kernel, u, h_, fm_.markers(m0, count), U);
     else
       ref::interp(cfg_.kernel, u, h_, fm_.markers(m0, count), U);
   }
-  void interpolate_all(const vec_view<const T>& u) {
+  void interpolate_all(const vec_view<const T>& u, const T* mean = nullptr) {
     const int nb = mk.padded / batch_size;
 #pragma omp parallel num_threads(nt_)
     {
       const auto [b0, b1] = share(nb, omp_get_thread_num(), omp_get_num_threads());
-      interpolate(u, b0 * batch_size, (b1 - b0) * batch_size);
+      interpolate(u, b0 * batch_size, (b1 - b0) * batch_size, mean);
     }
+  }
+  bool curl() const { return cfg_.interaction == interaction_kind::divfree; }
+  // sum_k f_k dq ds over the markers, in marker order.
+  void force_sum(T out[3]) const {
+    out[0] = out[1] = out[2] = T(0);
+    for (int m = 0; m < fm_.points(); ++m)
+      for (int s = 0; s < 3; ++s) out[s] += mk.f[s][m];
   }
   void predict() {  // X0 = X^n + dt U^n
     fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
@@ -83,14 +97,14 @@ class ib_fibers {
   void spread(const vec_view<T>& F, T scale, int p0, int p1, int j0, int j1) {
     const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
     spread_planes(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f, fm_.sorted, p0, p1, j0,
-                  j1, h_, scale, F);
+                  j1, h_, scale, F, curl());
   }
   // The markers of occurrence K of a plane index (scatter.hpp) into planes [lo, hi), rows
   // [j0, j1): one piece of a streamed pass.
   void spread_index(const vec_view<T>& F, T scale, int K, int lo, int hi, int j0, int j1) {
     const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
     ff::spread_index(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f, fm_.sorted, K, lo, hi,
-                     j0, j1, h_, scale, F);
+                     j0, j1, h_, scale, F, curl());
   }
 
   fiber_markers<T>& markers() { return fm_; }

@@ -18,9 +18,10 @@ enum phase {
   ph_zsolve,
   ph_project,
   ph_update,
-  ph_pass1,  // the streamed passes: spreading, x- and y-sweeps, z-elimination
-  ph_pass2,  // z back substitution, divergence, 2D FFT, Poisson elimination
-  ph_pass3,  // Poisson back substitution, inverse FFT, gradient, both interpolations
+  ph_potential,  // the divergence-free interaction's vector potentials (Poisson solves)
+  ph_pass1,      // the streamed passes: spreading, x- and y-sweeps, z-elimination
+  ph_pass2,      // z back substitution, divergence, 2D FFT, Poisson elimination
+  ph_pass3,      // Poisson back substitution, inverse FFT, gradient, both interpolations
   ph_count
 };
 inline const char* phase_name(int p) {
@@ -34,13 +35,15 @@ inline const char* phase_name(int p) {
                                 "poisson_zsolve",
                                 "projection",
                                 "fiber_update",
+                                "vector_potential",
                                 "pass1_spread_sweeps",
                                 "pass2_zback_fft",
                                 "pass3_poisson_interp"};
   return names[p];
 }
-// The phases a schedule times (the others stay 0).
-inline bool schedule_phase(bool streamed, int p) {
+// The phases a schedule times (the others stay 0); the vector potential only for divfree.
+inline bool schedule_phase(bool streamed, int p, bool divfree = false) {
+  if (p == ph_potential) return divfree && !streamed;
   return streamed ? (p == ph_newton || p == ph_update || p >= ph_pass1) : p < ph_pass1;
 }
 
@@ -59,6 +62,7 @@ struct step_config {
   int n = 64;
   double dt = 0, beta = 0, rho = 1, mu = 0.125;
   kernel_kind kernel = kernel_kind::cosine;
+  interaction_kind interaction = interaction_kind::paper;
   double newton_tol = 0;  // in units of h; 0: by precision (1e-10 double, 1e-4 float)
   int newton_max_iter = 30;
   int newton_fixed_point = 3;  // see newton_params::fixed_point

@@ -5,11 +5,14 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
+#include <memory>
 #include <vector>
 
 #include "kernels/adi.hpp"
 #include "kernels/fourier_toeplitz.hpp"
 #include "kernels/stencil.hpp"
+#include "kernels/vector_potential.hpp"
 #include "solver/step/fibers.hpp"
 
 namespace ff {
@@ -27,7 +30,9 @@ class phases_step {
         un_(g_),
         rhs_(g_),
         p_(g_),
-        poisson_(g_, h_, cfg.simd, nt_) {
+        poisson_(g_, h_, cfg.simd, nt_),
+        a_(fib_curl(cfg) ? g_ : grid_shape{}) {
+    if (fib_curl(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, nt_);
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
   }
 
@@ -35,8 +40,7 @@ class phases_step {
   int step(ib_fibers<T>& fib, timer& t) {
     fib.markers().sort(h_);  // X^n, plane indices, the sort by plane
     t.lap(ph_update);
-    fib.interpolate_all(view(std::as_const(u)));  // (45): U^n = sum u^n delta_h(x - X^n) h^3
-    t.lap(ph_interp);
+    interpolate(fib, t);                    // (45): U^n = sum u^n delta_h(x - X^n) h^3
     fib.predict();                          // X0 = X^n + dt U^n
     const int its = fib.implicit_forces();  // (44)-(47), (55): f* by Newton
     t.lap(ph_newton);
@@ -47,9 +51,8 @@ class phases_step {
     t.lap(ph_spread);
     for (int s = 0; s < 3; ++s) sweep(s), t.lap(ph_adi_x + s);  // (50)
     project(t);                                                 // (51)-(53)
-    fib.interpolate_all(view(std::as_const(u)));                // (54): U = interp(u^{n+1}, X^n)
-    t.lap(ph_interp);
-    fib.markers().advance(dt_);  // X^{n+1} = X^n + dt U
+    interpolate(fib, t);                                        // (54): U = interp(u^{n+1}, X^n)
+    fib.markers().advance(dt_);                                 // X^{n+1} = X^n + dt U
     t.lap(ph_update);
     return its;
   }
@@ -83,7 +86,7 @@ class phases_step {
 
   const grid_shape& shape() const { return g_; }
   const scalar_field<T>& pressure() const { return p_; }
-  void velocity_changed() { un_valid_ = false; }
+  void velocity_changed() { un_valid_ = a_valid_ = false; }
 
  private:
   // u^n, the sweeps' convection coefficients, before the forces are added.
@@ -95,15 +98,67 @@ class phases_step {
       for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin() + q0, u.c[s].begin() + q1, un_[s] + q0);
     }
   }
-  // Each thread spreads into its planes, cut where the markers that reach them balance.
+  static bool fib_curl(const step_config& c) { return c.interaction == interaction_kind::divfree; }
+  // U at the markers: (41), or the divergence-free pair from the potential of u (kept until u
+  // changes: the step's (54) serves the next step's (45)).
+  void interpolate(ib_fibers<T>& fib, timer& t) {
+    if (fib.curl() && !a_valid_) potential(), t.lap(ph_potential);
+    if (fib.curl())
+      fib.interpolate_all(view(std::as_const(a_)), mean_);
+    else
+      fib.interpolate_all(view(std::as_const(u)));
+    t.lap(ph_interp);
+  }
+  // A = M u (kernels/vector_potential.hpp), and u's mean, per plane then plane by plane.
+  void potential() {
+    std::vector<std::array<double, 3>> sums(g_.n);
+    by_planes([&](int, int k0, int k1) {
+      for (int k = k0; k < k1; ++k)
+        for (int c = 0; c < 3; ++c) {
+          double sm = 0;
+          for (int j = 0; j < g_.n; ++j)
+            for (int i = 0; i < g_.n; ++i) sm += u.c[c][g_.at(i, j, k)];
+          sums[k][c] = sm;
+        }
+    });
+    for (int c = 0; c < 3; ++c) {
+      double sm = 0;
+      for (int k = 0; k < g_.n; ++k) sm += sums[k][c];
+      mean_[c] = T(sm / (double(g_.n) * g_.n * g_.n));
+    }
+    apply_m(view(std::as_const(u)), view(a_));
+    a_valid_ = true;
+  }
+  void apply_m(const vec_view<const T>& in, const vec_view<T>& out) {  // out = M in
+    by_planes([&](int, int k0, int k1) { vp_->forward(in, k0, k1); });
+    by_planes([&](int t, int k0, int k1) { vp_->columns(k0, k1, t); });
+    by_planes([&](int, int k0, int k1) { vp_->inverse(out, k0, k1); });
+  }
+  // Each thread spreads into its planes, cut where the markers that reach them balance. The
+  // divergence-free pair spreads g into a_, then u += dt/rho (M g + sum f).
   void spread_forces(ib_fibers<T>& fib) {
+    const T scale = T(cfg_.dt / cfg_.rho);
+    const bool c = fib.curl();
+    if (c)
+      by_planes([&](int, int k0, int k1) {
+        for (int s = 0; s < 3; ++s) std::fill(a_[s] + k0 * g_.sz, a_[s] + k1 * g_.sz, T(0));
+      });
 #pragma omp parallel num_threads(nt_)
     {
 #pragma omp single
       plane_owners(fib.markers().sorted, omp_get_num_threads(), owners_);
       const int t = omp_get_thread_num();
-      fib.spread(view(u), T(cfg_.dt / cfg_.rho), owners_[t], owners_[t + 1], 0, g_.n);
+      fib.spread(c ? view(a_) : view(u), scale, owners_[t], owners_[t + 1], 0, g_.n);
     }
+    if (!c) return;
+    a_valid_ = false;
+    apply_m(view(std::as_const(a_)), view(a_));
+    T fs[3];
+    fib.force_sum(fs);
+    by_planes([&](int, int k0, int k1) {
+      for (int s = 0; s < 3; ++s)
+        for (index_t q = k0 * g_.sz; q < k1 * g_.sz; ++q) u[s][q] += a_[s][q] + scale * fs[s];
+    });
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
   void sweep(int s) {
@@ -172,7 +227,11 @@ class phases_step {
   vec_field<T> un_;
   scalar_field<T> rhs_, p_;
   fourier_toeplitz<T> poisson_;
+  vec_field<T> a_;  // the vector potential, or spreading's g (divfree)
+  std::unique_ptr<vector_potential<T>> vp_;
+  T mean_[3] = {0, 0, 0};                // u's mean, with a_
   bool un_valid_ = false;                // un_ holds u (saved by the last projection)
+  bool a_valid_ = false;                 // a_ holds u's potential
   std::vector<int> owners_;              // the spreading threads' planes
   std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread
 };

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "kernels/divfree.hpp"
 #include "kernels/spread.hpp"
 #include "solver/step/markers.hpp"
 
@@ -16,18 +17,23 @@ namespace ff {
 
 // The markers of plane index K mod n (K unwrapped, -2 <= K <= n + 1) spread into planes
 // lo <= k < hi (unwrapped, inside [0, n)) and rows j0 <= j < j1: the marker rows J that reach
-// them, J = j0 - 2 .. j1 wrapped, in list (ascending J) order.
+// them, J = j0 - 2 .. j1 wrapped, in list (ascending J) order. curl: the divergence-free
+// interaction's spreading (kernels/divfree.hpp) instead of (48).
 template <class T>
 void spread_index(bool simd, kernel_kind kind, const point_view<T>& X, const T* const f[3],
                   const marker_sort& ms, int K, int lo, int hi, int j0, int j1, T h, T scale,
-                  const vec_view<T>& F) {
+                  const vec_view<T>& F, bool curl = false) {
   const int n = ms.n, k = wrap(K, n);
   if (lo >= hi) return;
   auto run = [&](int m0, int m1) {
     if (m1 <= m0) return;
     const point_view<T> Xb{X.x + m0, X.y + m0, X.z + m0, m1 - m0};
     const T* fb[3] = {f[0] + m0, f[1] + m0, f[2] + m0};
-    if (simd)
+    if (curl && simd)
+      simd::curl_spread(Xb, fb, h, scale, F, lo, hi, j0, j1);
+    else if (curl)
+      ref::curl_spread(Xb, fb, h, scale, F, lo, hi, j0, j1);
+    else if (simd)
       simd::spread(kind, Xb, fb, h, scale, F, lo, hi, j0, j1);
     else
       ref::spread(kind, Xb, fb, h, scale, F, lo, hi, j0, j1);
@@ -48,10 +54,10 @@ void spread_index(bool simd, kernel_kind kind, const point_view<T>& X, const T* 
 template <class T>
 void spread_planes(bool simd, kernel_kind kind, const point_view<T>& X, const T* const f[3],
                    const marker_sort& ms, int p0, int p1, int j0, int j1, T h, T scale,
-                   const vec_view<T>& F) {
+                   const vec_view<T>& F, bool curl = false) {
   for (int K = p0 - 2; K <= p1; ++K)
     spread_index(simd, kind, X, f, ms, K, std::max(K - 1, p0), std::min(K + 3, p1), j0, j1, h,
-                 scale, F);
+                 scale, F, curl);
 }
 
 // Owners' planes for `team` threads: owner t gets [bounds[t], bounds[t + 1]), cut where the
