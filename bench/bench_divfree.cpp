@@ -59,20 +59,28 @@ static void BM_CurlSpread_Simd(benchmark::State& st) {
   curl_spread_bench<T, true>(st);
 }
 
-// A = M u on one thread: three 2D r2c per plane, the z-columns, three 2D c2r.
-template <class T>
-static void BM_VectorPotential(benchmark::State& st) {
+// A = M u on one thread: three 2D r2c per plane, the z-columns and the symbol, three 2D c2r.
+template <class T, bool Simd>
+static void potential_bench(benchmark::State& st) {
   const int n = int(st.range(0));
   ff::vec_field<T> u(ff::make_shape<T>(n)), A(u.g);
   ffb::fill_random(u);
-  ff::vector_potential<T> M(u.g, 1);
+  ff::vector_potential<T> M(u.g, Simd);
   for (auto _ : st) {
     M.forward(ff::view(std::as_const(u)), 0, n);
-    M.columns(0, n, 0);
+    M.columns(0, n);
     M.inverse(ff::view(A), 0, n);
     benchmark::ClobberMemory();
   }
   st.SetItemsProcessed(st.iterations() * n * n * n);
+}
+template <class T>
+static void BM_VectorPotential_Ref(benchmark::State& st) {
+  potential_bench<T, false>(st);
+}
+template <class T>
+static void BM_VectorPotential_Simd(benchmark::State& st) {
+  potential_bench<T, true>(st);
 }
 
 #define FF_PTS Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)
@@ -82,4 +90,5 @@ BENCHMARK_TEMPLATE(BM_CurlInterp_Simd, float)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_CurlSpread_Ref, double)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_CurlSpread_Simd, double)->FF_PTS;
 BENCHMARK_TEMPLATE(BM_CurlSpread_Simd, float)->FF_PTS;
-BENCHMARK_TEMPLATE(BM_VectorPotential, double)->FF_PTS;
+BENCHMARK_TEMPLATE(BM_VectorPotential_Ref, double)->FF_PTS;
+BENCHMARK_TEMPLATE(BM_VectorPotential_Simd, double)->FF_PTS;

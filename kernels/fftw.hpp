@@ -41,10 +41,13 @@ struct fftw_api;
     static void c2r(plan p, std::complex<T>* c, T* r) {                                        \
       P##_execute_dft_c2r(p, reinterpret_cast<cpx*>(c), r);                                    \
     }                                                                                          \
-    /* An in-place complex 1D transform of n values (sign FFTW_FORWARD or FFTW_BACKWARD). */   \
-    static plan plan_line(int n, std::complex<T>* a, int sign) {                               \
+    /* In-place complex 1D transforms of n values at stride `stride`, `count` of them one */   \
+    /* element apart (the z-columns of a spectrum row); any alignment. */                      \
+    static plan plan_columns(int n, int count, int stride, std::complex<T>* a, int sign) {     \
       auto* c = reinterpret_cast<cpx*>(a);                                                     \
-      return P##_plan_dft_1d(n, c, c, sign, FFTW_ESTIMATE);                                    \
+      int dims[1] = {n};                                                                       \
+      return P##_plan_many_dft(1, dims, count, c, dims, stride, 1, c, dims, stride, 1, sign,   \
+                               FFTW_ESTIMATE | FFTW_UNALIGNED);                                \
     }                                                                                          \
     static void dft(plan p, std::complex<T>* a) {                                              \
       P##_execute_dft(p, reinterpret_cast<cpx*>(a), reinterpret_cast<cpx*>(a));                \

@@ -3,8 +3,9 @@
 // itself for spreading, M being symmetric (M^T = M: f = M g). The Nyquist and mean modes are
 // dropped (the mean velocity is carried apart). A central-difference potential (D.D)^-1 D x u
 // inverts D's near-null modes at k h ~ pi and made the step unstable (docs/volume.md).
-// 2D r2c of each z-plane (the Poisson solve's plans), then per Fourier column (kx, ky) a 1D
-// transform along z, the symbol, and back: the same arithmetic for any split of planes or rows.
+// 2D r2c of each z-plane (the Poisson solve's plans), then per spectrum row ky the 1D transforms
+// of its z-columns (one strided FFTW plan), the symbol, and back: the same arithmetic for any
+// split of planes or rows.
 #pragma once
 #include <cmath>
 #include <mutex>
@@ -12,31 +13,74 @@
 
 #include "kernels/fftw.hpp"
 #include "kernels/poisson.hpp"
+#include "kernels/simd.hpp"
 
 namespace ff::ref {
 
-// One column (kx, ky) of the three components' z-spectra (b[c][kz], kz < n) times M^, and the
-// 1 / n^3 of the unnormalized transforms.
+// Row ky of plane kz of the three components' spectra (b[c][kx], kx < n/2 + 1, transformed
+// along x, y and z) times M^, and the 1 / n^3 of the unnormalized transforms.
 template <class T>
-void potential_symbol(int kx, int ky, int n, std::complex<T>* const b[3]) {
+void potential_symbol(int ky, int kz, int n, std::complex<T>* const b[3]) {
   const auto wave = [n](int k) { return 2 * M_PI * (2 * k < n ? k : k - n); };
-  const bool nyq = 2 * kx == n || 2 * ky == n;
-  const double kxy[2] = {wave(kx), wave(ky)}, s = 1.0 / (double(n) * n * n);
-  for (int kz = 0; kz < n; ++kz) {
-    const double k[3] = {kxy[0], kxy[1], wave(kz)}, k2 = k[0] * k[0] + k[1] * k[1] + k[2] * k[2];
-    const std::complex<double> u[3] = {b[0][kz], b[1][kz], b[2][kz]};
-    if (nyq || 2 * kz == n || k2 == 0) {
-      for (int c = 0; c < 3; ++c) b[c][kz] = 0;
+  const double s = 1.0 / (double(n) * n * n), wy = wave(ky), wz = wave(kz);
+  const bool nyq = 2 * ky == n || 2 * kz == n;
+  for (int kx = 0; kx <= n / 2; ++kx) {
+    const double k[3] = {wave(kx), wy, wz}, k2 = k[0] * k[0] + k[1] * k[1] + k[2] * k[2];
+    const std::complex<double> u[3] = {b[0][kx], b[1][kx], b[2][kx]};
+    if (nyq || 2 * kx == n || k2 == 0) {
+      for (int c = 0; c < 3; ++c) b[c][kx] = 0;
       continue;
     }
-    const std::complex<double> i(0, s / k2);  // i k x u / |k|^2
-    b[0][kz] = std::complex<T>(i * (k[1] * u[2] - k[2] * u[1]));
-    b[1][kz] = std::complex<T>(i * (k[2] * u[0] - k[0] * u[2]));
-    b[2][kz] = std::complex<T>(i * (k[0] * u[1] - k[1] * u[0]));
+    const double c = s / k2;  // i c (k x u), by its real and imaginary parts
+    const std::complex<double> v[3] = {k[1] * u[2] - k[2] * u[1], k[2] * u[0] - k[0] * u[2],
+                                       k[0] * u[1] - k[1] * u[0]};
+    for (int d = 0; d < 3; ++d) b[d][kx] = std::complex<T>(T(-c * v[d].imag()), T(c * v[d].real()));
   }
 }
 
 }  // namespace ff::ref
+
+namespace ff::simd {
+
+// Same contract as ref::potential_symbol, in T, W = complex lanes of kx at once.
+template <class T>
+void potential_symbol(int ky, int kz, int n, std::complex<T>* const b[3]) {
+  using C = xsimd::batch<std::complex<T>>;
+  using R = xsimd::batch<T>;
+  constexpr int W = int(C::size);
+  const int nxc = n / 2 + 1, full = (nxc - 1) / W * W;  // kx = n/2 (Nyquist) in the tail
+  if (2 * ky == n || 2 * kz == n || full == 0) return ref::potential_symbol(ky, kz, n, b);
+  const auto wave = [n](int k) { return T(2 * M_PI * (2 * k < n ? k : k - n)); };
+  const T wy = wave(ky), wz = wave(kz), s = T(1.0 / (double(n) * n * n));
+  alignas(64) T lane[W];
+  for (int l = 0; l < W; ++l) lane[l] = T(l);
+  const R two_pi(T(2 * M_PI)), zero(T(0)), yz(wy * wy + wz * wz);
+  for (int kx = 0; kx < full; kx += W) {
+    const R k0 = two_pi * (R::load_aligned(lane) + R(T(kx))), k2 = k0 * k0 + yz;
+    const R c = xsimd::select(k2 > zero, R(s) / xsimd::select(k2 > zero, k2, R(T(1))), zero);
+    const C u0 = C::load_unaligned(b[0] + kx), u1 = C::load_unaligned(b[1] + kx),
+            u2 = C::load_unaligned(b[2] + kx);
+    const C v[3] = {C(R(wy), zero) * u2 - C(R(wz), zero) * u1,
+                    C(R(wz), zero) * u0 - C(k0, zero) * u2, C(k0, zero) * u1 - C(R(wy), zero) * u0};
+    for (int d = 0; d < 3; ++d) {  // i c v
+      const C w = C(-c * xsimd::imag(v[d]), c * xsimd::real(v[d]));
+      w.store_unaligned(b[d] + kx);
+    }
+  }
+  std::complex<T>* t[3] = {b[0] + full, b[1] + full, b[2] + full};
+  for (int kx = full; kx < nxc; ++kx) {  // the tail (Nyquist included), as ref::
+    const T kk = wave(kx), k2 = kk * kk + wy * wy + wz * wz;
+    const std::complex<T> u[3] = {t[0][kx - full], t[1][kx - full], t[2][kx - full]};
+    const bool z = 2 * kx == n;
+    const T c = z ? T(0) : s / k2;
+    const std::complex<T> v[3] = {wy * u[2] - wz * u[1], wz * u[0] - kk * u[2],
+                                  kk * u[1] - wy * u[0]};
+    for (int d = 0; d < 3; ++d)
+      t[d][kx - full] = std::complex<T>(-c * v[d].imag(), c * v[d].real());
+  }
+}
+
+}  // namespace ff::simd
 
 namespace ff {
 
@@ -44,15 +88,17 @@ template <class T>
 class vector_potential {
  public:
   using api = fftw_api<T>;
-  vector_potential(const grid_shape& g, int threads) : g_(g), nxc_(g.n / 2 + 1) {
+  // simd: the symbol by simd::potential_symbol, else ref::.
+  explicit vector_potential(const grid_shape& g, bool simd = false)
+      : g_(g), nxc_(g.n / 2 + 1), simd_(simd) {
     for (auto& s : sp_) s = spectrum<T>(g.n);
-    for (int t = 0; t < 3 * threads; ++t) buf_.emplace_back(g.n);  // 3 columns a caller
     aligned_vector<T> plane(g.sz);
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
     fwd_ = plane_plan(g.n, int(g.sy), plane.data(), sp_[0].plane(0), true);
     inv_ = plane_plan(g.n, int(g.sy), plane.data(), sp_[0].plane(0), false);
-    zf_ = api::plan_line(g.n, buf_[0].data(), FFTW_FORWARD);
-    zb_ = api::plan_line(g.n, buf_[0].data(), FFTW_BACKWARD);
+    const int cp = int(sp_[0].cplane);
+    zf_ = api::plan_columns(g.n, nxc_, cp, sp_[0].plane(0), FFTW_FORWARD);
+    zb_ = api::plan_columns(g.n, nxc_, cp, sp_[0].plane(0), FFTW_BACKWARD);
   }
   ~vector_potential() {
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
@@ -61,28 +107,23 @@ class vector_potential {
   vector_potential(const vector_potential&) = delete;
   vector_potential& operator=(const vector_potential&) = delete;
 
-  // out = M in in three phases, each on the caller's share: planes, spectrum rows ky (with
-  // caller t's buffer), planes. out may be in.
+  // out = M in in three phases, each on the caller's share: planes, spectrum rows ky, planes.
+  // out may be in.
   void forward(const vec_view<const T>& in, int k0, int k1) {
     for (int c = 0; c < 3; ++c)
       for (int k = k0; k < k1; ++k)
         api::r2c(fwd_, const_cast<T*>(in.c[c] + g_.slot(k)), sp_[c].plane(k));
   }
-  void columns(int ky0, int ky1, int t) {
-    std::complex<T>* b[3] = {buf_[3 * t].data(), buf_[3 * t + 1].data(), buf_[3 * t + 2].data()};
-    for (int ky = ky0; ky < ky1; ++ky)
-      for (int kx = 0; kx < nxc_; ++kx) {
-        const index_t q = index_t(ky) * nxc_ + kx;
-        for (int c = 0; c < 3; ++c) {
-          for (int k = 0; k < g_.n; ++k) b[c][k] = sp_[c].plane(k)[q];
-          api::dft(zf_, b[c]);
-        }
-        ref::potential_symbol(kx, ky, g_.n, b);
-        for (int c = 0; c < 3; ++c) {
-          api::dft(zb_, b[c]);
-          for (int k = 0; k < g_.n; ++k) sp_[c].plane(k)[q] = b[c][k];
-        }
+  void columns(int ky0, int ky1) {
+    for (int ky = ky0; ky < ky1; ++ky) {
+      const index_t q = index_t(ky) * nxc_;
+      for (auto& s : sp_) api::dft(zf_, s.plane(0) + q);
+      for (int kz = 0; kz < g_.n; ++kz) {
+        std::complex<T>* b[3] = {sp_[0].plane(kz) + q, sp_[1].plane(kz) + q, sp_[2].plane(kz) + q};
+        simd_ ? simd::potential_symbol(ky, kz, g_.n, b) : ref::potential_symbol(ky, kz, g_.n, b);
       }
+      for (auto& s : sp_) api::dft(zb_, s.plane(0) + q);
+    }
   }
   void inverse(const vec_view<T>& out, int k0, int k1) {
     for (int c = 0; c < 3; ++c)
@@ -92,8 +133,8 @@ class vector_potential {
  private:
   grid_shape g_;
   int nxc_;
+  bool simd_;
   spectrum<T> sp_[3];
-  std::vector<aligned_vector<std::complex<T>>> buf_;
   typename api::plan fwd_, inv_, zf_, zb_;
 };
 

@@ -147,10 +147,10 @@ TEST(Divfree, InterpolatedVelocityIsDivergenceFreeEverywhere) {
 }
 
 template <class T>
-void apply_m(const ff::vec_field<T>& in, ff::vec_field<T>& out) {
-  ff::vector_potential<T> M(in.g, 1);
+void apply_m(const ff::vec_field<T>& in, ff::vec_field<T>& out, bool simd = false) {
+  ff::vector_potential<T> M(in.g, simd);
   M.forward(ff::view(in), 0, in.g.n);
-  M.columns(0, in.g.n, 0);
+  M.columns(0, in.g.n);
   M.inverse(ff::view(out), 0, in.g.n);
 }
 
@@ -170,6 +170,23 @@ TEST(Divfree, PotentialIsSymmetric) {  // <M a, b> = <a, M b>: spreading is M it
           m += std::fabs(ld(Ma.c[s][q]) * b.c[s][q]);
         }
   EXPECT_LT(std::fabs(x - y) / m, 1e-14);
+}
+
+// The symbol's SIMD twin against ref:: through the whole M (rows with and without a Nyquist
+// mode, n not a multiple of the lanes), double and float.
+template <class T>
+void m_simd_vs_ref(int n) {
+  ff::test::rng r(n);
+  ff::vec_field<T> a(ff::make_shape<T>(n)), ref(a.g), simd(a.g);
+  random_field(a, r);
+  apply_m(a, ref, false), apply_m(a, simd, true);
+  const double scale = ff::test::max_abs(ref.c[0]) + ff::test::max_abs(ref.c[1]);
+  EXPECT_GT(scale, 0);
+  for (int s = 0; s < 3; ++s)
+    EXPECT_LT(ff::test::max_diff(ref.c[s], simd.c[s]), 100 * ff::test::eps<T>() * scale) << n;
+}
+TEST(Divfree, PotentialSymbolSimdMatchesRef) {
+  for (int n : {8, 16, 30, 34, 40}) m_simd_vs_ref<double>(n), m_simd_vs_ref<float>(n);  // lanes: 8, 16
 }
 
 template <class T>

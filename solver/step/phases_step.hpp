@@ -32,7 +32,7 @@ class phases_step {
         p_(g_),
         poisson_(g_, h_, cfg.simd, nt_),
         a_(fib_curl(cfg) ? g_ : grid_shape{}) {
-    if (fib_curl(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, nt_);
+    if (fib_curl(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd);
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
   }
 
@@ -131,7 +131,7 @@ class phases_step {
   }
   void apply_m(const vec_view<const T>& in, const vec_view<T>& out) {  // out = M in
     by_planes([&](int, int k0, int k1) { vp_->forward(in, k0, k1); });
-    by_planes([&](int t, int k0, int k1) { vp_->columns(k0, k1, t); });
+    by_planes([&](int, int k0, int k1) { vp_->columns(k0, k1); });
     by_planes([&](int, int k0, int k1) { vp_->inverse(out, k0, k1); });
   }
   // Each thread spreads into its planes, cut where the markers that reach them balance. The
