@@ -111,13 +111,15 @@ TEST(Hardening, SigtermSavesAndTheRestartIsBitwiseTheUninterruptedRun) {
 // checkpoints already written restart.
 TEST(Hardening, ASecondSigintEndsAtOnceAndLeavesThePreviousCheckpointValid) {
   const fs::path d = scratch("signal_twice");
-  write(d / "t.toml", "grid = 96\nsteps = 200\n");
+  // 128^3: a step (about 80 ms) outlasts the gap between the signals, and the gap (20 ms) lets a
+  // loaded machine deliver the first before the second is sent (two pending SIGINTs are one)
+  write(d / "t.toml", "grid = 128\nsteps = 200\n");
   const pid_t pid = spawn(
       "--quiet --checkpoint-every 2 --out " + (d / "run").string() + " " + (d / "t.toml").string(),
       d);
   ASSERT_TRUE(wait_for(d / "run" / "checkpoint_00000002.ck", 300));
   kill(pid, SIGINT);
-  std::this_thread::sleep_for(std::chrono::milliseconds(3));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
   kill(pid, SIGINT);
   EXPECT_EQ(wait_status(pid), 130);
   EXPECT_EQ(text_of(d / "stderr"), "");  // not the first signal's line: it ended at once
