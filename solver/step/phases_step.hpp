@@ -155,9 +155,12 @@ class phases_step {
     apply_m(view(std::as_const(a_)), view(a_));
     T fs[3];
     fib.force_sum(fs);
-    by_planes([&](int, int k0, int k1) {
+    by_planes([&](int, int k0, int k1) {  // the nodes only: the rows' padding stays as it is
       for (int s = 0; s < 3; ++s)
-        for (index_t q = k0 * g_.sz; q < k1 * g_.sz; ++q) u[s][q] += a_[s][q] + scale * fs[s];
+        for (int k = k0; k < k1; ++k)
+          for (int j = 0; j < g_.n; ++j)
+            for (index_t q = g_.at(0, j, k); q < g_.at(g_.n, j, k); ++q)
+              u[s][q] += a_[s][q] + scale * fs[s];
     });
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
