@@ -70,6 +70,26 @@ TYPED_TEST(DeltaTest, Peskin4FirstMomentVanishes) {
 
 // sum_j (r-j) phi(r-j) = f - 1/2 + (cos(pi f/2) - sin(pi f/2))/2, f = r - floor(r): nonzero,
 // largest (about 0.0211) near f = 0.213. This tells the two kernels apart.
+// The cubic B-spline (the divergence-free interaction's kernel): partition of unity, zero first
+// moment and the constant second moment 1/3 at every offset (what makes the curl of its
+// interpolant second order), and its values against the truncated-power form, computed here.
+TYPED_TEST(DeltaTest, BsplineMomentsAndValues) {
+  using T = TypeParam;
+  const kernel_kind b = kernel_kind::bspline3;
+  for (T r : shifts<T>()) {
+    EXPECT_NEAR(lattice_sum(b, r, 0, 1), 1.0, rel_tol<T>()) << r;
+    EXPECT_NEAR(lattice_sum(b, r, 1, 1), 0.0, rel_tol<T>()) << r;
+    EXPECT_NEAR(lattice_sum(b, r, 2, 1), 1.0 / 3, 10 * rel_tol<T>()) << r;
+  }
+  const double c[5] = {1, -4, 6, -4, 1};
+  for (double r = -2.5; r <= 2.5; r += 0.0625) {
+    double want = 0;
+    for (int k = 0; k < 5; ++k) want += r + 2 - k > 0 ? c[k] * std::pow(r + 2 - k, 3) / 6 : 0;
+    if (std::abs(r) >= 2) want = 0;
+    EXPECT_NEAR(double(ref::phi(b, T(r))), want, rel_tol<T>()) << r;
+  }
+}
+
 TYPED_TEST(DeltaTest, CosineFirstMomentIsNotZero) {
   using T = TypeParam;
   double largest = 0;

@@ -43,7 +43,7 @@ void check(int n, ff::kernel_kind kind, int count) {
 }
 
 TEST(DeltaSimd, BatchesMatchTheReferenceStencil) {
-  for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4})
+  for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4, ff::kernel_kind::bspline3})
     for (int n : {8, 24, 64})
       for (int count : {1, 63, 64, 150})
         check<double>(n, kind, count), check<float>(n, kind, count);

@@ -108,13 +108,13 @@ void check(int n, ff::kernel_kind kind, int k0, int k1) {
 
 TEST(InterpSpreadSimd, MatchesRefDouble) {
   for (int n : {8, 24, 40, 48, 64})
-    for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4})
+    for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4, ff::kernel_kind::bspline3})
       check<double>(n, kind, 0, n);
 }
 
 TEST(InterpSpreadSimd, MatchesRefFloat) {
   for (int n : {8, 24, 40, 64})
-    for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4})
+    for (auto kind : {ff::kernel_kind::cosine, ff::kernel_kind::peskin4, ff::kernel_kind::bspline3})
       check<float>(n, kind, 0, n);
 }
 
