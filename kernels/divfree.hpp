@@ -127,6 +127,19 @@ void derivative_coefficients(const point_view<T>& X, int first, T h, ddelta_batc
   transpose_4xn(dd.dx[0], dd.dx[1], dd.dx[2], dd.dx[3], dd.dq[0], batch_size);
 }
 
+// fn(d, dd, first, p) for each point of X, its batch's weights and derivatives made once per 64
+// points; a point whose box wraps in x goes to scalar(m) instead (the scalar path).
+template <class T, class F, class S>
+void for_points(const point_view<T>& X, T h, const grid_shape& g, F&& fn, S&& scalar) {
+  delta_batch<T> d;
+  ddelta_batch<T> dd;
+  for (int first = 0; first < X.count; first += batch_size) {
+    delta_coefficients(kernel_kind::bspline3, X, first, h, g, d);
+    derivative_coefficients(X, first, h, dd);
+    for (int p = 0; p < d.count; ++p) d.i0[p] + 3 >= g.n ? scalar(first + p) : fn(d, dd, first, p);
+  }
+}
+
 // Same contract as ref::curl_interp. Per point, separable: per plane the rows summed with
 // broadcast y-weights and y-derivatives along the x-run of 4, then times w_z or phi'_z; the
 // x-weights and x-derivatives as 4-vectors at the end. A box that wraps in x: the scalar path.
@@ -135,41 +148,34 @@ void curl_interp(const vec_view<const T>& A, T h, const point_view<T>& X, T* con
                  int k1 = -1) {
   const grid_shape& g = A.g;
   if (k1 < 0) k1 = g.n;
-  delta_batch<T> d;
-  ddelta_batch<T> dd;
   using Q = quad<T>;
-  for (int first = 0; first < X.count; first += batch_size) {
-    delta_coefficients(kernel_kind::bspline3, X, first, h, g, d);
-    derivative_coefficients(X, first, h, dd);
-    for (int p = 0; p < d.count; ++p) {
-      if (d.i0[p] + 3 >= g.n) {
-        const point_view<T> one{X.x + first + p, X.y + first + p, X.z + first + p, 1};
-        T* const Up[3] = {U[0] + first + p, U[1] + first + p, U[2] + first + p};
-        ref::curl_interp(A, h, one, Up, k0, k1);
-        continue;
+  auto scalar = [&](int m) {
+    T* const Um[3] = {U[0] + m, U[1] + m, U[2] + m};
+    ref::curl_interp(A, h, point_view<T>{X.x + m, X.y + m, X.z + m, 1}, Um, k0, k1);
+  };
+  auto simd = [&](const delta_batch<T>& d, const ddelta_batch<T>& dd, int first, int p) {
+    Q t01(T(0)), t02(T(0)), t10(T(0)), t12(T(0)), t20(T(0)), t21(T(0));
+    for (int c = 0; c < 4; ++c) {
+      if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
+      Q s0(T(0)), s1(T(0)), s2(T(0)), d0(T(0)), d2(T(0));
+      for (int b = 0; b < 4; ++b) {
+        const index_t q = d.row(b, c, p);
+        const Q a0 = qload(A.c[0] + q), a1 = qload(A.c[1] + q), a2 = qload(A.c[2] + q);
+        const Q wy(d.wy[b][p]), dy(dd.dy[b][p]);
+        s0 = fmadd(wy, a0, s0), s1 = fmadd(wy, a1, s1), s2 = fmadd(wy, a2, s2);
+        d0 = fmadd(dy, a0, d0), d2 = fmadd(dy, a2, d2);
       }
-      Q t01(T(0)), t02(T(0)), t10(T(0)), t12(T(0)), t20(T(0)), t21(T(0));
-      for (int c = 0; c < 4; ++c) {
-        if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
-        Q s0(T(0)), s1(T(0)), s2(T(0)), d0(T(0)), d2(T(0));
-        for (int b = 0; b < 4; ++b) {
-          const index_t q = d.row(b, c, p);
-          const Q a0 = qload(A.c[0] + q), a1 = qload(A.c[1] + q), a2 = qload(A.c[2] + q);
-          const Q wy(d.wy[b][p]), dy(dd.dy[b][p]);
-          s0 = fmadd(wy, a0, s0), s1 = fmadd(wy, a1, s1), s2 = fmadd(wy, a2, s2);
-          d0 = fmadd(dy, a0, d0), d2 = fmadd(dy, a2, d2);
-        }
-        const Q wz(d.wz[c][p]), dz(dd.dz[c][p]);
-        t01 = fmadd(wz, s1, t01), t02 = fmadd(wz, s2, t02);  // G_x = phi'_x phi_y phi_z
-        t10 = fmadd(wz, d0, t10), t12 = fmadd(wz, d2, t12);  // G_y = phi_x phi'_y phi_z
-        t20 = fmadd(dz, s0, t20), t21 = fmadd(dz, s1, t21);  // G_z = phi_x phi_y phi'_z
-      }
-      const Q wx = qload_a(d.wq[p]), dx = qload_a(dd.dq[p]);
-      T acc[3];
-      hadd3(wx * (t12 - t21), wx * t20 - dx * t02, dx * t01 - wx * t10, acc);  // G x A
-      for (int s = 0; s < 3; ++s) U[s][first + p] += acc[s] / h;
+      const Q wz(d.wz[c][p]), dz(dd.dz[c][p]);
+      t01 = fmadd(wz, s1, t01), t02 = fmadd(wz, s2, t02);  // G_x = phi'_x phi_y phi_z
+      t10 = fmadd(wz, d0, t10), t12 = fmadd(wz, d2, t12);  // G_y = phi_x phi'_y phi_z
+      t20 = fmadd(dz, s0, t20), t21 = fmadd(dz, s1, t21);  // G_z = phi_x phi_y phi'_z
     }
-  }
+    const Q wx = qload_a(d.wq[p]), dx = qload_a(dd.dq[p]);
+    T acc[3];
+    hadd3(wx * (t12 - t21), wx * t20 - dx * t02, dx * t01 - wx * t10, acc);  // G x A
+    for (int s = 0; s < 3; ++s) U[s][first + p] += acc[s] / h;
+  };
+  for_points(X, h, g, simd, scalar);
 }
 
 // Same contract as ref::curl_spread: per point and row (b, c), f x G along the x-run of 4 as
@@ -181,37 +187,30 @@ void curl_spread(const point_view<T>& X, const T* const f[3], T h, T scale, cons
   if (k1 < 0) k1 = g.n;
   if (j1 < 0) j1 = g.n;
   const T c0 = scale / (h * h * h * h);
-  delta_batch<T> d;
-  ddelta_batch<T> dd;
   using Q = quad<T>;
-  for (int first = 0; first < X.count; first += batch_size) {
-    delta_coefficients(kernel_kind::bspline3, X, first, h, g, d);
-    derivative_coefficients(X, first, h, dd);
-    for (int p = 0; p < d.count; ++p) {
-      const int m = first + p;
-      if (d.i0[p] + 3 >= g.n) {
-        const point_view<T> one{X.x + m, X.y + m, X.z + m, 1};
-        const T* const fm[3] = {f[0] + m, f[1] + m, f[2] + m};
-        ref::curl_spread(one, fm, h, scale, F, k0, k1, j0, j1);
-        continue;
-      }
-      const T fx = c0 * f[0][m], fy = c0 * f[1][m], fz = c0 * f[2][m];
-      const Q wx = qload_a(d.wq[p]), dx = qload_a(dd.dq[p]);
-      for (int c = 0; c < 4; ++c) {
-        if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
-        const T wz = d.wz[c][p], dz = dd.dz[c][p];
-        for (int b = 0; b < 4; ++b) {
-          if (d.yrow[b][p] < j0 || d.yrow[b][p] >= j1) continue;
-          const T ww = d.wy[b][p] * wz, wd = d.wy[b][p] * dz, dw = dd.dy[b][p] * wz;
-          const index_t q = d.row(b, c, p);
-          T *F0 = F.c[0] + q, *F1 = F.c[1] + q, *F2 = F.c[2] + q;
-          fmadd(wx, Q(fy * wd - fz * dw), qload(F0)).store_unaligned(F0);
-          (qload(F1) + (dx * Q(fz * ww) - wx * Q(fx * wd))).store_unaligned(F1);
-          (qload(F2) + (wx * Q(fx * dw) - dx * Q(fy * ww))).store_unaligned(F2);
-        }
+  auto scalar = [&](int m) {
+    const T* const fm[3] = {f[0] + m, f[1] + m, f[2] + m};
+    ref::curl_spread(point_view<T>{X.x + m, X.y + m, X.z + m, 1}, fm, h, scale, F, k0, k1, j0, j1);
+  };
+  auto simd = [&](const delta_batch<T>& d, const ddelta_batch<T>& dd, int first, int p) {
+    const int m = first + p;
+    const T fx = c0 * f[0][m], fy = c0 * f[1][m], fz = c0 * f[2][m];
+    const Q wx = qload_a(d.wq[p]), dx = qload_a(dd.dq[p]);
+    for (int c = 0; c < 4; ++c) {
+      if (d.plane[c][p] < k0 || d.plane[c][p] >= k1) continue;
+      const T wz = d.wz[c][p], dz = dd.dz[c][p];
+      for (int b = 0; b < 4; ++b) {
+        if (d.yrow[b][p] < j0 || d.yrow[b][p] >= j1) continue;
+        const T ww = d.wy[b][p] * wz, wd = d.wy[b][p] * dz, dw = dd.dy[b][p] * wz;
+        const index_t q = d.row(b, c, p);
+        T *F0 = F.c[0] + q, *F1 = F.c[1] + q, *F2 = F.c[2] + q;
+        fmadd(wx, Q(fy * wd - fz * dw), qload(F0)).store_unaligned(F0);
+        (qload(F1) + (dx * Q(fz * ww) - wx * Q(fx * wd))).store_unaligned(F1);
+        (qload(F2) + (wx * Q(fx * dw) - dx * Q(fy * ww))).store_unaligned(F2);
       }
     }
-  }
+  };
+  for_points(X, h, g, simd, scalar);
 }
 
 }  // namespace ff::simd

@@ -111,7 +111,8 @@ class phases_step {
   }
   // A = M u (kernels/vector_potential.hpp), and u's mean, per plane then plane by plane.
   void potential() {
-    std::vector<std::array<double, 3>> sums(g_.n);
+    std::vector<std::array<double, 3>>& sums = plane_sums_;
+    sums.resize(g_.n);
     by_planes([&](int, int k0, int k1) {
       for (int k = k0; k < k1; ++k)
         for (int c = 0; c < 3; ++c) {
@@ -232,11 +233,12 @@ class phases_step {
   fourier_toeplitz<T> poisson_;
   vec_field<T> a_;  // the vector potential, or spreading's g (divfree)
   std::unique_ptr<vector_potential<T>> vp_;
-  T mean_[3] = {0, 0, 0};                // u's mean, with a_
-  bool un_valid_ = false;                // un_ holds u (saved by the last projection)
-  bool a_valid_ = false;                 // a_ holds u's potential
-  std::vector<int> owners_;              // the spreading threads' planes
-  std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread
+  T mean_[3] = {0, 0, 0};                          // u's mean, with a_
+  std::vector<std::array<double, 3>> plane_sums_;  // its per-plane sums
+  bool un_valid_ = false;                          // un_ holds u (saved by the last projection)
+  bool a_valid_ = false;                           // a_ holds u's potential
+  std::vector<int> owners_;                        // the spreading threads' planes
+  std::vector<aligned_vector<T>> line_;            // ADI scratch, one per thread
 };
 
 }  // namespace ff
