@@ -56,6 +56,7 @@ add_library(ffcore STATIC
   solver/api/simulation.cpp
   solver/store/central_memory.cpp
   solver/store/plane_store.cpp
+  solver/scene/contractile.cpp
   solver/scene/fiber_file.cpp
   solver/scene/scene.cpp
   solver/scene/scene_keys.cpp

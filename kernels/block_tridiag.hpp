@@ -1,5 +1,6 @@
-// Periodic block-tridiagonal 3x3 solve (76), reduced by (80)-(85) to four non-periodic solves
-// with shared coefficients and one 3x3 system. T may be a SIMD batch: lanes = fibers.
+// Block-tridiagonal 3x3 solves: periodic (76), reduced by (80)-(85) to four non-periodic solves
+// with shared coefficients and one 3x3 system, and an open fiber's (non-periodic) one. T may be
+// a SIMD batch: lanes = fibers.
 #pragma once
 #include <vector>
 
@@ -57,11 +58,39 @@ void periodic_block_tridiag(int np, Blocks&& abc, const vec3<T>* R, vec3<T>* Z, 
   for (int k = 1; k < np; ++k) Z[k] = w.Q[k] * alpha + w.Y[k];
 }
 
+// An open fiber's system (80) without the periodic correction: -A_k Z_{k-1} + B_k Z_k - C_k
+// Z_{k+1} = R_k, k = 0..np-1 (np >= 2), with A_0 and C_{np-1} not used (taken as 0). Block
+// Thomas: Z_k = Y_k + E_k Z_{k+1}.
+template <class T, class Blocks>
+void block_tridiag(int np, Blocks&& abc, const vec3<T>* R, vec3<T>* Z, block_work<T>& w) {
+  mat3<T> E_prev = T(0) * identity3<T>();
+  vec3<T> Y_prev{0, 0, 0};
+  for (int k = 0; k < np; ++k) {
+    const blocks3<T> b = abc(k);
+    const mat3<T> Binv = k == 0 ? inverse(b.B) : inverse(b.B - b.A * E_prev);
+    w.E[k] = k + 1 < np ? Binv * b.C : T(0) * identity3<T>();
+    w.Y[k] = k == 0 ? Binv * R[k] : Binv * (R[k] + b.A * Y_prev);
+    E_prev = w.E[k], Y_prev = w.Y[k];
+  }
+  Z[np - 1] = w.Y[np - 1];
+  for (int k = np - 2; k >= 0; --k) Z[k] = w.Y[k] + w.E[k] * Z[k + 1];
+}
+
 // The same with the blocks stored in three arrays.
 template <class T>
 void periodic_block_tridiag(int np, const mat3<T>* A, const mat3<T>* B, const mat3<T>* C,
                             const vec3<T>* R, vec3<T>* Z, block_work<T>& w) {
   periodic_block_tridiag(
+      np,
+      [&](int k) {
+        return blocks3<T>{A[k], B[k], C[k]};
+      },
+      R, Z, w);
+}
+template <class T>
+void block_tridiag(int np, const mat3<T>* A, const mat3<T>* B, const mat3<T>* C, const vec3<T>* R,
+                   vec3<T>* Z, block_work<T>& w) {
+  block_tridiag(
       np,
       [&](int k) {
         return blocks3<T>{A[k], B[k], C[k]};

@@ -21,6 +21,12 @@ struct newton_params {
   int fixed_point = 0;
   // Start from X0 + lam f with f as given on entry (the last step's f*: a warm start), else X0.
   bool warm = false;
+  bool open = false;  // open fibers: no link from point np-1 to 0, (80) without (81)-(85)
+  // Tethers: the force -kappa (X - Y) on element q = at(k, l), kappa[q] >= 0 (0: none), Y the
+  // anchor at t^{n+1}; implicit, its Jacobian a diagonal lam kappa I in each block B_k.
+  const T* kappa = nullptr;
+  fiber_view<const T> anchor{};
+  bool explicit_tethers = false;  // instead, -kappa (X0 - Y): no Jacobian term (for comparison)
 };
 
 namespace ref {
@@ -50,15 +56,24 @@ struct newton_work {
   blocks3<T> blocks(int k) const { return newton_blocks(S.data(), k); }
 };
 
-// (73): R_k = X0_k + lam f_k(X) - X_k; returns max_k |R_k|, NaN if any |R_k| is (max drops NaN).
+// (73): R_k = X0_k + lam f_k(X) - X_k, f the fiber's force plus its tethers'; returns
+// max_k |R_k|, NaN if any |R_k| is (max drops NaN).
 template <class T>
-T newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<const T>& X0, int l,
-                  newton_work<T>& w) {
+T newton_residual(const tension_law<T>& law, T ds, const newton_params<T>& prm,
+                  const fiber_view<const T>& X0, int l, newton_work<T>& w) {
   const int np = X0.np;
+  const T lam = prm.lam;
   fiber_view<const T> X{w.x.data(), w.y.data(), w.z.data(), np, 1, 1};
-  fiber_force(law, ds, X, fiber_view<T>{w.fx.data(), w.fy.data(), w.fz.data(), np, 1, 1});
+  fiber_force(law, ds, X, fiber_view<T>{w.fx.data(), w.fy.data(), w.fz.data(), np, 1, 1}, -1,
+              prm.open);
   T res = 0, sum = 0;
   for (int k = 0; k < np; ++k) {
+    if (prm.kappa) {  // -kappa (X - Y)
+      const T kap = prm.kappa[X0.at(k, l)];
+      const vec3<T> x = prm.explicit_tethers ? point_of(X0, k, l) : vec3<T>{w.x[k], w.y[k], w.z[k]};
+      const vec3<T> d = x - point_of(prm.anchor, k, l);
+      w.fx[k] -= kap * d.x, w.fy[k] -= kap * d.y, w.fz[k] -= kap * d.z;
+    }
     const vec3<T> x0 = point_of(X0, k, l);
     w.R[k] = x0 + lam * vec3<T>{w.fx[k], w.fy[k], w.fz[k]} - vec3<T>{w.x[k], w.y[k], w.z[k]};
     const T r = norm(w.R[k]);
@@ -68,15 +83,36 @@ T newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<const
 }
 
 // (76)-(79) with erratum 2: A_k = lam G(X_{k-1}-X_k)/ds, C_k = lam G(X_{k+1}-X_k)/ds, B = I+A+C.
+// An open fiber has no segment np-1/2: S[0] = S[np] = 0.
 template <class T>
-void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) {
+void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w, bool open = false) {
   const int np = int(w.x.size());
   for (int k = 0; k < np; ++k) {
     const int k1 = (k + 1) % np;
     const vec3<T> r{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]};
     w.S[k + 1] = (lam / ds) * link_jacobian(law, r, ds);  // segment k+1/2 (G is even)
   }
+  if (open) w.S[np] = T(0) * identity3<T>();
   w.S[0] = w.S[np];
+}
+
+// One Newton correction Z from R: the blocks (77)-(79) plus lam kappa_k I of the tethers (T a
+// lane batch, kappa(k) its lanes' stiffness), the open or the periodic solve.
+template <class T, class P, class Kappa>
+void newton_solve(const P& prm, const mat3<T>* S, Kappa&& kappa, const vec3<T>* R, vec3<T>* Z,
+                  block_work<T>& bw, int np) {
+  const auto blocks = [&](int k) {
+    blocks3<T> b = newton_blocks(S, k);
+    if (prm.kappa && !prm.explicit_tethers) {
+      const T d = T(prm.lam) * kappa(k);
+      b.B.a[0][0] += d, b.B.a[1][1] += d, b.B.a[2][2] += d;
+    }
+    return b;
+  };
+  if (prm.open)
+    block_tridiag(np, blocks, R, Z, bw);
+  else
+    periodic_block_tridiag(np, blocks, R, Z, bw);
 }
 
 // Newton for fiber l from the guess X0 (or, prm.warm, X0 + lam f with f as given); writes
@@ -94,23 +130,23 @@ int newton_fiber(const tension_law<T>& law, T ds, const newton_params<T>& prm,
   }
   int it = 0;
   bool fp = prm.fixed_point > 0;
-  for (T r = newton_residual(law, ds, prm.lam, X0, l, w); !(r <= prm.tol);) {
+  const auto kappa = [&](int k) { return prm.kappa[X0.at(k, l)]; };
+  for (T r = newton_residual(law, ds, prm, X0, l, w); !(r <= prm.tol);) {
     if (it == prm.max_iter + prm.fixed_point) return -1;
     fp = fp && it < prm.fixed_point;
     if (fp) {  // X <- X + R = X0 + lam f(X)
       w.xs = w.x, w.ys = w.y, w.zs = w.z;
       for (int k = 0; k < np; ++k) w.x[k] += w.R[k].x, w.y[k] += w.R[k].y, w.z[k] += w.R[k].z;
     } else {
-      newton_matrices(law, ds, prm.lam, w);
-      periodic_block_tridiag(
-          np, [&](int k) { return newton_blocks(w.S.data(), k); }, w.R.data(), w.Z.data(), w.bw);
+      newton_matrices(law, ds, prm.lam, w, prm.open);
+      newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np);
       for (int k = 0; k < np; ++k) w.x[k] += w.Z[k].x, w.y[k] += w.Z[k].y, w.z[k] += w.Z[k].z;
       ++w.solves;
     }
-    const T rn = newton_residual(law, ds, prm.lam, X0, l, w);
+    const T rn = newton_residual(law, ds, prm, X0, l, w);
     if (fp && !(rn <= T(0.1) * r)) {  // not contracting: back, and Newton from there
       w.x = w.xs, w.y = w.ys, w.z = w.zs, fp = false;
-      r = newton_residual(law, ds, prm.lam, X0, l, w);
+      r = newton_residual(law, ds, prm, X0, l, w);
     } else {
       r = rn;
     }
@@ -160,17 +196,24 @@ struct newton_work {
 
 // (73) for the lanes: R = X0 + lam f(X) - X; returns max_k |R_k| per lane (NaN as ref::).
 template <class T>
-vec<T> newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<const T>& X0,
-                       int l0, newton_work<T>& w) {
+vec<T> newton_residual(const tension_law<T>& law, T ds, const newton_params<T>& prm,
+                       const fiber_view<const T>& X0, int l0, newton_work<T>& w) {
   using V = vec<T>;
   const int np = X0.np;
-  const V inv(T(1) / ds), lv(lam);
+  const V inv(T(1) / ds), lv(prm.lam), zero(T(0));
   auto X = [&](int k) { return vec3<V>{w.x[k], w.y[k], w.z[k]}; };
-  vec3<V> gprev = link_force(law, X(0) - X(np - 1), ds);
+  const vec3<V> none{zero, zero, zero};
+  vec3<V> gprev = prm.open ? none : link_force(law, X(0) - X(np - 1), ds);
   V res(T(0)), sum(T(0));
   for (int k = 0; k < np; ++k) {
-    const vec3<V> g = link_force(law, X((k + 1) % np) - X(k), ds);
-    const vec3<V> fk = inv * (g - gprev);
+    const vec3<V> g = prm.open && k == np - 1 ? none : link_force(law, X((k + 1) % np) - X(k), ds);
+    vec3<V> fk = inv * (g - gprev);
+    if (prm.kappa) {  // -kappa (X - Y), as ref::
+      const V kap = load_a(prm.kappa + X0.at(k, l0));
+      const vec3<V> d =
+          (prm.explicit_tethers ? load_point(X0, k, l0) : X(k)) - load_point(prm.anchor, k, l0);
+      fk.x -= kap * d.x, fk.y -= kap * d.y, fk.z -= kap * d.z;
+    }
     w.fx[k] = fk.x, w.fy[k] = fk.y, w.fz[k] = fk.z;
     w.R[k] = load_point(X0, k, l0) + lv * fk - X(k);
     const V r = norm(w.R[k]);
@@ -181,7 +224,7 @@ vec<T> newton_residual(const tension_law<T>& law, T ds, T lam, const fiber_view<
 }
 
 template <class T>
-void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) {
+void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w, bool open = false) {
   using V = vec<T>;
   const int np = int(w.x.size());
   const V c(lam / ds);
@@ -190,6 +233,7 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w) 
     w.S[k + 1] =
         c * link_jacobian(law, vec3<V>{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]}, ds);
   }
+  if (open) w.S[np] = V(T(0)) * identity3<V>();
   w.S[0] = w.S[np];
 }
 
@@ -210,7 +254,8 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
   int it = 0;
   using M = typename V::batch_bool_type;
   M fp(prm.fixed_point > 0);  // lanes still taking fixed-point steps (as ref::newton_fiber)
-  V r = newton_residual(law, ds, prm.lam, X0, l0, w);
+  V r = newton_residual(law, ds, prm, X0, l0, w);
+  const auto kappa = [&](int k) { return load_a(prm.kappa + X0.at(k, l0)); };
   for (;;) {
     const M active = !(r <= V(prm.tol));  // a NaN residual stays active, and fails
     if (!xsimd::any(active)) break;
@@ -218,10 +263,8 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
     if (it >= prm.fixed_point) fp = M(false);
     const M fpa = active & fp, nwa = active & !fp;
     if (xsimd::any(nwa)) {
-      newton_matrices(law, ds, prm.lam, w);
-      ref::periodic_block_tridiag(
-          np, [&](int k) { return ref::newton_blocks(w.S.data(), k); }, w.R.data(), w.Z.data(),
-          w.bw);
+      newton_matrices(law, ds, prm.lam, w, prm.open);
+      ref::newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np);
       ++w.solves;
     }
     if (xsimd::any(fpa)) w.xs = w.x, w.ys = w.y, w.zs = w.z;
@@ -230,7 +273,7 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
       w.y[k] = xsimd::select(nwa, w.y[k] + w.Z[k].y, xsimd::select(fpa, w.y[k] + w.R[k].y, w.y[k]));
       w.z[k] = xsimd::select(nwa, w.z[k] + w.Z[k].z, xsimd::select(fpa, w.z[k] + w.R[k].z, w.z[k]));
     }
-    const V rn = newton_residual(law, ds, prm.lam, X0, l0, w);
+    const V rn = newton_residual(law, ds, prm, X0, l0, w);
     const M bad = fpa & !(rn <= V(T(0.1)) * r);  // not contracting: back, and Newton
     if (xsimd::any(bad)) {
       for (int k = 0; k < np; ++k) {
@@ -239,7 +282,7 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
         w.z[k] = xsimd::select(bad, w.zs[k], w.z[k]);
       }
       fp = fp & !bad;
-      r = newton_residual(law, ds, prm.lam, X0, l0, w);
+      r = newton_residual(law, ds, prm, X0, l0, w);
     } else {
       r = rn;
     }

@@ -13,12 +13,17 @@ enum class law_kind { linear, quadratic, slack };
 //   linear:    k t              (zero rest length)
 //   quadratic: k t^2            (zero rest length, satisfies (58)-(61))
 //   slack:     k (t - t0)^2 for t > t0, else 0   (rest stretch t0: prestressed walls)
+// plus an active tension ka t^2 (a contractile fiber's a(t) k_a; 0 for a passive one), so that
+// every activation keeps (58)-(61).
 template <class T>
 struct tension_law {
   law_kind kind = law_kind::slack;
   T k = 1;
   T t0 = 0;
-  T sigma(T t) const {
+  T ka = 0;
+  T sigma(T t) const { return ka != T(0) ? passive(t) + ka * t * t : passive(t); }
+  T dsigma(T t) const { return ka != T(0) ? dpassive(t) + T(2) * ka * t : dpassive(t); }
+  T passive(T t) const {
     switch (kind) {
       case law_kind::linear:
         return k * t;
@@ -28,7 +33,7 @@ struct tension_law {
         return t > t0 ? k * (t - t0) * (t - t0) : T(0);
     }
   }
-  T dsigma(T t) const {
+  T dpassive(T t) const {
     switch (kind) {
       case law_kind::linear:
         return k;
@@ -71,9 +76,9 @@ mat3<T> link_jacobian(const tension_law<T>& law, vec3<T> r, T ds) {
 
 namespace ff::simd {
 
-// sigma and sigma' of a law on lanes of stretches t.
+// sigma and sigma' of a law on lanes of stretches t (the passive part, then the active one).
 template <class T>
-vec<T> sigma(const tension_law<T>& law, const vec<T>& t) {
+vec<T> passive_sigma(const tension_law<T>& law, const vec<T>& t) {
   const vec<T> k(law.k);
   switch (law.kind) {
     case law_kind::linear:
@@ -87,7 +92,7 @@ vec<T> sigma(const tension_law<T>& law, const vec<T>& t) {
   }
 }
 template <class T>
-vec<T> dsigma(const tension_law<T>& law, const vec<T>& t) {
+vec<T> passive_dsigma(const tension_law<T>& law, const vec<T>& t) {
   const vec<T> k(law.k);
   switch (law.kind) {
     case law_kind::linear:
@@ -99,6 +104,16 @@ vec<T> dsigma(const tension_law<T>& law, const vec<T>& t) {
       return xsimd::select(t > vec<T>(law.t0), vec<T>(T(2)) * k * d, vec<T>(T(0)));
     }
   }
+}
+
+template <class T>
+vec<T> sigma(const tension_law<T>& law, const vec<T>& t) {
+  return law.ka != T(0) ? passive_sigma(law, t) + vec<T>(law.ka) * t * t : passive_sigma(law, t);
+}
+template <class T>
+vec<T> dsigma(const tension_law<T>& law, const vec<T>& t) {
+  return law.ka != T(0) ? passive_dsigma(law, t) + vec<T>(T(2) * law.ka) * t
+                        : passive_dsigma(law, t);
 }
 
 // (37) on lanes, the same operations as ref::link_force.

@@ -49,7 +49,8 @@ std::map<std::string, double> as_map(const diag_row& r) {
           {"vol_between", r.vout - r.vin},
           {"newton_iters", r.its},
           {"cfl", r.cfl},
-          {"bump", r.bump}};
+          {"bump", r.bump},
+          {"flux", r.flux}};
 }
 
 template <class T>

@@ -81,11 +81,11 @@ struct runner {
     csv.open(out / "diagnostics.csv");
     if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
     csv.precision(10);
-    csv << "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump\n";
+    csv << diag_header(sc);
   }
 
   void row_out(const diag_row& r) {
-    write_row(csv, r);
+    write_row(csv, r, sc.flux.normal >= 0);
     if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
   }
 

@@ -152,6 +152,7 @@ void read_state(const nlohmann::json& header, const std::string& payload, ib_sol
     if (p < 0 || p >= s.points() || seen[p]++)
       throw input_error("checkpoint marker order is not a permutation");
   s.restore_markers(st.markers);
+  s.set_steps(checkpoint_step(header));  // the time of contractile laws and moving tethers
 }
 
 }  // namespace ff

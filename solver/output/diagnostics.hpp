@@ -17,6 +17,7 @@ struct diag_row {
   int step;
   double t, ke, div, vout, vin, cfl, bump;
   int its;
+  double flux = NAN;  // through the scene's flux plane (full rows; NaN: none)
 };
 
 // The torus layers' volumes and the bump amplitude, from a solver's group positions.
@@ -32,6 +33,7 @@ struct torus_probe {
   // The bump every step (the period needs its whole series); the volumes on full rows only.
   void measure(ib_solver<T>& s, diag_row& r, bool full) {
     r.vout = r.vin = r.bump = NAN;
+    if (full && sc.flux.normal >= 0) r.flux = s.flux(sc.flux.normal, sc.flux.plane, sc.flux.window);
     if (sc.kind != "torus") return;
     const auto& groups = s.fibers();
     const int ld0 = groups[0].X.ld, ld1 = groups[1].X.ld;
@@ -68,7 +70,15 @@ inline std::string blow_up_reason(int its, const diag_row& r) {
   return "";
 }
 
-inline void write_row(std::ofstream& f, const diag_row& r) {
+// The diagnostics.csv header; with a flux plane of normal 0, 1, 2 its column flux_x, _y, _z.
+inline std::string diag_header(const scene& sc) {
+  std::string h =
+      "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump";
+  if (sc.flux.normal >= 0) h += std::string(",flux_") + char('x' + sc.flux.normal);
+  return h + "\n";
+}
+
+inline void write_row(std::ofstream& f, const diag_row& r, bool flux) {
   auto num = [&](double v) {
     if (std::isnan(v))
       f << ",";
@@ -79,6 +89,7 @@ inline void write_row(std::ofstream& f, const diag_row& r) {
   num(r.t), num(r.ke), num(r.div), num(r.vout), num(r.vin), num(r.vout - r.vin);
   f << "," << r.its;
   num(r.cfl), num(r.bump);
+  if (flux) num(r.flux);
   f << "\n";
 }
 

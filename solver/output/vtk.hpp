@@ -66,7 +66,8 @@ void write_vti(const std::filesystem::path& file, ib_solver<T>& s) {
                  a);
 }
 
-// The tension at point k of fiber l: the mean of sigma over its two links (35).
+// The tension at point k of fiber l: the mean of sigma over its two links (35) (an open fiber's
+// end: its one link).
 template <class T>
 T point_tension(const fiber_group<T>& fg, int l, int k) {
   const auto& X = fg.X;
@@ -76,14 +77,17 @@ T point_tension(const fiber_group<T>& fg, int l, int k) {
     return fg.law.sigma(std::sqrt(dx * dx + dy * dy + dz * dz) / fg.ds);
   };
   const int prev = (k + X.np - 1) % X.np, next = (k + 1) % X.np;
+  if (fg.open && k == 0) return link(k, next);
+  if (fg.open && k == X.np - 1) return link(prev, k);
   return T(0.5) * (link(prev, k) + link(k, next));
 }
 
 // Point (group, fiber l, point k) is number offset(group) + l np + k: fiber after fiber.
-// tension: the mean of sigma over the point's two links (35); force: f* of (44)-(47).
+// tension: the mean of sigma over the point's two links (35); force: f* of (44)-(47);
+// activation: a(t) of its fiber (0 for passive fibers).
 template <class T>
 void write_vtp(const std::filesystem::path& file, ib_solver<T>& s) {
-  std::vector<T> xyz, force, tension;
+  std::vector<T> xyz, force, tension, activation;
   std::vector<std::int64_t> conn, offs;
   for (const auto& fg : s.fibers()) {
     const auto& X = fg.X;
@@ -94,9 +98,10 @@ void write_vtp(const std::filesystem::path& file, ib_solver<T>& s) {
         xyz.insert(xyz.end(), {X.x[q], X.y[q], X.z[q]});
         force.insert(force.end(), {fg.f.x[q], fg.f.y[q], fg.f.z[q]});
         tension.push_back(point_tension(fg, l, k));
+        activation.push_back(T(fg.a));
         conn.push_back(base + k);
       }
-      conn.push_back(base);  // closed
+      if (!fg.open) conn.push_back(base);  // closed
       offs.push_back(std::int64_t(conn.size()));
     }
   }
@@ -104,6 +109,7 @@ void write_vtp(const std::filesystem::path& file, ib_solver<T>& s) {
   const std::size_t ox = a.add(xyz.data(), xyz.size() * sizeof(T));
   const std::size_t ot = a.add(tension.data(), tension.size() * sizeof(T));
   const std::size_t of = a.add(force.data(), force.size() * sizeof(T));
+  const std::size_t oa = a.add(activation.data(), activation.size() * sizeof(T));
   const std::size_t oc = a.add(conn.data(), conn.size() * 8);
   const std::size_t oo = a.add(offs.data(), offs.size() * 8);
   const auto arr = [&](const char* type, const char* name, int comps, std::size_t off) {
@@ -119,8 +125,9 @@ void write_vtp(const std::filesystem::path& file, ib_solver<T>& s) {
                      arr(vtk_type<T>(), nullptr, 3, ox) + "</Points>\n" +
                      "<PointData Scalars=\"tension\" Vectors=\"force\">\n" +
                      arr(vtk_type<T>(), "tension", 1, ot) + arr(vtk_type<T>(), "force", 3, of) +
-                     "</PointData>\n<Lines>\n" + arr("Int64", "connectivity", 1, oc) +
-                     arr("Int64", "offsets", 1, oo) + "</Lines>\n</Piece>\n</PolyData>\n",
+                     arr(vtk_type<T>(), "activation", 1, oa) + "</PointData>\n<Lines>\n" +
+                     arr("Int64", "connectivity", 1, oc) + arr("Int64", "offsets", 1, oo) +
+                     "</Lines>\n</Piece>\n</PolyData>\n",
                  a);
 }
 

@@ -1,4 +1,5 @@
-// Closed fibers from CSV: header fiber,x,y,z; rows of a fiber consecutive and in order.
+// Fibers from CSV (closed, or open with closed = false): header fiber,x,y,z; rows of a fiber
+// consecutive and in order.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -47,13 +48,14 @@ double number(const std::string& s, const std::string& file, long line, const ch
   return v;
 }
 
-void check_fiber(const raw_fiber& f, const std::string& file, long line) {
+void check_fiber(const raw_fiber& f, const std::string& file, long line, bool closed) {
   const size_t n = f.x.size();
-  if (n < 3)
+  if (n < (closed ? 3u : 2u))
     bad(file, line,
         "fiber " + std::to_string(f.id) + " has " + std::to_string(n) +
-            " points (a closed fiber needs >= 3)");
-  for (size_t k = 0; k < n; ++k) {
+            (n == 1 ? " point" : " points") +
+            (closed ? " (a closed fiber needs >= 3)" : " (closed = false needs >= 2)"));
+  for (size_t k = 0; k + (closed ? 0 : 1) < n; ++k) {
     const size_t k1 = (k + 1) % n;
     if (f.x[k] == f.x[k1] && f.y[k] == f.y[k1] && f.z[k] == f.z[k1])
       bad(file, f.line[k1],
@@ -65,6 +67,7 @@ void check_fiber(const raw_fiber& f, const std::string& file, long line) {
 // One row (fiber id, point): the checks of a CSV row and of the fiber it ends.
 struct rows {
   const std::string& file;
+  bool closed;
   std::vector<raw_fiber> fibers;
   std::map<long, bool> seen;
 
@@ -76,7 +79,7 @@ struct rows {
     for (int c = 0; c < 3; ++c)
       if (p[c] < 0 || p[c] > 1) bad(file, line, "point outside the unit box [0, 1]^3");
     if (fibers.empty() || fibers.back().id != id) {
-      if (!fibers.empty()) check_fiber(fibers.back(), file, line - 1);
+      if (!fibers.empty()) check_fiber(fibers.back(), file, line - 1, closed);
       if (seen[id]) bad(file, line, "rows of fiber " + std::to_string(id) + " are not consecutive");
       seen[id] = true;
       fibers.push_back({id, {}, {}, {}, {}});
@@ -86,15 +89,15 @@ struct rows {
   }
   std::vector<raw_fiber> done(long line) {
     if (fibers.empty()) bad(file, line, "no fibers in the file");
-    check_fiber(fibers.back(), file, line);
+    check_fiber(fibers.back(), file, line, closed);
     return std::move(fibers);
   }
 };
 
-std::vector<raw_fiber> parse(std::istream& in, const std::string& file) {
+std::vector<raw_fiber> parse(std::istream& in, const std::string& file, bool closed) {
   std::string s;
   long line = 0;
-  rows r{file, {}, {}};
+  rows r{file, closed, {}, {}};
   while (std::getline(in, s)) {
     ++line;
     if (line == 1) {
@@ -141,13 +144,13 @@ std::vector<group_init> read_fiber_text(const std::string& text, const fiber_fil
 }
 
 std::vector<group_init> fibers_from(std::istream& in, const fiber_file_spec& spec) {
-  return grouped(parse(in, spec.file), spec);
+  return grouped(parse(in, spec.file, spec.closed), spec);
 }
 
 // Inline points (a scene's fibers[].points, NumPy arrays from Python): row r is "line" r + 1 of
 // the messages, which name spec.file ("fibers[0].points").
 std::vector<group_init> fibers_from_points(const fiber_file_spec& spec) {
-  rows r{spec.file, {}, {}};
+  rows r{spec.file, spec.closed, {}, {}};
   const std::size_t n = spec.points.size() / 3;
   for (std::size_t i = 0; i < n; ++i)
     r.add(spec.ids.empty() ? 0 : spec.ids[i], &spec.points[3 * i], long(i + 1));
@@ -157,15 +160,21 @@ std::vector<group_init> fibers_from_points(const fiber_file_spec& spec) {
 namespace {
 std::vector<group_init> grouped(std::vector<raw_fiber> fibers, const fiber_file_spec& spec) {
   std::vector<std::vector<const raw_fiber*>> groups;
+  const activation_spec& act = spec.activation;
+  const auto phase = [&](const raw_fiber& f) {  // a travelling wave: a group per phase
+    const double p = act.phase + f.id * act.phase_per_fiber;
+    return p - std::floor(p);
+  };
   for (auto& f : fibers) {
     const size_t n = f.x.size();
-    for (size_t k = 0; k < n; ++k) {
+    for (size_t k = 0; k + (spec.closed ? 0 : 1) < n; ++k) {
       const size_t k1 = (k + 1) % n;
       f.length += std::hypot(f.x[k1] - f.x[k], f.y[k1] - f.y[k], f.z[k1] - f.z[k]);
     }
     bool placed = false;
     for (auto& g : groups)
-      if (g[0]->x.size() == n && std::abs(g[0]->length - f.length) <= 1e-3 * g[0]->length) {
+      if (g[0]->x.size() == n && std::abs(g[0]->length - f.length) <= 1e-3 * g[0]->length &&
+          phase(*g[0]) == phase(f)) {
         g.push_back(&f), placed = true;
         break;
       }
@@ -177,9 +186,13 @@ std::vector<group_init> grouped(std::vector<raw_fiber> fibers, const fiber_file_
     g.nf = int(members.size()), g.np = int(members[0]->x.size());
     double L = 0;
     for (const auto* f : members) L += f->length / g.nf;
-    g.ds = L / g.np;
+    g.ds = L / (spec.closed ? g.np : g.np - 1);
     g.dq = spec.spacing;
     g.law = {spec.law, spec.stiffness, spec.rest_length};
+    g.closed = spec.closed;
+    g.activation = act;
+    g.activation.phase = phase(*members[0]);
+    for (const auto* f : members) g.ids.push_back(f->id);
     g.x.resize(size_t(g.np) * g.nf), g.y.resize(g.x.size()), g.z.resize(g.x.size());
     for (int l = 0; l < g.nf; ++l)
       for (int k = 0; k < g.np; ++k) {

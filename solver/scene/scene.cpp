@@ -22,31 +22,6 @@ law_kind parse_law(const std::string& s, const std::string& where) {
   throw input_error(where + ": unknown law '" + s + "' (linear, quadratic, slack)");
 }
 
-// An integer key within [lo, hi], checked before it is narrowed to int.
-int get_int(const toml::table& t, const std::string& dotted, int def, long long lo, long long hi) {
-  const toml::node_view<const toml::node> v = t.at_path(dotted);
-  if (!v) return def;
-  const long long x = *v.value<int64_t>();
-  if (x < lo || x > hi)
-    throw input_error(dotted + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                      "], got " + std::to_string(x));
-  return int(x);
-}
-
-template <class T>
-T get_or(const toml::table& t, const std::string& dotted, T def) {
-  const toml::node_view<const toml::node> v = t.at_path(dotted);
-  if (!v) return def;
-  if constexpr (std::is_same_v<T, std::string>)
-    return *v.value<std::string>();
-  else
-    return *v.value<T>();
-}
-
-void require(bool ok, const std::string& msg) {
-  if (!ok) throw input_error(msg);
-}
-
 void check_law(law_kind law, double k, double t0, const std::string& where) {
   require(std::isfinite(k) && k > 0, where + ".stiffness must be > 0");
   require(law != law_kind::slack || (t0 >= 0 && t0 < 2), where + ".rest_length must be in [0, 2)");
@@ -76,6 +51,7 @@ void read_torus(const toml::table& t, torus_spec& s) {
   require(s.layer_gap >= 0, "torus.layer_gap must be >= 0");
   require(s.spacing > 0.05 && s.spacing <= 4, "torus.spacing must be in (0.05, 4]");
   check_law(s.law, s.stiffness, s.rest_length, "torus");
+  s.activation = read_activation(t, "torus.activation", "torus.activation", s.law, false);
 }
 
 // fibers[i].points = [[x, y, z], ...] and fiber = [id, ...] (types checked by check_node).
@@ -121,6 +97,8 @@ void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& 
             where + ": the slack law needs rest_length");
     require(std::isfinite(f.spacing) && f.spacing > 0, where + ".spacing must be > 0");
     check_law(f.law, f.stiffness, f.rest_length, where);
+    f.closed = get_or(ft, "closed", true);
+    f.activation = read_activation(ft, "activation", where + ".activation", f.law, true);
     sc.fibers.push_back(f);
   }
 }
@@ -177,6 +155,8 @@ scene scene_from_table(const toml::table& t, const std::string& stem,
     require(!t.contains("fibers"), "a torus scene takes no [[fibers]] tables");
   else
     require(!t.contains("torus"), "a fibers scene takes no [torus] table");
+  read_tethers(t, sc);
+  read_flux(t, sc);
   return sc;
 }
 

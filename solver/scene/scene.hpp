@@ -14,6 +14,41 @@ struct input_error : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A contractile fiber's activation a(t) in [0, 1], and how it acts on the law (tension.hpp):
+// the slack law's rest stretch t0 (1 - rest_shortening a), and an active tension a k_a t^2 added
+// to the passive one. Either keeps (58)-(61) at every a.
+struct activation_spec {
+  double period = 0;  // > 0: a periodic beat (rise over `contraction`, fall over `relaxation`)
+  double contraction = 0, relaxation = 0;
+  double phase = 0;          // the beat's start in the period, as a fraction of it
+  std::vector<double> t, a;  // or a table: t increasing, a linear between, held beyond its ends
+  double rest_shortening = 0, active_stiffness = 0;
+  double phase_per_fiber = 0;  // fibers scenes: fiber id i's beat starts at phase + i * this
+  bool on() const { return period > 0 || !t.empty(); }
+  double value(double time) const;  // a(time)
+};
+
+// Points of a [[fibers]] table's fibers held by springs: force density -kappa (X - Y) with the
+// anchor Y(t) = X(0) + offset + amplitude sin(2 pi t / period) (fixed when period = 0).
+struct tether_spec {
+  int entry = 0;             // the [[fibers]] table
+  long fiber = -1;           // a fiber id of it (-1: every fiber)
+  std::vector<long> points;  // point indices (empty: all)
+  double stiffness = 0;
+  double amplitude[3] = {0, 0, 0}, offset[3] = {0, 0, 0};
+  double period = 0;
+  bool implicit = true;  // false: the tether force at the predictor X0, outside Newton's Jacobian
+};
+
+// The volume flux through lattice plane `plane` (the one nearest flux.at) of normal x, y or z
+// (normal 0, 1, 2; -1: none),
+// over the nodes in a window [a0, a1] x [b0, b1] of the plane's other two coordinates in
+// order (x y, x z or y z; default the whole plane).
+struct flux_spec {
+  int normal = -1, plane = 0;
+  double window[4] = {0, 1, 0, 1};
+};
+
 struct torus_spec {
   double major_radius = 0.25;  // R
   double minor_radius = 0;     // r of the outer layer; 0: the equilibrium sqrt(2) n R / m
@@ -26,6 +61,7 @@ struct torus_spec {
   double layer_gap = 0.5;     // between the two layers, in mesh widths h
   double spacing = 0.5;       // between fibers in a layer and points on a fiber, in h
   double relax_time = 0;      // > 0: start from the unperturbed torus relaxed this long
+  activation_spec activation;
 };
 
 struct fiber_file_spec {
@@ -36,6 +72,8 @@ struct fiber_file_spec {
   double stiffness = 0;
   double spacing = 0;      // dq: transverse spacing of neighbouring fibers
   double rest_length = 0;  // slack law: rest stretch t0
+  bool closed = true;      // false: open fibers (ends with one link each)
+  activation_spec activation;
 };
 
 struct scene {
@@ -52,6 +90,8 @@ struct scene {
   int newton_fixed_point = 3;  // fixed-point first iterations (see newton_params)
   torus_spec torus;
   std::vector<fiber_file_spec> fibers;
+  std::vector<tether_spec> tethers;
+  flux_spec flux;
   double h() const { return 1.0 / grid; }
   double dt_or_default() const { return dt > 0 ? dt : paper_dt(grid); }
   double beta_or_default() const { return beta >= 0 ? beta : dt_or_default(); }

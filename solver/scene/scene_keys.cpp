@@ -10,7 +10,7 @@
 namespace ff {
 namespace {
 
-enum class ktype { integer, real, string, points, ids };
+enum class ktype { integer, real, string, boolean, points, ids, pairs, triple, quad };
 
 struct key_info {
   const char* path;  // "fibers[].file" for keys inside [[fibers]] tables
@@ -59,6 +59,19 @@ const key_info schema[] = {
     {"torus.relax_time", ktype::real,
      "> 0: first relax the unperturbed torus this long (fluid then set to rest), then add the "
      "bump to the relaxed shape; default 0 (the bump on the approximate equilibrium)"},
+    {"torus.activation.period", ktype::real,
+     "contractile: > 0, the period of a beat a(t) (rise over contraction, fall over relaxation)"},
+    {"torus.activation.contraction", ktype::real, "rise time of a beat (> 0)"},
+    {"torus.activation.relaxation", ktype::real,
+     "fall time of a beat (> 0; contraction + relaxation <= period)"},
+    {"torus.activation.phase", ktype::real,
+     "start of the beat, a fraction of the period in [0, 1)"},
+    {"torus.activation.table", ktype::pairs,
+     "instead of a beat: [[t, a], ...], t increasing, a in [0, 1]; linear between, held beyond"},
+    {"torus.activation.rest_shortening", ktype::real,
+     "slack law: rest stretch t0 (1 - s a), s in [0, 1]"},
+    {"torus.activation.active_stiffness", ktype::real,
+     "active tension a k_a t^2 added to the law (k_a >= 0)"},
     {"fibers[].file", ktype::string, "CSV with header fiber,x,y,z (path relative to the scene)"},
     {"fibers[].points", ktype::points,
      "instead of file: the points inline, [[x, y, z], ...] (rows of a fiber consecutive)"},
@@ -67,6 +80,41 @@ const key_info schema[] = {
     {"fibers[].stiffness", ktype::real, "k of the law (> 0)"},
     {"fibers[].spacing", ktype::real, "transverse spacing dq of neighbouring fibers (> 0)"},
     {"fibers[].rest_length", ktype::real, "slack law: rest stretch t0 (0 <= t0 < 2)"},
+    {"fibers[].closed", ktype::boolean,
+     "true (default): closed fibers; false: open ones, >= 2 points, ends with one link"},
+    {"fibers[].activation.period", ktype::real,
+     "contractile: > 0, the period of a beat a(t) (rise over contraction, fall over relaxation)"},
+    {"fibers[].activation.contraction", ktype::real, "rise time of a beat (> 0)"},
+    {"fibers[].activation.relaxation", ktype::real,
+     "fall time of a beat (> 0; contraction + relaxation <= period)"},
+    {"fibers[].activation.phase", ktype::real,
+     "start of the beat, a fraction of the period in [0, 1)"},
+    {"fibers[].activation.table", ktype::pairs,
+     "instead of a beat: [[t, a], ...], t increasing, a in [0, 1]; linear between, held beyond"},
+    {"fibers[].activation.rest_shortening", ktype::real,
+     "slack law: rest stretch t0 (1 - s a), s in [0, 1]"},
+    {"fibers[].activation.active_stiffness", ktype::real,
+     "active tension a k_a t^2 added to the law (k_a >= 0)"},
+    {"fibers[].activation.phase_per_fiber", ktype::real,
+     "fiber id i's beat starts at phase + i * this (a travelling wave)"},
+    {"tethers[].entry", ktype::integer, "the [[fibers]] table (0-based, default 0)"},
+    {"tethers[].fiber", ktype::integer, "the fiber id in it (default: every fiber)"},
+    {"tethers[].points", ktype::ids, "point indices of each fiber (default: all)"},
+    {"tethers[].stiffness", ktype::real,
+     "kappa >= 0: force density -kappa (X - Y), implicit in Newton"},
+    {"tethers[].amplitude", ktype::triple,
+     "[ax, ay, az]: the anchors move Y = X(0) + a sin(2 pi t / period)"},
+    {"tethers[].offset", ktype::triple, "[dx, dy, dz]: the anchors sit this far from X(0)"},
+    {"tethers[].period", ktype::real, "of the anchors' motion (> 0 with amplitude)"},
+    {"tethers[].implicit", ktype::boolean,
+     "true (default): in Newton's Jacobian; false: the force at the predictor X0 (explicit)"},
+    {"flux.normal", ktype::string,
+     "\"x\", \"y\" or \"z\": diagnostics.csv gets the volume flux flux_<normal> through a plane"},
+    {"flux.at", ktype::real,
+     "the plane's coordinate in [0, 1): the lattice plane nearest it (default 0)"},
+    {"flux.window", ktype::quad,
+     "[a0, a1, b0, b1]: only the nodes with the plane's other coordinates (x y, x z or y z) in "
+     "this rectangle (default the whole plane)"},
 };
 
 const key_info* find_key(const std::string& p) {
@@ -116,36 +164,45 @@ std::string display(std::string p) {  // fibers[].file -> fibers.file for messag
 void check_type(const std::string& path, const toml::node& v, ktype t) {
   const bool ok = (t == ktype::integer && v.is_integer()) ||
                   (t == ktype::real && (v.is_floating_point() || v.is_integer())) ||
-                  (t == ktype::string && v.is_string());
+                  (t == ktype::string && v.is_string()) || (t == ktype::boolean && v.is_boolean());
   if (!ok) {
-    const char* want = t == ktype::integer ? "an integer"
-                       : t == ktype::real  ? "a number"
-                                           : "a string";
+    const char* want = t == ktype::integer   ? "an integer"
+                       : t == ktype::real    ? "a number"
+                       : t == ktype::boolean ? "true or false"
+                       : t == ktype::string  ? "a string"
+                                             : "a list";
     throw input_error("key '" + display(path) + "' must be " + want);
   }
 }
 
 void check_node(const std::string& path, const toml::node& v) {
   if (const auto* sub = v.as_table()) return check_table(*sub, path + ".");
-  if (const auto* arr = v.as_array(); arr && path != "fibers") {
+  if (const auto* arr = v.as_array(); arr && path != "fibers" && path != "tethers") {
     const key_info* k = find_key(path);
-    if (!k || (k->type != ktype::points && k->type != ktype::ids)) unknown_key(path);
-    const auto number3 = [](const toml::node& e) {
+    if (!k || k->type < ktype::points) unknown_key(path);
+    const auto numbers = [](const toml::node& e, std::size_t n) {
       const auto* r = e.as_array();
-      return r && r->size() == 3 &&
+      return r && r->size() == n &&
              std::all_of(r->begin(), r->end(), [](const toml::node& x) { return x.is_number(); });
     };
+    const char* want[] = {"a list of [x, y, z] numbers", "a list of integers",
+                          "a list of [t, a] numbers", "[x, y, z] numbers", "four numbers"};
+    const int w = int(k->type) - int(ktype::points);
+    if ((k->type == ktype::triple && !numbers(v, 3)) || (k->type == ktype::quad && !numbers(v, 4)))
+      throw input_error("key '" + display(path) + "' must be " + want[w]);
     for (const auto& e : *arr)
-      if (k->type == ktype::points ? !number3(e) : !e.is_integer())
-        throw input_error(
-            "key '" + display(path) + "' must be " +
-            (k->type == ktype::points ? "a list of [x, y, z] numbers" : "a list of integers"));
+      if (k->type == ktype::points  ? !numbers(e, 3)
+          : k->type == ktype::pairs ? !numbers(e, 2)
+          : k->type == ktype::ids   ? !e.is_integer()
+                                    : false)
+        throw input_error("key '" + display(path) + "' must be " + want[w]);
     return;
   }
   if (const auto* arr = v.as_array()) {
     for (const auto& el : *arr) {
-      if (!el.is_table()) throw input_error("'fibers' must be an array of tables ([[fibers]])");
-      check_table(*el.as_table(), "fibers[].");
+      if (!el.is_table())
+        throw input_error("'" + path + "' must be an array of tables ([[" + path + "]])");
+      check_table(*el.as_table(), path + "[].");
     }
     return;
   }
@@ -188,17 +245,17 @@ void apply_override(toml::table& root, const std::string& kv) {
   for (auto dot = rest.find('.'); dot != std::string::npos; dot = rest.find('.')) {
     const std::string part = rest.substr(0, dot);
     rest = rest.substr(dot + 1);
-    if (part == "fibers") {  // fibers.<i>.key
-      auto* arr = t->get_as<toml::array>("fibers");
+    if (part == "fibers" || part == "tethers") {  // fibers.<i>.key
+      auto* arr = t->get_as<toml::array>(part);
       const auto dot2 = rest.find('.');
       std::size_t idx = 0;
       try {
         idx = std::stoul(rest.substr(0, dot2));
       } catch (...) {
-        throw input_error("--set " + key + ": expected fibers.<index>.<key>");
+        throw input_error("--set " + key + ": expected " + part + ".<index>.<key>");
       }
       if (!arr || idx >= arr->size() || dot2 == std::string::npos)
-        throw input_error("--set " + key + ": no such [[fibers]] entry");
+        throw input_error("--set " + key + ": no such [[" + part + "]] entry");
       t = arr->get(idx)->as_table();
       rest = rest.substr(dot2 + 1);
       continue;

@@ -33,6 +33,7 @@ void check_memory(const scene& sc, std::size_t elem, const std::vector<group_ini
 std::vector<group_init> relaxed_torus(const scene& sc) {
   torus_spec flat = sc.torus;
   flat.amplitude = 0;
+  flat.activation = {};  // relaxed passive
   std::vector<group_init> init = build_torus(flat, sc.grid);
   ib_solver<double> s(scene_config(sc, true), init);
   const int steps = int(std::lround(sc.torus.relax_time / sc.dt_or_default()));
@@ -65,9 +66,13 @@ std::vector<group_init> scene_fibers(const scene& sc, bool relax) {
   if (sc.kind == "torus")
     return relax && sc.torus.relax_time > 0 ? relaxed_torus(sc) : build_torus(sc.torus, sc.grid);
   std::vector<group_init> init;
-  for (const auto& f : sc.fibers)
-    for (auto& g : f.points.empty() ? read_fiber_file(f) : fibers_from_points(f))
+  for (size_t e = 0; e < sc.fibers.size(); ++e)
+    for (auto& g : sc.fibers[e].points.empty() ? read_fiber_file(sc.fibers[e])
+                                               : fibers_from_points(sc.fibers[e])) {
+      g.entry = int(e);
       init.push_back(std::move(g));
+    }
+  apply_tethers(sc, init);
   return init;
 }
 

@@ -15,6 +15,13 @@ struct group_init {
   double ds = 0, dq = 0;  // reference spacing along the fibers and across them (Eq. 11)
   int layer = -1;         // torus: 0 outer layer, 1 inner layer; -1 for other fibers
   int wrap_shift = 0;     // layers: fiber nf (wrapped to 0) is fiber 0 with points shifted by this
+  bool closed = true;     // false: open fibers
+  activation_spec activation;  // its phase is this group's (fibers of one phase form a group)
+  int entry = -1;              // the [[fibers]] table it came from (-1: the torus)
+  std::vector<long> ids;       // each fiber's id in its file
+  // Tethers (empty: none), per point k*nf + l: kappa, and the anchor's motion (amp x y z, period).
+  std::vector<double> kappa, amp, offset, period;
+  bool explicit_tethers = false;
 };
 
 // The paper's fiber-wound torus at lattice size N: two layers, helical fibers (m, n) of opposite
@@ -29,6 +36,10 @@ std::vector<group_init> fibers_from(std::istream& in, const fiber_file_spec& f);
 std::vector<group_init> read_fiber_text(const std::string& text, const fiber_file_spec& f);
 // The same from f.points and f.ids (a scene's inline points), with the same checks.
 std::vector<group_init> fibers_from_points(const fiber_file_spec& f);
+
+// The scene's [[tethers]] onto the groups of its fibers; input_error for a fiber or point that
+// is not there.
+void apply_tethers(const scene& sc, std::vector<group_init>& init);
 
 // Volume enclosed by a layer's (fiber x point) quad mesh (divergence theorem on its triangles).
 double layer_volume(const group_init& g, const double* x, const double* y, const double* z, int ld);

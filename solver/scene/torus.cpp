@@ -55,6 +55,7 @@ group_init build_layer(const torus_spec& t, int N, double r, int sign, int layer
   g.dq = area / (g.nf * L);  // the layer's true transverse spacing
   g.law = {t.law, t.stiffness, t.rest_length};
   g.layer = layer;
+  g.activation = t.activation;
   g.wrap_shift = -sign * g.np / t.m;  // fiber nf = fiber 0 turned by -sign 2 pi n / m
   double Lk;
   const std::vector<double> phi0 = arc_length_points(hx, phi_end, g.np, Lk);

@@ -22,6 +22,16 @@ struct fiber_group {
   tension_law<T> law;
   T ds, dq;
   int offset = 0;  // its first fiber point in the solver's numbering (k * nf + l within)
+  bool open = false;
+  // Contractile: law = the passive law (rest stretch t0) at the activation a of its time.
+  activation_spec activation;
+  double t0 = 0, a = 0;
+  // Tethers (kappa empty: none), per element as X (padding lanes copy the last fiber's): the
+  // anchors Y = Y0 + amp sin(2 pi t / period) at the law's time.
+  aligned_vector<T> kappa;
+  fiber_block<T> anchor0, anchor, amp;
+  std::vector<double> period;
+  bool explicit_tethers = false;
   std::vector<ref::newton_work<T>> work;
   std::vector<simd::newton_work<T>> swork;
 };
@@ -200,6 +210,9 @@ class fiber_markers {
     fg.X.fill_padding();
     fg.law = {gi.law.kind, T(gi.law.k), T(gi.law.t0)};
     fg.ds = T(gi.ds), fg.dq = T(gi.dq);
+    fg.open = !gi.closed, fg.activation = gi.activation, fg.t0 = gi.law.t0;
+    if (!gi.kappa.empty()) add_tethers(gi, fg);
+    fg.explicit_tethers = gi.explicit_tethers;
     if (simd)  // only the workspaces of the kernels in use
       fg.swork.resize(nt_);
     else
@@ -207,6 +220,22 @@ class fiber_markers {
     for (auto& w : fg.swork) w.resize(gi.np);
     for (auto& w : fg.work) w.resize(gi.np);
     groups.push_back(std::move(fg));
+  }
+  void add_tethers(const group_init& gi, fiber_group<T>& fg) {
+    fg.anchor0 = fg.amp = fiber_block<T>(gi.nf, gi.np);
+    fg.kappa.assign(fg.X.x.size(), T(0)), fg.period.assign(fg.X.x.size(), 0.0);
+    for (int k = 0; k < gi.np; ++k)
+      for (int l = 0; l < fg.X.ld; ++l) {
+        const size_t s = size_t(k) * gi.nf + std::min(l, gi.nf - 1);  // padding: the last fiber
+        const index_t d = fg.X.view().at(k, l);
+        fg.kappa[d] = T(gi.kappa[s]), fg.period[d] = gi.period[s];
+        fg.amp.x[d] = T(gi.amp[3 * s]), fg.amp.y[d] = T(gi.amp[3 * s + 1]);
+        fg.amp.z[d] = T(gi.amp[3 * s + 2]);
+        fg.anchor0.x[d] = T(gi.x[s] + gi.offset[3 * s]);
+        fg.anchor0.y[d] = T(gi.y[s] + gi.offset[3 * s + 1]);
+        fg.anchor0.z[d] = T(gi.z[s] + gi.offset[3 * s + 2]);
+      }
+    fg.anchor = fg.anchor0;
   }
   struct row {
     int group, k;  // point k of every fiber of a group

@@ -62,6 +62,24 @@ class ib_fibers {
     for (int m = 0; m < fm_.points(); ++m)
       for (int s = 0; s < 3; ++s) out[s] += mk.f[s][m];
   }
+  // The laws and anchors at time t (the step's t^{n+1}: Newton evaluates them there).
+  void set_time(double t) {
+    for (auto& fg : fm_.groups) {
+      if (fg.activation.on()) {
+        fg.a = fg.activation.value(t);
+        fg.law.t0 = T(fg.t0 * (1 - fg.activation.rest_shortening * fg.a));
+        fg.law.ka = T(fg.a * fg.activation.active_stiffness);
+      }
+      const double two_pi = 6.283185307179586;
+      for (size_t q = 0; q < fg.period.size(); ++q)
+        if (fg.period[q] > 0) {
+          const T s = T(std::sin(two_pi * t / fg.period[q]));
+          fg.anchor.x[q] = fg.anchor0.x[q] + fg.amp.x[q] * s;
+          fg.anchor.y[q] = fg.anchor0.y[q] + fg.amp.y[q] * s;
+          fg.anchor.z[q] = fg.anchor0.z[q] + fg.amp.z[q] * s;
+        }
+    }
+  }
   void predict() {  // X0 = X^n + dt U^n
     fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
       fg.X0.x[q] = mk.x[m] + dt_ * mk.u[0][m];
@@ -116,7 +134,11 @@ class ib_fibers {
     const double c = 3.0 / (8.0 * h_);
     const double lam = cfg_.dt * cfg_.dt * cfg_.beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
     const double tol = cfg_.newton_tol > 0 ? cfg_.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
-    return {T(lam), T(tol * h_), cfg_.newton_max_iter, cfg_.newton_fixed_point, true};
+    newton_params<T> p{T(lam), T(tol * h_), cfg_.newton_max_iter, cfg_.newton_fixed_point, true};
+    p.open = fg.open;
+    if (!fg.kappa.empty()) p.kappa = fg.kappa.data(), p.anchor = fg.anchor.cview();
+    p.explicit_tethers = fg.explicit_tethers;
+    return p;
   }
   struct work_item {
     int group, lane;  // a group's lane batch (simd) or fiber (ref) for Newton

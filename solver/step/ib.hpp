@@ -31,7 +31,15 @@ class ib_solver {
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
   int step() {
     timer t{phase_seconds};
+    fib_.set_time(double(steps_ + 1) * cfg_.dt);  // the laws and anchors at t^{n+1}
+    ++steps_;
     return ph_ ? ph_->step(fib_, t) : st_->step(fib_, t);
+  }
+  // Steps done (the time of the state is steps * dt): a restart sets it.
+  long steps() const { return steps_; }
+  void set_steps(long n) {
+    steps_ = n;
+    fib_.set_time(double(n) * cfg_.dt);
   }
 
   // Seconds spent in each phase since construction (or the last reset).
@@ -50,6 +58,30 @@ class ib_solver {
            std::size_t(shape().n) * shape().n * (shape().n / 2 + 1) * 2 * sizeof(T);
   }
 
+  // The volume flux sum u_normal h^2 through lattice plane `index` of that normal (0, 1, 2: x,
+  // y, z) over the nodes whose other two coordinates (in order) lie in window = [a0, a1, b0,
+  // b1], summed in one fixed order (any thread count and schedule gives the same bits).
+  double flux(int normal, int index, const double* window) {
+    const grid_shape& g = shape();
+    int lo[3], hi[3];  // node ranges of i, j, k
+    for (int c = 0, w = 0; c < 3; ++c) {
+      if (c == normal) {
+        lo[c] = hi[c] = index;
+        continue;
+      }
+      lo[c] = std::max(0, int(std::ceil(window[w] * g.n - 1e-9)));
+      hi[c] = std::min(g.n - 1, int(std::floor(window[w + 1] * g.n + 1e-9)));
+      w += 2;
+    }
+    std::vector<T> b(g.sz);
+    double s = 0;
+    for (int k = lo[2]; k <= hi[2]; ++k) {
+      read_plane(normal, k, b.data());
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (int i = lo[0]; i <= hi[0]; ++i) s += b[size_t(g.sy) * j + i];
+    }
+    return s * double(h()) * double(h());
+  }
   // max |D.u| over the lattice.
   double max_divergence() {
     planes(false);
@@ -108,6 +140,7 @@ class ib_solver {
     std::vector<T> u[3];  // the padded lattice arrays, plane after plane (empty: not saved)
     marker_state<T> markers;
     long stamp = 0;  // the streamed step's steps_done() when saved
+    long steps = 0;
   };
   void save_state(state& s, bool velocity = true) {
     const grid_shape& g = shape();
@@ -119,6 +152,7 @@ class ib_solver {
     }
     fib_.markers().save(s.markers);
     if (st_) s.stamp = st_->steps_done();
+    s.steps = steps_;
   }
   void restore_state(const state& s) {
     const grid_shape& g = shape();
@@ -130,6 +164,7 @@ class ib_solver {
         for (int k = 0; k < g.n; ++k) set_plane(c, k, s.u[c].data() + k * g.sz);
     if (st_) st_->store().flush();
     fib_.markers().restore(s.markers);
+    set_steps(s.steps);
     velocity_changed();
   }
   // Plane k of velocity component c from in (shape().sz values); call velocity_changed() after.
@@ -156,6 +191,7 @@ class ib_solver {
   }
   step_config cfg_;
   int nt_;
+  long steps_ = 0;
   ib_fibers<T> fib_;
   std::unique_ptr<phases_step<T>> ph_;
   std::unique_ptr<streamed_step<T>> st_;
