@@ -46,18 +46,26 @@ BENCHMARK_TEMPLATE(BM_FiberForce_Simd, float)->Arg(64)->Unit(benchmark::kMicrose
 
 // Newton (44)-(47) on the outer layer from a predictor 0.1 h off the fibers' configuration, with
 // beta = 1 (a stiff implicit system: several iterations), lanes = fibers in the SIMD version.
-template <class T, bool Simd>
+// Tethered: the same fibers cut open (the non-periodic block solve), every point tethered to
+// where it was (kappa 1e4, the Jacobian's diagonal term), and an active tension a k_a t^2.
+template <class T, bool Simd, bool Tethered = false>
 static void newton_bench(benchmark::State& st) {
   const int n = int(st.range(0));
   const auto g = ffb::torus(n)[0];
   layer<T> L(g);
+  const ff::fiber_block<T> Y = L.X;
+  ff::aligned_vector<T> kappa(L.X.x.size(), T(1e4));
   for (size_t q = 0; q < L.X.x.size(); ++q) L.X.x[q] += T(0.1 / n * std::sin(double(q)));
   ff::ref::newton_work<T> wr;
   ff::simd::newton_work<T> ws;
   wr.resize(g.np), ws.resize(g.np);
   const double h = 1.0 / n, dt = ff::scene::paper_dt(n), c = 3 / (8 * h);
-  const ff::newton_params<T> prm{T(dt * dt * g.dq * g.ds * c * c * c),
-                                 T((sizeof(T) == 8 ? 1e-10 : 1e-4) * h), 30};
+  ff::newton_params<T> prm{T(dt * dt * g.dq * g.ds * c * c * c),
+                           T((sizeof(T) == 8 ? 1e-10 : 1e-4) * h), 30};
+  if (Tethered) {
+    prm.open = true, prm.kappa = kappa.data(), prm.anchor = Y.cview();
+    L.law.ka = T(0.5 * g.law.k);
+  }
   int its = 0;
   for (auto _ : st)
     its = Simd ? ff::simd::implicit_force(L.law, L.ds, prm, L.X.cview(), L.f.view(), ws)
@@ -76,3 +84,14 @@ static void BM_Newton_Simd(benchmark::State& st) {
 BENCHMARK_TEMPLATE(BM_Newton_Ref, double)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_Newton_Simd, double)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_Newton_Simd, float)->Arg(64)->Unit(benchmark::kMillisecond);
+
+template <class T>
+static void BM_NewtonTethered_Ref(benchmark::State& st) {
+  newton_bench<T, false, true>(st);
+}
+template <class T>
+static void BM_NewtonTethered_Simd(benchmark::State& st) {
+  newton_bench<T, true, true>(st);
+}
+BENCHMARK_TEMPLATE(BM_NewtonTethered_Ref, double)->Arg(64)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_NewtonTethered_Simd, double)->Arg(64)->Unit(benchmark::kMillisecond);
