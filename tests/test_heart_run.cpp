@@ -181,13 +181,25 @@ TEST(HeartRun, FullPlaneFluxIsTheMomentumTheForcesGave) {
   EXPECT_GT(std::abs(flux[0] - flux[1]), 1e-9 * std::abs(mean));  // the Nyquist mode is there
 }
 
+// The pump (open ends of nothing, but contractile lanes at 48 phases and tethers at every point)
+// with --kernels ref and simd: the fiber positions agree to round-off after 12 steps at 16^3.
+TEST(HeartRun, PumpSimdMatchesRef) {
+  const std::string pump = std::string(FF_SOURCE_DIR) + "/scenes/pump.toml";
+  simulation ref = simulation::from_file(pump, {"grid=16"}, {"double", "ref", 1});
+  simulation vec = simulation::from_file(pump, {"grid=16"}, {"double", "simd", 1});
+  const std::vector<double> x0 = ref.points();
+  ref.step(12), vec.step(12);
+  EXPECT_GT(max_move(ref.points(), x0), 1e-4);  // the rings moved
+  EXPECT_LT(max_move(ref.points(), vec.points()), 1e-12);
+}
+
 nlohmann::json summary_of(const fs::path& o) {
   return nlohmann::json::parse(std::ifstream(o / "summary.json"));
 }
 
-// scenes/pump.toml at 16^3: 1 and 2 threads give the same bits, and a restart mid-beat (the
-// activation's and tethers' time restored) continues bit for bit; Newton converges over a beat
-// of scenes/beating_torus.toml at 32^3 (every row's iterations within max_iter).
+// scenes/pump.toml at 16^3: 1 and 2 threads and both schedules give the same bits, and a restart
+// mid-beat (the activation's and tethers' time restored) continues bit for bit; Newton converges
+// over a beat of scenes/beating_torus.toml at 32^3 (every row's iterations within max_iter).
 TEST(HeartRun, PumpThreadsRestartAndABeatsNewton) {
   const fs::path d = scratch("heart_pump");
   const std::string pump = std::string(FF_SOURCE_DIR) + "/scenes/pump.toml --set grid=16 --quiet";
@@ -200,6 +212,9 @@ TEST(HeartRun, PumpThreadsRestartAndABeatsNewton) {
     sum[t - 1] = summary_of(o)["state_checksum"];
   }
   EXPECT_EQ(sum[0], sum[1]);
+  const fs::path st = d / "streamed";  // the streamed schedule: the same arithmetic
+  ASSERT_EQ(run(pump + " --steps 24 --schedule streamed --out " + st.string(), d).status, 0);
+  EXPECT_EQ(summary_of(st)["state_checksum"], sum[0]);
   const fs::path h = d / "half", re = d / "re";
   ASSERT_EQ(run(pump + " --steps 12 --checkpoint-every 12 --out " + h.string(), d).status, 0);
   const result r = run("--restart " + (h / "checkpoint_00000012.ck").string() +
