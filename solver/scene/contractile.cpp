@@ -34,9 +34,9 @@ void read_table(const toml::array& rows, const std::string& where, activation_sp
     const size_t i = s.t.size() - 1;
     require(std::isfinite(s.t[i]) && std::isfinite(s.a[i]) && s.a[i] >= 0 && s.a[i] <= 1,
             where + ".table: row " + std::to_string(i) + " needs a finite t and a in [0, 1]");
-    require(i == 0 || s.t[i] > s.t[i - 1],
-            where + ".table is out of order: t = " + std::to_string(s.t[i]) + " (row " +
-                std::to_string(i) + ") after t = " + std::to_string(s.t[i - 1]));
+    if (i > 0 && !(s.t[i] > s.t[i - 1]))  // (the message only then: it reads row i - 1)
+      throw input_error(where + ".table is out of order: t = " + std::to_string(s.t[i]) + " (row " +
+                        std::to_string(i) + ") after t = " + std::to_string(s.t[i - 1]));
   }
   require(!s.t.empty(), where + ".table is empty");
 }
