@@ -96,6 +96,32 @@ TEST(HeartRun, SlowlyContractingRingFollowsItsRestLength) {
   }
 }
 
+// The law at t = 0 already (frame 0, tensions before a step) and after torus.relax_time (the
+// relaxation is passive, the run then contractile): an activation held at 1 with an active
+// tension k_a t^2 on a tension-free ring (rest stretch 1) gives tension k_a t^2 = k_a.
+TEST(HeartRun, ActivationActsFromTheStartAndAfterARelaxation) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "scene = \"fibers\"\ngrid = 16\n[[fibers]]\nlaw = \"slack\"\nrest_length = 1.0\n"
+     << "stiffness = 10.0\nspacing = 0.03125\npoints = [";
+  for (int k = 0; k < 40; ++k)
+    os << (k ? ", " : "") << "[" << 0.5 + 0.2 * std::cos(2 * M_PI * k / 40) << ", "
+       << 0.5 + 0.2 * std::sin(2 * M_PI * k / 40) << ", 0.5]";
+  os << "]\n[fibers.activation]\ntable = [[0.0, 1.0]]\nactive_stiffness = 5.0\n";
+  simulation ring = simulation::from_text(os.str(), "ring.toml", {}, {});
+  for (double t : ring.tensions()) EXPECT_NEAR(t, 5.0, 1e-9);
+  const std::string act = "torus.activation.table=[[0.0, 1.0]]";
+  simulation passive = simulation::from_file(std::string(FF_SOURCE_DIR) + "/scenes/torus.toml",
+                                             {"grid=16", "torus.relax_time=0.004"}, {});
+  simulation active = simulation::from_file(
+      std::string(FF_SOURCE_DIR) + "/scenes/torus.toml",
+      {"grid=16", "torus.relax_time=0.004", act, "torus.activation.active_stiffness=100"}, {});
+  const std::vector<double> tp = passive.tensions(), ta = active.tensions();
+  ASSERT_EQ(tp.size(), ta.size());
+  EXPECT_EQ(passive.points(), active.points());  // the same passive relaxation
+  for (size_t i = 0; i < tp.size(); i += 97) EXPECT_GT(ta[i], tp[i] + 50);
+}
+
 // Elastic energy sum over links of E(|dX|/ds) ds dq, E(t) = k (t - t0)^3 / 3 (t > t0), plus the
 // tethers' kappa |X - Y|^2 / 2 ds dq, from the points alone.
 double fiber_energy(const std::vector<double>& p, const std::vector<double>& y0, double ds,
@@ -147,13 +173,14 @@ TEST(HeartRun, PluckedTetheredFibersEnergyFalls) {
 // two neighbouring planes average to the mean, which only the net force changes: after n steps
 // dt sum_n sum_k f*_k dq ds / rho (tethers pulling the fiber along x push the fluid).
 TEST(HeartRun, FullPlaneFluxIsTheMomentumTheForcesGave) {
-  double flux[2], momentum = 0, mean = 0;
-  for (int p = 0; p < 2; ++p) {
+  double momentum = 0, mean = 0;
+  const auto flux_of = [&](double at, const char* window) {
     std::ostringstream os;
     os.precision(17);
     os << law16 << straight_fiber(17, 0.25, 0.75, 0.01)
        << "[[tethers]]\nstiffness = 50.0\noffset = [0.01, 0.0, 0.0]\n"
-       << "[flux]\nnormal = \"x\"\nat = " << (5 + p) / 16.0 << "\n";
+       << "[flux]\nnormal = \"x\"\nat = " << at << "\n"
+       << window;
     simulation s = simulation::from_text(os.str(), "flux.toml", {}, {});
     const double dt = s.scene_of().dt_or_default(), dq = 0.03125;
     double L = 0;
@@ -166,7 +193,6 @@ TEST(HeartRun, FullPlaneFluxIsTheMomentumTheForcesGave) {
       const std::vector<double> f = s.forces();
       for (size_t i = 0; i < f.size(); i += 3) momentum += dt * f[i] * dq * (L / 16);
     }
-    flux[p] = s.diagnostics()["flux"];
     const ff::lattice_array u = s.field(0);
     const double* ux = static_cast<const double*>(u.data);
     mean = 0;
@@ -174,11 +200,18 @@ TEST(HeartRun, FullPlaneFluxIsTheMomentumTheForcesGave) {
       for (int j = 0; j < u.n; ++j)
         for (int i = 0; i < u.n; ++i) mean += ux[k * u.sz + j * u.sy + i];
     mean /= double(u.n) * u.n * u.n;
-  }
+    return s.diagnostics()["flux"];
+  };
+  const double f5 = flux_of(5 / 16.0, ""), f6 = flux_of(6 / 16.0, "");
   EXPECT_GT(std::abs(momentum), 1e-4);
-  EXPECT_NEAR(0.5 * (flux[0] + flux[1]), mean, 1e-12 * std::abs(mean));
+  EXPECT_NEAR(0.5 * (f5 + f6), mean, 1e-12 * std::abs(mean));
   EXPECT_NEAR(mean, momentum, 1e-6 * std::abs(momentum));
-  EXPECT_GT(std::abs(flux[0] - flux[1]), 1e-9 * std::abs(mean));  // the Nyquist mode is there
+  EXPECT_GT(std::abs(f5 - f6), 1e-9 * std::abs(mean));  // the Nyquist mode is there
+  // windows are half-open: two halves of the plane add up to it, no row counted twice
+  const double lo = flux_of(5 / 16.0, "window = [0.0, 0.5, 0.0, 1.0]\n");
+  const double hi = flux_of(5 / 16.0, "window = [0.5, 1.0, 0.0, 1.0]\n");
+  EXPECT_NEAR(lo + hi, f5, 1e-12 * std::abs(f5));
+  EXPECT_GT(std::abs(lo - f5), 1e-3 * std::abs(f5));
 }
 
 // The pump (open ends of nothing, but contractile lanes at 48 phases and tethers at every point)

@@ -80,13 +80,13 @@ activation_spec read_activation(const toml::table& t, const std::string& key,
           where + ".phase_per_fiber is for fibers scenes");
   require(!at->contains("phase_per_fiber") || beat,
           where + ".phase_per_fiber goes with a beat (period)");
-  require(std::isfinite(s.phase_per_fiber), where + ".phase_per_fiber must be finite");
+  require(std::abs(s.phase_per_fiber) <= 1e6, where + ".phase_per_fiber must be in [-1e6, 1e6]");
   require(std::isfinite(s.rest_shortening) && s.rest_shortening >= 0 && s.rest_shortening <= 1,
           where + ".rest_shortening must be in [0, 1]");
   require(s.rest_shortening == 0 || law == law_kind::slack,
           where + ".rest_shortening needs the slack law (the others have no rest stretch)");
-  require(std::isfinite(s.active_stiffness) && s.active_stiffness >= 0,
-          where + ".active_stiffness must be >= 0");
+  require(s.active_stiffness >= 0 && s.active_stiffness <= 1e30,
+          where + ".active_stiffness must be in [0, 1e30]");
   require(s.rest_shortening > 0 || s.active_stiffness > 0,
           where + ": needs rest_shortening or active_stiffness (else it does nothing)");
   return s;
@@ -104,7 +104,10 @@ void read_tethers(const toml::table& t, scene& sc) {
     require(s.entry < int(sc.fibers.size()), where + ".entry: no [[fibers]] table " +
                                                  std::to_string(s.entry) + " (the scene has " +
                                                  std::to_string(sc.fibers.size()) + ")");
-    s.fiber = get_int(tt, "fiber", -1, 0, 1 << 30);
+    if (tt.contains("fiber")) {  // a fiber id: any integer >= 0, as in the files
+      s.fiber = long(*tt.get("fiber")->value<std::int64_t>());
+      require(s.fiber >= 0, where + ".fiber must be >= 0");
+    }
     if (const auto* pts = tt.get_as<toml::array>("points"))
       for (const auto& p : *pts) {
         s.points.push_back(long(p.value<std::int64_t>().value_or(-1)));
@@ -114,15 +117,16 @@ void read_tethers(const toml::table& t, scene& sc) {
     require(tt.contains("stiffness"), where + ": needs key stiffness");
     s.stiffness = get_or(tt, "stiffness", 0.0);
     require(std::isfinite(s.stiffness) && s.stiffness >= 0, where + ".stiffness must be >= 0");
+    require(s.stiffness <= 1e30, where + ".stiffness must be <= 1e30 (float holds it)");
     if (const auto* am = tt.get_as<toml::array>("amplitude"))
       for (int c = 0; c < 3; ++c) s.amplitude[c] = am->get(c)->value<double>().value_or(NAN);
     if (const auto* of = tt.get_as<toml::array>("offset"))
       for (int c = 0; c < 3; ++c) s.offset[c] = of->get(c)->value<double>().value_or(NAN);
-    require(std::isfinite(s.offset[0] + s.offset[1] + s.offset[2]),
-            where + ".offset must be finite");
+    for (int c = 0; c < 3; ++c)
+      require(std::abs(s.offset[c]) <= 10, where + ".offset must be finite, |offset| <= 10");
     s.period = get_or(tt, "period", 0.0);
-    require(std::isfinite(s.amplitude[0] + s.amplitude[1] + s.amplitude[2]),
-            where + ".amplitude must be finite");
+    for (int c = 0; c < 3; ++c)
+      require(std::abs(s.amplitude[c]) <= 10, where + ".amplitude must be finite, |a| <= 10");
     require(tt.contains("amplitude") == tt.contains("period"),
             where + ": amplitude and period go together");
     require(std::isfinite(s.period) && s.period >= 0 && (!tt.contains("period") || s.period > 0),
@@ -181,6 +185,11 @@ void read_flux(const toml::table& t, scene& sc) {
     const double* b = sc.flux.window;
     require(b[0] >= 0 && b[0] < b[1] && b[1] <= 1 && b[2] >= 0 && b[2] < b[3] && b[3] <= 1,
             "flux.window must be [a0, a1, b0, b1] with 0 <= a0 < a1 <= 1, 0 <= b0 < b1 <= 1");
+    const auto nodes = [&](double lo, double hi) {  // lattice nodes i / grid in [lo, hi)
+      return std::ceil(hi * sc.grid - 1e-9) - std::ceil(lo * sc.grid - 1e-9);
+    };
+    require(nodes(b[0], b[1]) >= 1 && nodes(b[2], b[3]) >= 1,
+            "flux.window holds no lattice node at grid " + std::to_string(sc.grid));
   }
 }
 

@@ -57,6 +57,7 @@ std::vector<group_init> relaxed_torus(const scene& sc) {
         init[g].x[q] = 0.5 + w * std::cos(phi), init[g].y[q] = 0.5 + w * std::sin(phi);
         init[g].z[q] = 0.5 + f * (groups[g].X.z[Q] - 0.5);
       }
+  for (auto& g : init) g.activation = sc.torus.activation;  // relaxed passive, then contractile
   return init;
 }
 

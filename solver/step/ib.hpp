@@ -22,6 +22,7 @@ class ib_solver {
       : cfg_(cfg),
         nt_(cfg.threads > 0 ? cfg.threads : omp_get_max_threads()),
         fib_(cfg_, nt_, init) {
+    fib_.set_time(0);  // contractile laws at t = 0 (frame 0, tensions before a step)
     if (cfg.streamed || so.files)
       st_ = std::make_unique<streamed_step<T>>(cfg, nt_, so);
     else
@@ -59,8 +60,8 @@ class ib_solver {
   }
 
   // The volume flux sum u_normal h^2 through lattice plane `index` of that normal (0, 1, 2: x,
-  // y, z) over the nodes whose other two coordinates (in order) lie in window = [a0, a1, b0,
-  // b1], summed in one fixed order (any thread count and schedule gives the same bits).
+  // y, z) over the nodes whose other two coordinates (in order) lie in window = [a0, a1) x [b0,
+  // b1), summed in one fixed order (any thread count and schedule gives the same bits).
   double flux(int normal, int index, const double* window) {
     const grid_shape& g = shape();
     int lo[3], hi[3];  // node ranges of i, j, k
@@ -69,8 +70,9 @@ class ib_solver {
         lo[c] = hi[c] = index;
         continue;
       }
+      // the nodes i h in [a0, a1): adjacent windows share none
       lo[c] = std::max(0, int(std::ceil(window[w] * g.n - 1e-9)));
-      hi[c] = std::min(g.n - 1, int(std::floor(window[w + 1] * g.n + 1e-9)));
+      hi[c] = std::min(g.n - 1, int(std::ceil(window[w + 1] * g.n - 1e-9)) - 1);
       w += 2;
     }
     std::vector<T> b(g.sz);
