@@ -69,6 +69,8 @@ def main():
             assert np.allclose(got, want, rtol=1e-6), np.abs(got / want - 1).max()
         force = vtk_to_numpy(poly.GetPointData().GetArray("force"))
         assert force.shape == pts.shape
+        act = vtk_to_numpy(poly.GetPointData().GetArray("activation"))  # a passive torus: 0
+        assert act.shape == (len(pts),) and not act.any(), "activation"
     print("ok")
 
 
