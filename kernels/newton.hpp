@@ -87,7 +87,7 @@ T newton_residual(const tension_law<T>& law, T ds, const newton_params<T>& prm,
 template <class T>
 void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w, bool open = false) {
   const int np = int(w.x.size());
-  for (int k = 0; k < np; ++k) {
+  for (int k = 0; k < np - int(open); ++k) {
     const int k1 = (k + 1) % np;
     const vec3<T> r{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]};
     w.S[k + 1] = (lam / ds) * link_jacobian(law, r, ds);  // segment k+1/2 (G is even)
@@ -228,7 +228,7 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w, 
   using V = vec<T>;
   const int np = int(w.x.size());
   const V c(lam / ds);
-  for (int k = 0; k < np; ++k) {
+  for (int k = 0; k < np - int(open); ++k) {
     const int k1 = (k + 1) % np;
     w.S[k + 1] =
         c * link_jacobian(law, vec3<V>{w.x[k1] - w.x[k], w.y[k1] - w.y[k], w.z[k1] - w.z[k]}, ds);

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -32,6 +33,11 @@ result run(const std::string& args, const fs::path& dir, const std::string& sub 
   std::stringstream ss;
   ss << std::ifstream(dir / "stderr").rdbuf();
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+}
+
+// A run's summary.json.
+nlohmann::json summary(const fs::path& out) {
+  return nlohmann::json::parse(std::ifstream(out / "summary.json"));
 }
 
 void write(const fs::path& p, const std::string& text) {

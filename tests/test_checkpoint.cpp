@@ -10,10 +10,6 @@ namespace {
 
 const std::string torus = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
 
-nlohmann::json summary(const fs::path& d) {
-  return nlohmann::json::parse(std::ifstream(d / "summary.json"));
-}
-
 std::vector<fs::path> checkpoints(const fs::path& d) {
   std::vector<fs::path> v;
   for (const auto& e : fs::directory_iterator(d))

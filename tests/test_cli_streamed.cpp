@@ -15,9 +15,6 @@ namespace {
 const std::string torus = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
 const std::string rings = std::string(FF_SOURCE_DIR) + "/scenes/rings.toml";
 
-nlohmann::json summary(const fs::path& out) {
-  return nlohmann::json::parse(std::ifstream(out / "summary.json"));
-}
 std::string bytes(const fs::path& f) {
   std::ifstream in(f, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

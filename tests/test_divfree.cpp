@@ -186,7 +186,8 @@ void m_simd_vs_ref(int n) {
     EXPECT_LT(ff::test::max_diff(ref.c[s], simd.c[s]), 100 * ff::test::eps<T>() * scale) << n;
 }
 TEST(Divfree, PotentialSymbolSimdMatchesRef) {
-  for (int n : {8, 16, 30, 34, 40}) m_simd_vs_ref<double>(n), m_simd_vs_ref<float>(n);  // lanes: 8, 16
+  for (int n : {8, 16, 30, 34, 40})
+    m_simd_vs_ref<double>(n), m_simd_vs_ref<float>(n);  // lanes: 8, 16
 }
 
 template <class T>

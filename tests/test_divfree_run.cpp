@@ -13,10 +13,6 @@ namespace {
 const std::string tight = std::string(FF_SOURCE_DIR) + "/scenes/torus_tight.toml";
 const std::string torus = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
 
-nlohmann::json summary_of(const fs::path& o) {
-  return nlohmann::json::parse(std::ifstream(o / "summary.json"));
-}
-
 TEST(DivfreeRun, ThreadsRestartAndSummary) {
   const fs::path d = scratch("divfree_run");
   const std::string common = tight + " --set grid=32 --set dt=0.0005 --quiet";
@@ -26,7 +22,7 @@ TEST(DivfreeRun, ThreadsRestartAndSummary) {
     const result r =
         run(common + " --steps 12 --threads " + std::to_string(t) + " --out " + o.string(), d);
     ASSERT_EQ(r.status, 0) << r.err;
-    const auto j = summary_of(o);
+    const auto j = summary(o);
     EXPECT_EQ(j["interaction"], "divfree");
     EXPECT_EQ(j["kernel"], "bspline3");
     EXPECT_LT(j["max_divergence"].get<double>(), 1e-9);  // D.u = 0 after the projection
@@ -43,15 +39,15 @@ TEST(DivfreeRun, ThreadsRestartAndSummary) {
                            " --steps 6 --threads 2 --quiet --out " + re.string(),
                        d);
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(summary_of(re)["state_checksum"], sum[0]);
-  EXPECT_EQ(summary_of(re)["interaction"], "divfree");
+  EXPECT_EQ(summary(re)["state_checksum"], sum[0]);
+  EXPECT_EQ(summary(re)["interaction"], "divfree");
 }
 
 TEST(DivfreeRun, PaperInteractionIsTheDefaultAndSaysSo) {
   const fs::path d = scratch("divfree_default");
   ASSERT_EQ(run(torus + " --set grid=16 --steps 1 --quiet --out " + (d / "o").string(), d).status,
             0);
-  EXPECT_EQ(summary_of(d / "o")["interaction"], "paper");
+  EXPECT_EQ(summary(d / "o")["interaction"], "paper");
 }
 
 // The leak: the torus at rest under its pressure jump (no bump), 32^3 at half the paper's dt,
@@ -66,7 +62,7 @@ TEST(DivfreeRun, TubeAtRestLeaksTenTimesLess) {
                              "--set interaction=" + in + " --steps 60 --quiet --out " + o.string(),
                          d);
     ASSERT_EQ(r.status, 0) << r.err;
-    const auto v = summary_of(o)["volume_change"];
+    const auto v = summary(o)["volume_change"];
     loss[i++] = std::abs(v["outer"].get<double>()) + std::abs(v["inner"].get<double>());
   }
   EXPECT_GT(loss[0], 1e-3);  // the paper's: a measurable leak

@@ -46,10 +46,6 @@ bool wait_for(const fs::path& file, double seconds) {
   return true;
 }
 
-nlohmann::json summary(const fs::path& out) {
-  return nlohmann::json::parse(std::ifstream(out / "summary.json"));
-}
-
 std::string text_of(const fs::path& p) {
   std::stringstream ss;
   ss << std::ifstream(p).rdbuf();

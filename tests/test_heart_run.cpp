@@ -226,10 +226,6 @@ TEST(HeartRun, PumpSimdMatchesRef) {
   EXPECT_LT(max_move(ref.points(), vec.points()), 1e-12);
 }
 
-nlohmann::json summary_of(const fs::path& o) {
-  return nlohmann::json::parse(std::ifstream(o / "summary.json"));
-}
-
 // scenes/pump.toml at 16^3: 1 and 2 threads and both schedules give the same bits, and a restart
 // mid-beat (the activation's and tethers' time restored) continues bit for bit; Newton converges
 // over a beat of scenes/beating_torus.toml at 32^3 (every row's iterations within max_iter).
@@ -242,19 +238,19 @@ TEST(HeartRun, PumpThreadsRestartAndABeatsNewton) {
     const result r =
         run(pump + " --steps 24 --threads " + std::to_string(t) + " --out " + o.string(), d);
     ASSERT_EQ(r.status, 0) << r.err;
-    sum[t - 1] = summary_of(o)["state_checksum"];
+    sum[t - 1] = summary(o)["state_checksum"];
   }
   EXPECT_EQ(sum[0], sum[1]);
   const fs::path st = d / "streamed";  // the streamed schedule: the same arithmetic
   ASSERT_EQ(run(pump + " --steps 24 --schedule streamed --out " + st.string(), d).status, 0);
-  EXPECT_EQ(summary_of(st)["state_checksum"], sum[0]);
+  EXPECT_EQ(summary(st)["state_checksum"], sum[0]);
   const fs::path h = d / "half", re = d / "re";
   ASSERT_EQ(run(pump + " --steps 12 --checkpoint-every 12 --out " + h.string(), d).status, 0);
   const result r = run("--restart " + (h / "checkpoint_00000012.ck").string() +
                            " --steps 12 --quiet --out " + re.string(),
                        d);
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(summary_of(re)["state_checksum"], sum[0]);
+  EXPECT_EQ(summary(re)["state_checksum"], sum[0]);
 
   const fs::path b = d / "beat";
   const std::string beat = std::string(FF_SOURCE_DIR) +
@@ -269,7 +265,7 @@ TEST(HeartRun, PumpThreadsRestartAndABeatsNewton) {
   int rows = 0;
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 65);
-  EXPECT_LE(summary_of(b)["newton_iterations_max"].get<int>(), 30);
+  EXPECT_LE(summary(b)["newton_iterations_max"].get<int>(), 30);
 }
 
 }  // namespace

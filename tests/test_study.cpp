@@ -24,8 +24,9 @@ TEST(Study, QuickTradeoffHasEveryKeyAndATrueParetoFront) {
   EXPECT_GE(runs.size(), 20u);
   std::set<std::string> precisions, interactions;
   for (const auto& x : runs) {
-    for (const char* k : {"grid", "precision", "dt", "kernel", "interaction", "beta", "seconds",
-                          "peak_rss_mb", "error_L2", "error_max", "volume_loss", "status", "pareto"})
+    for (const char* k :
+         {"grid", "precision", "dt", "kernel", "interaction", "beta", "seconds", "peak_rss_mb",
+          "error_L2", "error_max", "volume_loss", "status", "pareto"})
       EXPECT_TRUE(x.contains(k)) << k;
     precisions.insert(x["precision"].get<std::string>());
     interactions.insert(x["interaction"].get<std::string>());

@@ -4,6 +4,7 @@
 #pragma once
 #include <omp.h>
 
+#include <algorithm>
 #include <utility>
 #include <vector>
 
@@ -27,7 +28,7 @@ struct fiber_group {
   activation_spec activation;
   double t0 = 0, a = 0;
   // Tethers (kappa empty: none), per element as X (padding lanes copy the last fiber's): the
-  // anchors Y = Y0 + amp sin(2 pi t / period) at the law's time.
+  // anchors Y = Y0 + amp sin(2 pi t / period) at the law's time (period empty: fixed anchors).
   aligned_vector<T> kappa;
   fiber_block<T> anchor0, anchor, amp;
   std::vector<double> period;
@@ -236,6 +237,8 @@ class fiber_markers {
         fg.anchor0.z[d] = T(gi.z[s] + gi.offset[3 * s + 2]);
       }
     fg.anchor = fg.anchor0;
+    if (std::none_of(fg.period.begin(), fg.period.end(), [](double p) { return p > 0; }))
+      fg.period.clear();  // fixed anchors: nothing to move each step
   }
   struct row {
     int group, k;  // point k of every fiber of a group

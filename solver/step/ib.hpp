@@ -75,7 +75,8 @@ class ib_solver {
       hi[c] = std::min(g.n - 1, int(std::ceil(window[w + 1] * g.n - 1e-9)) - 1);
       w += 2;
     }
-    std::vector<T> b(g.sz);
+    std::vector<T>& b = flux_plane_;  // kept: a diagnostics row each step allocates nothing
+    b.resize(g.sz);
     double s = 0;
     for (int k = lo[2]; k <= hi[2]; ++k) {
       read_plane(normal, k, b.data());
@@ -198,6 +199,7 @@ class ib_solver {
   std::unique_ptr<phases_step<T>> ph_;
   std::unique_ptr<streamed_step<T>> st_;
   std::vector<double> sum_, max_;
+  std::vector<T> flux_plane_;
 };
 
 }  // namespace ff
