@@ -36,7 +36,7 @@ result run(const std::string& args, const fs::path& dir, const std::string& sub 
 }
 
 // A run's summary.json.
-nlohmann::json summary(const fs::path& out) {
+inline nlohmann::json summary(const fs::path& out) {
   return nlohmann::json::parse(std::ifstream(out / "summary.json"));
 }
 
