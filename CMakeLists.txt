@@ -14,6 +14,7 @@ option(FF_NATIVE "Compile for the build machine (-march=native)" ON)
 option(FF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FF_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(FF_PYTHON "Build the Python module (pybind11)" ON)
+option(FF_MPI "fiberflow run/bench-step over MPI ranks (z-slabs; OpenMPI, FFTW-MPI)" ON)
 option(FF_FUZZ "Only the libFuzzer targets of the readers (clang; ASan + UBSan): tools/fuzz" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
@@ -75,7 +76,8 @@ add_library(ffcore STATIC
   solver/commands/run.cpp
   solver/commands/stability.cpp
   solver/commands/tradeoff.cpp
-  solver/commands/trial.cpp)
+  solver/commands/trial.cpp
+  solver/step/slabs_none.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
 target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(ffcore PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
@@ -94,6 +96,20 @@ add_executable(fiberflow solver/commands/main.cpp)
 add_executable(ff_wisdom tools/fft_wisdom.cpp)
 target_link_libraries(ff_wisdom PRIVATE ffcore)
 target_link_libraries(fiberflow PRIVATE ffcore CLI11::CLI11)
+# MPI in the program only: the library (and the Python module) stay one process. The program's
+# own slabs.cpp, built with MPI, takes the place of the library's one-process version.
+if(FF_MPI AND NOT FF_FUZZ)
+  find_package(MPI COMPONENTS CXX)
+  find_library(FFTW_MPI fftw3_mpi)
+  find_library(FFTWF_MPI fftw3f_mpi)
+  if(NOT MPI_CXX_FOUND OR NOT FFTW_MPI OR NOT FFTWF_MPI)
+    message(FATAL_ERROR "FF_MPI: OpenMPI and FFTW-MPI not found (tools/setup installs "
+      "libopenmpi-dev, openmpi-bin, libfftw3-mpi-dev; or configure with -DFF_MPI=OFF)")
+  endif()
+  add_library(ffmpi OBJECT solver/step/slabs.cpp)
+  target_link_libraries(ffmpi PRIVATE ffcore MPI::MPI_CXX)
+  target_link_libraries(fiberflow PRIVATE ffmpi ${FFTW_MPI} ${FFTWF_MPI} MPI::MPI_CXX)
+endif()
 
 if(FF_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -8,6 +8,10 @@ target_link_libraries(ff_tests PRIVATE ffcore GTest::gtest_main)
 target_compile_definitions(ff_tests PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FF_BINARY="$<TARGET_FILE:fiberflow>")
 add_dependencies(ff_tests fiberflow)
+# The MPI runs (tests/test_mpi.cpp) through mpiexec: with MPI, not under the sanitizers.
+if(FF_MPI AND NOT FF_SANITIZE AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(ff_tests PRIVATE FF_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 gtest_discover_tests(ff_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 if(NOT FF_SANITIZE)
   add_test(NAME Install.TheExampleBuildsAgainstTheInstalledPackage

@@ -40,7 +40,7 @@ inline nlohmann::json summary(const fs::path& out) {
   return nlohmann::json::parse(std::ifstream(out / "summary.json"));
 }
 
-void write(const fs::path& p, const std::string& text) {
+inline void write(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
 }
 

@@ -14,7 +14,9 @@ std::vector<fs::path> checkpoints(const fs::path& d) {
   std::vector<fs::path> v;
   for (const auto& e : fs::directory_iterator(d))
     if (e.path().extension() == ".ck") v.push_back(e.path());
-  std::sort(v.begin(), v.end());
+  const auto step = [](const fs::path& p) { return std::atol(p.stem().c_str() + 11); };
+  std::sort(v.begin(), v.end(),
+            [&](const fs::path& a, const fs::path& b) { return step(a) < step(b); });
   return v;
 }
 
@@ -37,7 +39,7 @@ TEST_P(Restart, ContinuesBitForBit) {
       0);
   const auto ck = checkpoints(d / "half");
   ASSERT_EQ(ck.size(), 2u);  // steps 4 and 8, the last two
-  EXPECT_EQ(ck.back().filename(), "checkpoint_00000008.ck");
+  EXPECT_EQ(ck.back().filename(), "checkpoint_8.ck");
   const std::string other = " --threads " + std::to_string(3 - threads);
   for (const std::string& t : {th, other}) {
     const fs::path o = d / ("rest" + t.substr(t.size() - 1));
@@ -109,7 +111,7 @@ TEST(Checkpoint, BlowUpLeavesTheLastGoodState) {
   const int failed = s["failed_step"];
   ASSERT_GT(failed, 1);
   char name[40];
-  std::snprintf(name, sizeof name, "checkpoint_%08d.ck", failed - 1);
+  std::snprintf(name, sizeof name, "checkpoint_%d.ck", failed - 1);
   EXPECT_TRUE(fs::exists(d / "a" / name));
   EXPECT_NE(s["message"].get<std::string>().find(name), std::string::npos) << s["message"];
   const result again =

@@ -90,7 +90,7 @@ TEST(CliStreamed, AStoreThatCannotBeWrittenExitsFourAndKeepsTheCheckpoints) {
     if (e.path().extension() == ".ck") before.push_back({e.path(), bytes(e.path())});
   ASSERT_EQ(before.size(), 2u);
   std::ofstream(d / "a_file") << "not a directory";
-  const result r = run("--restart " + (out / "checkpoint_00000004.ck").string() +
+  const result r = run("--restart " + (out / "checkpoint_4.ck").string() +
                            " --steps 2 --central-memory 4M --store " +
                            (d / "a_file" / "store").string() + " --quiet --out " + out.string(),
                        d);

@@ -31,11 +31,11 @@ TEST(DivfreeRun, ThreadsRestartAndSummary) {
   EXPECT_EQ(sum[0], sum[1]);
   const fs::path h = d / "half";
   ASSERT_EQ(run(common + " --steps 6 --checkpoint-every 6 --out " + h.string(), d).status, 0);
-  std::ifstream ck(h / "checkpoint_00000006.ck", std::ios::binary);
+  std::ifstream ck(h / "checkpoint_6.ck", std::ios::binary);
   const std::string head((std::istreambuf_iterator<char>(ck)), {});
   EXPECT_NE(head.find("\"interaction\":\"divfree\""), std::string::npos);
   const fs::path re = d / "re";
-  const result r = run("--restart " + (h / "checkpoint_00000006.ck").string() +
+  const result r = run("--restart " + (h / "checkpoint_6.ck").string() +
                            " --steps 6 --threads 2 --quiet --out " + re.string(),
                        d);
   ASSERT_EQ(r.status, 0) << r.err;

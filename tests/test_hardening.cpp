@@ -60,7 +60,9 @@ std::vector<fs::path> checkpoints(const fs::path& out) {  // complete ones, olde
     for (const auto& e : fs::directory_iterator(out))
       if (e.path().extension() == ".ck" && e.path().filename().string()[0] != '.')
         c.push_back(e.path());
-  std::sort(c.begin(), c.end());
+  const auto step = [](const fs::path& p) { return std::atol(p.stem().c_str() + 11); };
+  std::sort(c.begin(), c.end(),
+            [&](const fs::path& a, const fs::path& b) { return step(a) < step(b); });
   return c;
 }
 
@@ -76,7 +78,7 @@ void interrupt_and_restart(int sig, const char* name) {
   const pid_t pid = spawn(
       "--quiet --checkpoint-every 5 --out " + (d / "int").string() + " " + (d / "t.toml").string(),
       d);
-  ASSERT_TRUE(wait_for(d / "int" / "checkpoint_00000005.ck", 120));
+  ASSERT_TRUE(wait_for(d / "int" / "checkpoint_5.ck", 120));
   kill(pid, sig);
   EXPECT_EQ(wait_status(pid), 128 + sig);
   const std::string err = text_of(d / "stderr");
@@ -113,7 +115,7 @@ TEST(Hardening, ASecondSigintEndsAtOnceAndLeavesThePreviousCheckpointValid) {
   const pid_t pid = spawn(
       "--quiet --checkpoint-every 2 --out " + (d / "run").string() + " " + (d / "t.toml").string(),
       d);
-  ASSERT_TRUE(wait_for(d / "run" / "checkpoint_00000002.ck", 300));
+  ASSERT_TRUE(wait_for(d / "run" / "checkpoint_2.ck", 300));
   kill(pid, SIGINT);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   kill(pid, SIGINT);
@@ -141,7 +143,7 @@ TEST(Hardening, KillNineAtRandomMomentsAlwaysLeavesTheNewestCheckpointReadable) 
   const pid_t first = spawn("--quiet --checkpoint-every 1 --out " + (d / "first").string() + " " +
                                 (d / "t.toml").string(),
                             d);
-  ASSERT_TRUE(wait_for(d / "first" / "checkpoint_00000001.ck", 120));
+  ASSERT_TRUE(wait_for(d / "first" / "checkpoint_1.ck", 120));
   kill(first, SIGKILL), wait_status(first);
   const int ms =
       int(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
@@ -195,7 +197,7 @@ TEST(Hardening, AKilledRunLeavesNoEarlierRunsSummary) {
   ASSERT_TRUE(fs::exists(out / "summary.json"));
   const pid_t pid = spawn(
       "--quiet --checkpoint-every 1 --out " + out.string() + " " + (d / "t.toml").string(), d);
-  ASSERT_TRUE(wait_for(out / "checkpoint_00000003.ck", 120));
+  ASSERT_TRUE(wait_for(out / "checkpoint_3.ck", 120));
   kill(pid, SIGKILL), wait_status(pid);
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }

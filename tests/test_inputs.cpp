@@ -192,10 +192,10 @@ TEST(Inputs, EveryMutatedCheckpointIsRefusedWithOneLine) {
   const std::string args = "--quiet --checkpoint-every 1 --steps 1 --out " + (d / "run").string();
   ASSERT_EQ(run(args + " " + (d / "torus.toml").string(), d).status, 0);
   std::stringstream ss;
-  ss << std::ifstream(d / "run" / "checkpoint_00000001.ck", std::ios::binary).rdbuf();
+  ss << std::ifstream(d / "run" / "checkpoint_1.ck", std::ios::binary).rdbuf();
   const std::string good = ss.str();
   ASSERT_GT(good.size(), 100u);
-  ASSERT_EQ(run("--quiet --restart " + (d / "run" / "checkpoint_00000001.ck").string() + " --out " +
+  ASSERT_EQ(run("--quiet --restart " + (d / "run" / "checkpoint_1.ck").string() + " --out " +
                     (d / "ok").string(),
                 d)
                 .status,

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -20,6 +21,7 @@
 #include "solver/output/summary.hpp"
 #include "solver/step/ib.hpp"
 #include "solver/step/markers.hpp"
+#include "solver/step/slabs.hpp"
 
 namespace ff {
 namespace {
@@ -82,17 +84,22 @@ int default_steps(int n) { return std::max(8, int(60.0 * std::pow(64.0 / n, 3)))
 template <class T>
 struct timed_turns {
   std::vector<std::unique_ptr<ib_solver<T>>> solver;
-  std::vector<std::unique_ptr<fft3d_yardstick<T>>> fft;
+  std::vector<std::function<double()>> fft;  // one 3D r2c + c2r, timed
   std::vector<std::vector<double>> step_s, fft_s;
+  std::vector<std::array<double, comm_kinds>> sent,
+      wait;  // bytes this rank sent, seconds, per step
   std::vector<std::array<std::vector<double>, ph_count>> phase_s;  // per step, as step_s
 
   std::vector<int> yardstick;  // each solver's FFT yardstick
   void run(int steps, int ffts, int rounds) {
     step_s.assign(solver.size(), {}), fft_s.assign(fft.size(), {});
-    phase_s.assign(solver.size(), {});
+    phase_s.assign(solver.size(), {}), sent.assign(solver.size(), {}), wait = sent;
     for (int r = 0; r < rounds; ++r)
       for (size_t i = 0; i < solver.size(); ++i) {
         omp_set_num_threads(solver[i]->threads());
+        slabs* w = solver[i]->mpi();
+        const std::array<double, comm_kinds> b0 = w ? w->bytes : std::array<double, comm_kinds>{},
+                                             s0 = w ? w->seconds : b0;
         for (int k = share(steps, r, rounds).first; k < share(steps, r, rounds).second; ++k) {
           const std::array<double, ph_count> before = solver[i]->phase_seconds;
           const auto t0 = clock_type::now();
@@ -102,10 +109,13 @@ struct timed_turns {
           for (int p = 0; p < ph_count; ++p)
             phase_s[i][p].push_back(solver[i]->phase_seconds[p] - before[p]);
         }
+        for (int c = 0; w && c < comm_kinds; ++c)
+          sent[i][c] += (w->bytes[c] - b0[c]) / steps,
+              wait[i][c] += (w->seconds[c] - s0[c]) / steps;
         const int y = yardstick[i];
         if (i + 1 < solver.size() && yardstick[i + 1] == y) continue;  // after its last solver
         for (int k = share(ffts, r, rounds).first; k < share(ffts, r, rounds).second; ++k)
-          fft_s[y].push_back(fft[y]->seconds());
+          fft_s[y].push_back(fft[y]());
       }
   }
 };
@@ -116,29 +126,47 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
   const std::vector<group_init> init = scene_fibers(sc);
   check_memory(sc, sizeof(T), init, int(o.threads.size() * o.schedule.size()));
   timed_turns<T> tt;
-  std::vector<std::pair<int, std::string>> what;  // each solver's threads and schedule
+  struct kind {
+    int threads;
+    std::string schedule, zlines;
+  };
+  std::vector<kind> what;  // each solver's threads, schedule and z-lines
+  slabs* w = slabs::world();
+  if (w && w->size() > 1) w->set_lattice(sc.grid);
+  const bool ranks = w && w->size() > 1;
   for (size_t ti = 0; ti < o.threads.size(); ++ti)
-    for (const auto& sched : o.schedule) {
-      const int threads = o.threads[ti];
-      omp_set_num_threads(threads);
-      step_config cfg = scene_config(sc, true, streamed_schedule(sched));
-      cfg.threads = threads;
-      auto& s = *tt.solver.emplace_back(std::make_unique<ib_solver<T>>(cfg, init));
-      s.want(false, false, false);  // nothing measured or kept beyond the step itself
-      for (int i = 0; i < o.warmup; ++i)
-        if (s.step() < 0) throw std::runtime_error("Newton failed during the warm-up");
-      s.phase_seconds = {};
-      tt.yardstick.push_back(int(ti)), what.push_back({threads, sched});
+    for (const auto& sched : o.schedule)
+      for (const auto& zl : o.zlines) {
+        if (!ranks && zl != o.zlines[0]) continue;  // one process: no z-lines across ranks
+        const int threads = o.threads[ti];
+        omp_set_num_threads(threads);
+        step_config cfg = scene_config(sc, true, streamed_schedule(sched));
+        cfg.threads = threads;
+        if (ranks) cfg.mpi = w, cfg.zlines_transpose = zl == "transpose";
+        auto& s = *tt.solver.emplace_back(std::make_unique<ib_solver<T>>(cfg, init));
+        s.want(false, false, false);  // nothing measured or kept beyond the step itself
+        for (int i = 0; i < o.warmup; ++i)
+          if (s.step() < 0) throw std::runtime_error("Newton failed during the warm-up");
+        s.phase_seconds = {};
+        tt.yardstick.push_back(int(ti)), what.push_back({threads, sched, zl});
+      }
+  const int nranks = tt.solver[0]->ranks();
+  for (int threads : o.threads) {
+    if (nranks > 1) {  // FFTW-MPI's own transform on the same ranks
+      auto y = std::make_shared<mpi_fft3d<T>>(sc.grid, threads);
+      tt.fft.push_back([y] { return y->seconds(); });
+    } else {
+      auto y = std::make_shared<fft3d_yardstick<T>>(sc.grid, threads);
+      tt.fft.push_back([y] { return y->seconds(); });
     }
-  for (int threads : o.threads)
-    tt.fft.push_back(std::make_unique<fft3d_yardstick<T>>(sc.grid, threads));
+  }
   const int steps = o.steps > 0 ? o.steps : default_steps(sc.grid);
   tt.run(steps, std::max(6, steps), std::min(steps, 6));
   std::vector<nlohmann::json> out;
   for (size_t i = 0; i < tt.solver.size(); ++i) {
     const std::vector<double>& ts = tt.step_s[i];
     nlohmann::json r, ph;
-    r["grid"] = sc.grid, r["threads"] = what[i].first, r["schedule"] = what[i].second;
+    r["grid"] = sc.grid, r["threads"] = what[i].threads, r["schedule"] = what[i].schedule;
     r["precision"] = sizeof(T) == 8 ? "double" : "float";
     r["interaction"] = interaction_name(sc.interaction);
     r["steps"] = steps, r["seconds_per_step"] = median(ts);
@@ -147,7 +175,15 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
     for (int p = 0; p < ph_count; ++p)
       if (schedule_phase(streamed, p, sc.interaction == interaction_kind::divfree))
         ph[phase_name(p)] = median(tt.phase_s[i][p]);
-    r["phases"] = ph;
+    if (nranks > 1) {  // the exchanges: their time, and the bytes this rank sent per step
+      ph[phase_name(ph_comm)] = median(tt.phase_s[i][ph_comm]);
+      nlohmann::json b, sec;
+      for (int c = 0; c < comm_kinds; ++c)
+        b[comm_name(c)] = tt.sent[i][c], sec[comm_name(c)] = tt.wait[i][c];
+      r["bytes_sent_per_step"] = b, r["communication_seconds_per_step"] = sec;
+    }
+    r["phases"] = ph, r["ranks"] = nranks;
+    if (nranks > 1) r["zlines"] = what[i].zlines;
     const double fft = median(tt.fft_s[tt.yardstick[i]]);
     r["fft3d_seconds"] = fft, r["step_over_fft3d"] = median(ts) / fft;
     r["fiber_points"] = tt.solver[i]->points();
@@ -177,20 +213,26 @@ int bench_step_command(const bench_options& o) {
       if (p != "double" && p != "float")
         throw input_error("--precision must be double or float, got '" + p + "'");
     for (const auto& s : o.schedule) streamed_schedule(s);
+    for (const auto& z : o.zlines)
+      if (z != "pipeline" && z != "transpose")
+        throw input_error("--zlines must be pipeline, transpose or both, got '" + z + "'");
     if (o.steps < 0 || o.warmup < 0) throw input_error("--steps and --warmup must be >= 0");
     nlohmann::json out;
     out["scene"] = o.scene, out["cores"] = std::thread::hardware_concurrency();
     out["warmup"] = o.warmup, out["results"] = nlohmann::json::array();
-    std::printf(" grid threads precision schedule  ms per step  fft3d ms  step/fft3d\n");
+    const slabs* w = slabs::world();
+    out["ranks"] = w ? w->size() : 1;
+    if (io_root())
+      std::printf(" grid threads precision schedule  ms per step  fft3d ms  step/fft3d\n");
     for (const auto& p : o.precision)
       for (int n : o.grids) {
         const scene sc = bench_scene(o.scene, n);
         for (const auto& r : p == "float" ? time_grid<float>(sc, o) : time_grid<double>(sc, o)) {
           out["results"].push_back(r);
-          print_row(r);
+          if (io_root()) print_row(r);
         }
       }
-    if (!o.out.empty()) {
+    if (!o.out.empty() && io_root()) {
       std::ofstream f(o.out);
       if (!f) throw input_error("cannot write '" + o.out + "'");
       f << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";

@@ -14,6 +14,7 @@ struct bench_options {
   int steps = 0;                                // timed steps; 0: by grid (at least 8)
   int warmup = 3;                               // untimed steps first
   std::string out;                              // JSON file; none: the table on stdout only
+  std::vector<std::string> zlines{"pipeline"};  // MPI: the z-lines by pipeline and/or transposes
 };
 
 int bench_step_command(const bench_options& o);

@@ -107,6 +107,12 @@ int main(int argc, char** argv) {
   bench->add_option("--steps", bo.steps, "Timed steps (default: by grid, at least 8)");
   bench->add_option("--warmup", bo.warmup, "Untimed steps first")->capture_default_str();
   bench->add_option("--out", bo.out, "Write the results as JSON");
+  bench
+      ->add_option("--zlines", bo.zlines,
+                   "Under mpirun: the ADI z-lines across the slabs by the pipelined recurrence, "
+                   "by transposes, or pipeline,transpose (timed in turns)")
+      ->delimiter(',')
+      ->capture_default_str();
   bench->footer(
       "Each entry: grid, threads, schedule, precision, seconds_per_step (median), phases {name: "
       "median seconds, those of the schedule}, fft3d_seconds (in-place r2c + c2r, FFTW_MEASURE, "

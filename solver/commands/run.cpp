@@ -25,6 +25,7 @@
 #include "solver/output/summary.hpp"
 #include "solver/output/vtk.hpp"
 #include "solver/step/ib.hpp"
+#include "solver/step/slabs.hpp"
 #include "solver/store/central_memory.hpp"
 
 namespace ff {
@@ -55,6 +56,7 @@ int run_command(const run_options& given) {
     if (o.steps > 1000000000) throw input_error("--steps must be <= 1000000000");
     if (o.threads < 0) throw input_error("--threads must be >= 1");
     scene sc = load_scene(o.scene, o.sets);
+    if (slabs* w = slabs::world()) w->set_lattice(sc.grid);  // enough planes for every rank?
     if (out.empty()) out = fs::path("out") / sc.name;
     // A restart's fibers are overwritten by the checkpoint: no relaxation for them.
     const std::vector<group_init> init = scene_fibers(sc, o.restart.empty());
@@ -67,6 +69,7 @@ int run_command(const run_options& given) {
     if (o.precision == "float") return runner<float>(sc, o, out, init, so).run(from);
     return runner<double>(sc, o, out, init, so).run(from);
   } catch (const input_error& e) {
+    if (!io_root()) return exit_bad_input;  // every rank refuses; rank 0 says why
     std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
     if (!out.empty()) {
       std::error_code ec;
@@ -76,6 +79,7 @@ int run_command(const run_options& given) {
     return exit_bad_input;
   } catch (const output_error& e) {
     std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
+    slabs::abort(exit_output);  // rank 0 alone writes: the others must not wait for it
     return exit_output;
   } catch (const fs::filesystem_error& e) {  // not expected: each file's errors say more
     std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";

@@ -9,6 +9,7 @@
 #include "solver/scene/scene.hpp"
 #include "solver/scene/setup.hpp"
 #include "solver/step/phases.hpp"
+#include "solver/step/slabs.hpp"
 #include "solver/store/plane_store.hpp"
 
 namespace ff {
@@ -52,19 +53,22 @@ int run_command(const run_options& o);
 // cannot be written) as exit 4 and any other runtime_error (a blow-up) as exit 3.
 template <class F>
 int exit_status_of(F&& body) {
+  auto say = [](const char* what, const char* why) {  // once: every MPI rank fails alike
+    if (io_root()) std::cerr << "fiberflow: " << what << one_line(why) << "\n";
+  };
   try {
     return body();
   } catch (const input_error& e) {
-    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
+    say("error: ", e.what());
     return exit_bad_input;
   } catch (const output_error& e) {
-    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
+    say("error: ", e.what());
     return exit_output;
   } catch (const std::runtime_error& e) {
-    std::cerr << "fiberflow: unstable: " << one_line(e.what()) << "\n";
+    say("unstable: ", e.what());
     return exit_unstable;
   } catch (const std::exception& e) {  // not expected (out of memory...): still one line
-    std::cerr << "fiberflow: error: internal error: " << one_line(e.what()) << "\n";
+    say("error: internal error: ", e.what());
     return exit_unstable;
   }
 }

@@ -66,7 +66,8 @@ struct runner {
         o(o_),
         out(out_),
         init(init_),
-        cfg(scene_config(sc_, o_.kernels == "simd", streamed_schedule(o_.schedule) || so.files)),
+        cfg(on_ranks(
+            scene_config(sc_, o_.kernels == "simd", streamed_schedule(o_.schedule) || so.files))),
         s(cfg, init_, so),
         probe{sc_, init_, {}, {}, {}} {
     fingerprint = file_fingerprint(o.scene);
@@ -76,8 +77,17 @@ struct runner {
               {"frames", nlohmann::json::array()}};
   }
 
+  // Under mpirun the lattice is split over the ranks (slabs::set_lattice checked their count).
+  static step_config on_ranks(step_config c) {
+    if (slabs* w = slabs::world(); w && w->size() > 1) c.mpi = w;
+    return c;
+  }
+  // Every rank runs the same loop (the same collective calls); rank 0 alone writes.
+  static bool root() { return io_root(); }
+
   // Opened once the input is known good: a refused restart leaves only error.txt.
   void open_csv() {
+    if (!root()) return;
     csv.open(out / "diagnostics.csv");
     if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
     csv.precision(10);
@@ -85,6 +95,7 @@ struct runner {
   }
 
   void row_out(const diag_row& r) {
+    if (!root()) return;
     write_row(csv, r, sc.flux.normal >= 0);
     if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
   }
@@ -109,9 +120,11 @@ struct runner {
   // DIR/checkpoint_<step>.ck, atomically; the last two are kept.
   std::string checkpoint(int step) {
     char name[40];
-    std::snprintf(name, sizeof name, "checkpoint_%08d.ck", step);
-    write_checkpoint<T>(out / name, header(step), s);
+    std::snprintf(name, sizeof name, "checkpoint_%d.ck", step);
+    s.sync();
     checkpoints.push_back((out / name).string());
+    if (!root()) return checkpoints.back();
+    write_checkpoint<T>(out / name, header(step), s);
     std::vector<fs::path> all;
     std::error_code ec;
     for (fs::directory_iterator e(out, ec), end; !ec && e != end; e.increment(ec))
@@ -125,6 +138,13 @@ struct runner {
     return (out / name).string();
   }
 
+  // A signal seen by any rank stops every rank after the same step.
+  bool interrupted() {
+    const bool mine = interrupt_signal() != 0;
+    slabs* w = s.mpi();
+    return w ? w->any(mine) : mine;
+  }
+
   bool planes_due(int n) const {
     return o.planes_every > 0 &&
            (n == 0 || (n >= o.planes_start && (n - o.planes_start) % o.planes_every == 0));
@@ -134,6 +154,8 @@ struct runner {
   void frame(int n) {
     const fs::path fdir = out / "frames";
     const bool planes = planes_due(n), vtk_due = this->vtk_due(n);
+    if (planes || vtk_due) s.sync();
+    if (!root()) return;
     if (planes || vtk_due) make_directory(fdir);
     if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);
     if (vtk_due) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
@@ -182,7 +204,7 @@ struct runner {
     if (s.store())
       io0[0] = s.store()->bytes_read(), io0[1] = s.store()->bytes_written(),
       wait0 = s.store()->wait_seconds();
-    progress bar(end - n0, cfg.dt, o.quiet, n0);
+    progress bar(end - n0, cfg.dt, o.quiet || !root(), n0);
     try {
       loop(end, bar);
       bar.finish();
@@ -199,6 +221,7 @@ struct runner {
       throw;
     }
     if (status == "ok") return exit_ok;
+    if (!root()) return status == "interrupted" ? 128 + interrupt_signal() : exit_unstable;
     if (status == "interrupted") {
       const int sig = interrupt_signal();
       std::cerr << one_line("fiberflow: interrupted by " + std::string(signal_name(sig)) +
@@ -229,7 +252,7 @@ struct runner {
       const bool due = o.checkpoint_every > 0 && n % o.checkpoint_every == 0;
       if (due) checkpoint(n);
       bar.update(n - n0);
-      if (interrupt_signal() && n < end) {
+      if (interrupted() && n < end) {
         status = "interrupted";
         message = std::string("interrupted by ") + signal_name(interrupt_signal()) +
                   " after step " + std::to_string(n);
@@ -241,6 +264,9 @@ struct runner {
 
   // The files written once at the end: diagnostics, frame indexes, velocity, summary.
   void finish(const resume_point* rp) {
+    s.sync();
+    const nlohmann::json sum = summary(rp);  // collective under MPI (the energy's planes)
+    if (!root()) return;
     csv.flush();
     if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
     if (o.planes_every > 0)
@@ -248,9 +274,8 @@ struct runner {
                        frames.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
     if (o.frames_every > 0) finish_pvd(out / "frames", vtk);
     if (o.save_velocity) write_velocity(out / "velocity.npy", s);
-    write_atomically(
-        out / "summary.json",
-        summary(rp).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+    write_atomically(out / "summary.json",
+                     sum.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   }
 
   nlohmann::json summary(const resume_point* rp) {
@@ -261,6 +286,7 @@ struct runner {
     j["interaction"] = interaction_name(sc.interaction);
     j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
     j["schedule"] = s.streamed() ? "streamed" : "phases";
+    j["ranks"] = s.ranks();
     const int ran_steps = std::max(1, done - n0);
     j["central_memory_bytes"] = s.central_bytes();
     j["store_bytes_read"] = s.store() ? double(s.store()->bytes_read() - io0[0]) / ran_steps : 0.0;

@@ -48,11 +48,14 @@ class ib_fibers {
       ref::interp(cfg_.kernel, u, h_, fm_.markers(m0, count), U);
   }
   void interpolate_all(const vec_view<const T>& u, const T* mean = nullptr) {
-    const int nb = mk.padded / batch_size;
+    interpolate_batches(u, 0, mk.padded / batch_size, mean);
+  }
+  // The batches of 64 markers b0 <= b < b1, shared by the threads.
+  void interpolate_batches(const vec_view<const T>& u, int b0, int b1, const T* mean = nullptr) {
 #pragma omp parallel num_threads(nt_)
     {
-      const auto [b0, b1] = share(nb, omp_get_thread_num(), omp_get_num_threads());
-      interpolate(u, b0 * batch_size, (b1 - b0) * batch_size, mean);
+      const auto [c0, c1] = share(b1 - b0, omp_get_thread_num(), omp_get_num_threads());
+      interpolate(u, (b0 + c0) * batch_size, (c1 - c0) * batch_size, mean);
     }
   }
   bool curl() const { return cfg_.interaction == interaction_kind::divfree; }

@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "solver/scene/scene.hpp"
 #include "solver/step/phases_step.hpp"
 #include "solver/step/streamed.hpp"
 
@@ -23,6 +24,14 @@ class ib_solver {
         nt_(cfg.threads > 0 ? cfg.threads : omp_get_max_threads()),
         fib_(cfg_, nt_, init) {
     fib_.set_time(0);  // contractile laws at t = 0 (frame 0, tensions before a step)
+    if (cfg.mpi && cfg.mpi->size() > 1) {
+      if (cfg.streamed || so.files)
+        throw input_error(
+            "the streamed schedule (and --central-memory) runs in one process: "
+            "run it without mpirun, or drop --schedule streamed");
+      if (cfg.interaction == interaction_kind::divfree)
+        throw input_error("interaction = \"divfree\" runs in one process: run it without mpirun");
+    }
     if (cfg.streamed || so.files)
       st_ = std::make_unique<streamed_step<T>>(cfg, nt_, so);
     else
@@ -51,6 +60,14 @@ class ib_solver {
   T dt() const { return T(cfg_.dt); }
   int threads() const { return nt_; }
   bool streamed() const { return bool(st_); }
+  // The MPI ranks the lattice is split over (1: one process).
+  int ranks() const { return ph_ && ph_->mpi() ? ph_->mpi()->size() : 1; }
+  slabs* mpi() const { return ph_ ? ph_->mpi() : nullptr; }
+  // Under MPI: every plane to every rank, before anything reads the whole lattice (a collective
+  // call: every rank makes it). One process: nothing to do.
+  void sync() {
+    if (ph_) ph_->sync();
+  }
   plane_store* store() { return st_ ? &st_->store() : nullptr; }
   // The bytes the lattice's arrays and the step's buffers hold in memory.
   std::size_t central_bytes() const {
@@ -75,6 +92,7 @@ class ib_solver {
       hi[c] = std::min(g.n - 1, int(std::ceil(window[w + 1] * g.n - 1e-9)) - 1);
       w += 2;
     }
+    sync();
     std::vector<T>& b = flux_plane_;  // kept: a diagnostics row each step allocates nothing
     b.resize(g.sz);
     double s = 0;
@@ -114,6 +132,7 @@ class ib_solver {
   // Plane k of velocity component c (c = 3: the pressure) into out (shape().sz values).
   void read_plane(int c, int k, T* out) {
     if (st_) return st_->read_plane(c, k, out);
+    if (!ph_->synced()) throw std::logic_error("read_plane under MPI before sync()");
     const T* src = c < 3 ? ph_->u[c] + k * shape().sz : ph_->pressure().data() + k * shape().sz;
     std::copy(src, src + shape().sz, out);
   }
@@ -150,6 +169,10 @@ class ib_solver {
     for (int c = 0; c < 3; ++c) {
       s.u[c].clear();
       if (!velocity && st_) continue;
+      if (ph_) {  // the arrays as they are (under MPI: this rank's planes are its state)
+        s.u[c].assign(ph_->u[c], ph_->u[c] + g.size());
+        continue;
+      }
       s.u[c].resize(g.size());
       for (int k = 0; k < g.n; ++k) read_plane(c, k, s.u[c].data() + k * g.sz);
     }

@@ -22,6 +22,7 @@ enum phase {
   ph_pass1,      // the streamed passes: spreading, x- and y-sweeps, z-elimination
   ph_pass2,      // z back substitution, divergence, 2D FFT, Poisson elimination
   ph_pass3,      // Poisson back substitution, inverse FFT, gradient, both interpolations
+  ph_comm,       // MPI: the slabs' exchanges (transposes, ghost planes, markers)
   ph_count
 };
 inline const char* phase_name(int p) {
@@ -38,12 +39,14 @@ inline const char* phase_name(int p) {
                                 "vector_potential",
                                 "pass1_spread_sweeps",
                                 "pass2_zback_fft",
-                                "pass3_poisson_interp"};
+                                "pass3_poisson_interp",
+                                "communication"};
   return names[p];
 }
 // The phases a schedule times (the others stay 0); the vector potential only for divfree.
 inline bool schedule_phase(bool streamed, int p, bool divfree = false) {
   if (p == ph_potential) return divfree && !streamed;
+  if (p == ph_comm) return false;  // only under MPI (bench-step adds it there)
   return streamed ? (p == ph_newton || p == ph_update || p >= ph_pass1) : p < ph_pass1;
 }
 
@@ -58,6 +61,8 @@ struct timer {
   }
 };
 
+class slabs;
+
 struct step_config {
   int n = 64;
   double dt = 0, beta = 0, rho = 1, mu = 0.125;
@@ -65,10 +70,12 @@ struct step_config {
   interaction_kind interaction = interaction_kind::paper;
   double newton_tol = 0;  // in units of h; 0: by precision (1e-10 double, 1e-4 float)
   int newton_max_iter = 30;
-  int newton_fixed_point = 3;  // see newton_params::fixed_point
-  bool simd = true;            // kernels: simd:: (vectorized) or ref:: (the scalar reference)
-  int threads = 0;             // OpenMP threads of every phase; 0: omp_get_max_threads()
-  bool streamed = false;       // the schedule: phases over the lattice, or streamed passes
+  int newton_fixed_point = 3;     // see newton_params::fixed_point
+  bool simd = true;               // kernels: simd:: (vectorized) or ref:: (the scalar reference)
+  int threads = 0;                // OpenMP threads of every phase; 0: omp_get_max_threads()
+  bool streamed = false;          // the schedule: phases over the lattice, or streamed passes
+  bool zlines_transpose = false;  // MPI: the z-lines by transposes, not the pipeline
+  slabs* mpi = nullptr;  // the MPI ranks' z-slabs (solver/step/slabs.hpp); none: one process
 };
 
 }  // namespace ff

@@ -14,6 +14,7 @@
 #include "kernels/stencil.hpp"
 #include "kernels/vector_potential.hpp"
 #include "solver/step/fibers.hpp"
+#include "solver/step/slab_zlines.hpp"
 
 namespace ff {
 
@@ -31,13 +32,19 @@ class phases_step {
         rhs_(g_),
         p_(g_),
         poisson_(g_, h_, cfg.simd, nt_),
-        a_(fib_curl(cfg) ? g_ : grid_shape{}) {
+        a_(fib_curl(cfg) ? g_ : grid_shape{}),
+        mp_(cfg.mpi && cfg.mpi->size() > 1 ? cfg.mpi : nullptr),
+        lo_(mp_ ? mp_->k0() : 0),
+        hi_(mp_ ? mp_->k1() : g_.n) {
     if (fib_curl(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd);
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
+    if (mp_ && !cfg.zlines_transpose)
+      zl_ = std::make_unique<slab_zlines<T>>(*mp_, g_, cfg.simd, nt_);
   }
 
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
   int step(ib_fibers<T>& fib, timer& t) {
+    synced_ = false;
     fib.markers().sort(h_);  // X^n, plane indices, the sort by plane
     t.lap(ph_update);
     interpolate(fib, t);                    // (45): U^n = sum u^n delta_h(x - X^n) h^3
@@ -49,20 +56,22 @@ class phases_step {
     t.lap(ph_adi_x);
     spread_forces(fib);  // (48)-(49): u = u^n + dt/rho F*, by plane owners
     t.lap(ph_spread);
-    for (int s = 0; s < 3; ++s) sweep(s), t.lap(ph_adi_x + s);  // (50)
-    project(t);                                                 // (51)-(53)
-    interpolate(fib, t);                                        // (54): U = interp(u^{n+1}, X^n)
-    fib.markers().advance(dt_);                                 // X^{n+1} = X^n + dt U
+    sweep(0), t.lap(ph_adi_x), sweep(1), t.lap(ph_adi_y);  // (50), each rank its planes
+    zsweep(t);
+    project(t);                  // (51)-(53)
+    interpolate(fib, t);         // (54): U = interp(u^{n+1}, X^n)
+    fib.markers().advance(dt_);  // X^{n+1} = X^n + dt U
     t.lap(ph_update);
     return its;
   }
 
-  // Per plane k: the sum and max of value(q) >= 0 over its nodes (in node order).
+  // Per plane k: the sum and max of value(q) >= 0 over its nodes (in node order); each rank
+  // its planes, then every plane's to every rank.
   template <class F>
   void over_planes(std::vector<double>& sum, std::vector<double>& max, F&& value) {
     sum.assign(g_.n, 0), max.assign(g_.n, 0);
 #pragma omp parallel for schedule(static) num_threads(nt_)
-    for (int k = 0; k < g_.n; ++k) {
+    for (int k = lo_; k < hi_; ++k) {
       double s = 0, m = 0;
       for (int j = 0; j < g_.n; ++j)
         for (int i = 0; i < g_.n; ++i) {
@@ -71,6 +80,7 @@ class phases_step {
         }
       sum[k] = s, max[k] = m;
     }
+    if (mp_) mp_->gather_plane_values(sum), mp_->gather_plane_values(max);
   }
   // Per plane: sum |u|^2 and its max, max |D.u|.
   void energy_planes(std::vector<double>& sum, std::vector<double>& max) {
@@ -80,21 +90,32 @@ class phases_step {
     });
   }
   void divergence_planes(std::vector<double>& sum, std::vector<double>& max) {
+    if (mp_ && !ghosts_ok_) ghost(1, 2, 3);
     divergence(T(1));
     over_planes(sum, max, [&](index_t q) { return double(std::abs(rhs_.v[q])); });
   }
 
   const grid_shape& shape() const { return g_; }
   const scalar_field<T>& pressure() const { return p_; }
-  void velocity_changed() { un_valid_ = a_valid_ = false; }
+  void velocity_changed() { un_valid_ = a_valid_ = ghosts_ok_ = synced_ = false; }
+  // Every rank's planes of u and p to every rank (before anything reads the whole lattice).
+  void sync() {
+    if (!mp_ || synced_) return;
+    T* f[4] = {u[0], u[1], u[2], p_.data()};
+    mp_->gather_planes(g_, f, 4);
+    synced_ = ghosts_ok_ = true;
+  }
+  bool synced() const { return !mp_ || synced_; }
+  slabs* mpi() const { return mp_; }
 
  private:
   // u^n, the sweeps' convection coefficients, before the forces are added.
   void save_un() {
-    const index_t size = g_.size();
+    const index_t size = (hi_ - lo_) * g_.sz;
 #pragma omp parallel num_threads(nt_)
     {
-      const auto [q0, q1] = share(size, omp_get_thread_num(), omp_get_num_threads());
+      auto [q0, q1] = share(size, omp_get_thread_num(), omp_get_num_threads());
+      q0 += lo_ * g_.sz, q1 += lo_ * g_.sz;
       for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin() + q0, u.c[s].begin() + q1, un_[s] + q0);
     }
   }
@@ -103,11 +124,59 @@ class phases_step {
   // changes: the step's (54) serves the next step's (45)).
   void interpolate(ib_fibers<T>& fib, timer& t) {
     if (fib.curl() && !a_valid_) potential(), t.lap(ph_potential);
+    if (mp_) return interpolate_slab(fib, t);
     if (fib.curl())
       fib.interpolate_all(view(std::as_const(a_)), mean_);
     else
       fib.interpolate_all(view(std::as_const(u)));
     t.lap(ph_interp);
+  }
+  // Each rank the markers of its planes' indices (in whole batches of 64 from the first: a
+  // marker sits where it sits in one process), then every rank's to every rank.
+  void interpolate_slab(ib_fibers<T>& fib, timer& t) {
+    if (!ghosts_ok_) ghost(1, 2, 3), t.lap(ph_comm);
+    const marker_sort& ms = fib.markers().sorted;
+    mcut_.resize(mp_->size() + 1);
+    for (int r = 0; r < mp_->size(); ++r) mcut_[r] = ms.plane_begin(mp_->cut()[r]);
+    mcut_.back() = fib.mk.padded;  // the inert padding markers with the last rank's
+    const int b0 = mcut_[mp_->rank()] / batch_size;
+    const int b1 = (mcut_[mp_->rank() + 1] + batch_size - 1) / batch_size;
+    fib.interpolate_batches(view(std::as_const(u)), b0, b1);
+    t.lap(ph_interp);
+    T* U[3] = {fib.mk.u[0].data(), fib.mk.u[1].data(), fib.mk.u[2].data()};
+    mp_->gather_markers(U, 3, mcut_);
+    t.lap(ph_comm);
+  }
+  // Ghost planes of the first nf components of u: below, above.
+  void ghost(int below, int above, int nf) {
+    T* f[3] = {u[0], u[1], u[2]};
+    if (nf == 1) f[0] = u[2];
+    mp_->ghosts(g_, f, nf, below, above);
+    ghosts_ok_ = nf == 3 && below >= 1 && above >= 2;
+  }
+  // (50) along z. Under MPI the z-lines cross the slabs: by the pipelined recurrence
+  // (slab_zlines.hpp), or (cfg.zlines_transpose) each rank its rows of every plane, moved there
+  // and back (each line then solved whole by the one-process kernel).
+  void zsweep(timer& t) {
+    if (mp_ && !cfg_.zlines_transpose) {
+      const adi_coeffs<T> cf = coeffs();
+      T* d[3] = {u[0], u[1], u[2]};
+      zl_->sweep(cf, un_[2], d);
+      t.lap(ph_adi_z);
+    } else {
+      if (mp_) to_rows(true), t.lap(ph_comm);
+      sweep(2), t.lap(ph_adi_z);
+      if (mp_) to_rows(false);
+    }
+    if (mp_) ghost(1, 1, 1), t.lap(ph_comm);  // w's, for D.u
+  }
+  adi_coeffs<T> coeffs() const {
+    return {T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)), dt_ / (T(2) * h_)};
+  }
+  // The z-sweep's layout (true: u and its convection w^n by rows) or back.
+  void to_rows(bool rows) {
+    T* f[4] = {u[0], u[1], u[2], un_[2]};
+    mp_->transpose(g_, f, rows ? 4 : 3, rows, comm_transpose_adi);
   }
   // A = M u (kernels/vector_potential.hpp), and u's mean, per plane then plane by plane.
   void potential() {
@@ -147,7 +216,7 @@ class phases_step {
 #pragma omp parallel num_threads(nt_)
     {
 #pragma omp single
-      plane_owners(fib.markers().sorted, omp_get_num_threads(), owners_);
+      plane_owners(fib.markers().sorted, omp_get_num_threads(), owners_, lo_, hi_);
       const int t = omp_get_thread_num();
       fib.spread(c ? view(a_) : view(u), scale, owners_[t], owners_[t + 1], 0, g_.n);
     }
@@ -166,11 +235,12 @@ class phases_step {
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
   void sweep(int s) {
-    const adi_coeffs<T> cf{T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)), dt_ / (T(2) * h_)};
+    const adi_coeffs<T> cf = coeffs();
 #pragma omp parallel num_threads(nt_)
     {
       const int t = omp_get_thread_num();
-      const auto [o0, o1] = share(g_.n, t, omp_get_num_threads());
+      auto [o0, o1] = share(hi_ - lo_, t, omp_get_num_threads());
+      o0 += lo_, o1 += lo_;
       if (cfg_.simd)
         simd::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
       else
@@ -183,8 +253,8 @@ class phases_step {
 #pragma omp parallel num_threads(nt_)
     {
       const int t = omp_get_thread_num();
-      const auto [k0, k1] = share(g_.n, t, omp_get_num_threads());
-      fn(t, k0, k1);
+      const auto [k0, k1] = share(hi_ - lo_, t, omp_get_num_threads());
+      fn(t, lo_ + k0, lo_ + k1);
     }
   }
   void project(timer& t) {
@@ -192,11 +262,18 @@ class phases_step {
     t.lap(ph_project);
     by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });  // (53)
     t.lap(ph_fft);
-    by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });
+    spectrum<T>& sp = poisson_.spec();
+    if (mp_) mp_->transpose_spectrum(sp.plane(0), g_.n, sp.nxc, sp.cplane, true), t.lap(ph_comm);
+    by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });  // each rank its rows
     t.lap(ph_zsolve);
+    if (mp_) mp_->transpose_spectrum(sp.plane(0), g_.n, sp.nxc, sp.cplane, false), t.lap(ph_comm);
     by_planes([&](int, int k0, int k1) { poisson_.inverse(p_.data(), k0, k1); });
     t.lap(ph_fft);
     const T scale = T(cfg_.dt / cfg_.rho);
+    if (mp_) {
+      T* pf[1] = {p_.data()};
+      mp_->ghosts(g_, pf, 1, 1, 1), t.lap(ph_comm);
+    }
     by_planes([&](int, int k0, int k1) {  // (51)-(52), then u^{n+1} kept while in cache
       for (int k = k0; k < k1; ++k) {
         if (cfg_.simd)
@@ -208,6 +285,7 @@ class phases_step {
       }
     });
     un_valid_ = true;  // the next step's u^n
+    ghosts_ok_ = false;
     t.lap(ph_project);
   }
   void divergence(T scale) {  // rhs = scale D.u
@@ -239,6 +317,12 @@ class phases_step {
   bool a_valid_ = false;                           // a_ holds u's potential
   std::vector<int> owners_;                        // the spreading threads' planes
   std::vector<aligned_vector<T>> line_;            // ADI scratch, one per thread
+  slabs* mp_;                                      // the MPI slabs (nullptr: one process)
+  int lo_, hi_;                                    // this rank's planes (and z-lines' rows)
+  bool ghosts_ok_ = false;                         // u's ghost planes are u's
+  bool synced_ = false;                            // every plane is u's and p's (outputs)
+  std::vector<int> mcut_;                          // each rank's markers
+  std::unique_ptr<slab_zlines<T>> zl_;             // the pipelined z-lines (MPI)
 };
 
 }  // namespace ff

@@ -60,21 +60,25 @@ void spread_planes(bool simd, kernel_kind kind, const point_view<T>& X, const T*
                  scale, F, curl);
 }
 
-// Owners' planes for `team` threads: owner t gets [bounds[t], bounds[t + 1]), cut where the
-// running count of the markers that reach the planes passes t / team of its total.
-inline void plane_owners(const marker_sort& ms, int team, std::vector<int>& bounds) {
+// Owners' planes [lo, hi) (all n by default; an MPI rank's slab) for `team` threads: owner t
+// gets [bounds[t], bounds[t + 1]), cut where the running count of the markers that reach the
+// planes passes t / team of its total.
+inline void plane_owners(const marker_sort& ms, int team, std::vector<int>& bounds, int lo = 0,
+                         int hi = -1) {
   const int n = ms.n;
+  if (hi < 0) hi = n;
   auto count = [&](int K) { return ms.plane_end(wrap(K, n)) - ms.plane_begin(wrap(K, n)); };
-  std::vector<long> cum(n + 1, 0);
-  for (int P = 0; P < n; ++P)
-    cum[P + 1] = cum[P] + count(P - 2) + count(P - 1) + count(P) + count(P + 1);
-  bounds.assign(team + 1, n);
-  bounds[0] = 0;
+  std::vector<long> cum(hi - lo + 1, 0);
+  for (int P = lo; P < hi; ++P)
+    cum[P - lo + 1] = cum[P - lo] + count(P - 2) + count(P - 1) + count(P) + count(P + 1);
+  const long total = cum[hi - lo];
+  bounds.assign(team + 1, hi);
+  bounds[0] = lo;
   for (int t = 1; t < team; ++t) {
-    const long goal = cum[n] * t / team;
+    const long goal = total * t / team;
     int P = bounds[t - 1];
-    while (P < n && cum[P] < goal) ++P;
-    bounds[t] = cum[n] > 0 ? P : int(share(n, t, team).first);
+    while (P < hi && cum[P - lo] < goal) ++P;
+    bounds[t] = total > 0 ? P : lo + int(share(hi - lo, t, team).first);
   }
 }
 

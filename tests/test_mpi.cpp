@@ -1,0 +1,142 @@
+// fiberflow under mpiexec (the z-slabs of solver/step/slabs.hpp): the same state_checksum as one
+// process for 1 to 4 ranks, frames byte for byte, restart across rank counts, refusals, a
+// blow-up and a killed rank ending the job. Each run has a timeout: a hang fails the test.
+// Built only with MPI and without the sanitizers (OpenMPI's own allocations are not ours).
+#ifdef FF_MPIEXEC
+#include <gtest/gtest.h>
+
+#include "cli_util.hpp"
+
+namespace {
+
+const std::string torus = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
+const std::string pump = std::string(FF_SOURCE_DIR) + "/scenes/pump.toml";
+
+// `fiberflow run args` on np ranks (np = 0: without mpiexec).
+result mpi_run(int np, const std::string& args, const fs::path& dir, int timeout_s = 300) {
+  if (np == 0) return run(args, dir, "run", timeout_s);
+  const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout " +
+                          std::to_string(timeout_s) + " " + FF_MPIEXEC + " --oversubscribe -np " +
+                          std::to_string(np) + " " + FF_BINARY + " run " + args + " >" +
+                          (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
+  const int rc = std::system(cmd.c_str());
+  std::stringstream ss;
+  ss << std::ifstream(dir / "stderr").rdbuf();
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+}
+
+std::string checksum(const fs::path& out) { return summary(out)["state_checksum"]; }
+
+std::string bytes(const fs::path& p) {
+  std::stringstream ss;
+  ss << std::ifstream(p, std::ios::binary).rdbuf();
+  return ss.str();
+}
+
+// The scene's checksum after `steps` steps in one process, then on 1..4 ranks.
+void same_for_any_ranks(const std::string& name, const std::string& args, int threads) {
+  const fs::path d = scratch("mpi_" + name);
+  const std::string a = args + " --threads " + std::to_string(threads) + " --quiet --out ";
+  ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
+  const std::string c = checksum(d / "one");
+  for (int np = 1; np <= 4; ++np) {
+    const fs::path out = d / ("np" + std::to_string(np));
+    const result r = mpi_run(np, a + out.string(), d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(summary(out)["ranks"], np);
+    EXPECT_EQ(checksum(out), c) << name << " at " << np << " ranks";
+  }
+}
+
+TEST(Mpi, TheTorusIsBitwiseTheSameOnOneToFourRanks) {
+  same_for_any_ranks("torus", torus + " --set grid=48 --steps 6", 1);
+}
+TEST(Mpi, TheTorusInFloatWithTwoThreadsPerRankToo) {
+  same_for_any_ranks("torus_float", torus + " --set grid=48 --steps 6 --precision float", 2);
+}
+// The pump's rings stand across the slabs (x = const), tethered, contractile.
+TEST(Mpi, AFibersSceneAcrossTheSlabsIsBitwiseTheSame) {
+  same_for_any_ranks("pump", pump + " --steps 8", 1);
+  same_for_any_ranks("pump_float", pump + " --steps 8 --precision float", 2);
+}
+
+TEST(Mpi, FramesAndDiagnosticsAreTheOneProcessFilesByteForByte) {
+  const fs::path d = scratch("mpi_frames");
+  const std::string a = torus + " --set grid=32 --steps 4 --frames 2 --planes 2 --quiet --out ";
+  ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
+  ASSERT_EQ(mpi_run(3, a + (d / "three").string(), d).status, 0);
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(d / "one" / "frames")) {
+    const fs::path twin = d / "three" / "frames" / e.path().filename();
+    ASSERT_TRUE(fs::exists(twin)) << twin;
+    EXPECT_EQ(bytes(e.path()), bytes(twin)) << e.path().filename();
+    ++files;
+  }
+  EXPECT_GE(files, 6);
+  EXPECT_EQ(bytes(d / "one" / "diagnostics.csv"), bytes(d / "three" / "diagnostics.csv"));
+}
+
+TEST(Mpi, ACheckpointWrittenOnTwoRanksRestartsOnOneAndOnThree) {
+  const fs::path d = scratch("mpi_restart");
+  const std::string base = torus + " --set grid=48 --quiet";
+  ASSERT_EQ(mpi_run(0, base + " --steps 6 --out " + (d / "whole").string(), d).status, 0);
+  ASSERT_EQ(
+      mpi_run(2, base + " --steps 3 --checkpoint-every 3 --out " + (d / "a").string(), d).status,
+      0);
+  const std::string ck = (d / "a" / "checkpoint_3.ck").string();
+  ASSERT_TRUE(fs::exists(ck));
+  for (int np : {1, 3}) {
+    const fs::path out = d / ("b" + std::to_string(np));
+    const result r = mpi_run(np, "--restart " + ck + " --steps 3 --quiet --out " + out.string(), d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(checksum(out), checksum(d / "whole")) << np << " ranks after the restart";
+  }
+}
+
+TEST(Mpi, TooManyRanksOrAOneProcessScheduleIsRefusedInOneLine) {
+  const fs::path d = scratch("mpi_refuse");
+  const std::pair<int, std::string> cases[] = {
+      {9, torus + " --set grid=16 --steps 2"},
+      {2, torus + " --set grid=16 --steps 2 --schedule streamed"},
+      {2, torus + " --set grid=16 --steps 2 --set interaction=divfree"}};
+  for (const auto& [np, args] : cases) {
+    const result r = mpi_run(np, args + " --quiet --out " + (d / "o").string(), d, 120);
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_NE(mpi_run(9, torus + " --set grid=16 --steps 1 --out " + (d / "p").string(), d)
+                .err.find("at least 2 whole z-planes"),
+            std::string::npos);
+}
+
+// 8 times the paper's dt at 32^3: the paper's coupling blows up (docs/stability).
+TEST(Mpi, ABlowUpEndsEveryRankWithStatus3AndTheSummary) {
+  const fs::path d = scratch("mpi_blowup");
+  const std::string a = torus + " --set grid=32 --set dt=0.0078125 --steps 16 --quiet --out ";
+  const result one = mpi_run(0, a + (d / "one").string(), d);
+  ASSERT_EQ(one.status, 3);
+  const result r = mpi_run(2, a + (d / "two").string(), d, 120);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_EQ(summary(d / "two")["status"], "unstable");
+  EXPECT_EQ(summary(d / "two")["failed_step"], summary(d / "one")["failed_step"]);
+  EXPECT_EQ(checksum(d / "two"), checksum(d / "one"));  // the last good state, kept
+}
+
+TEST(Mpi, AKilledRankEndsTheJob) {
+  const fs::path d = scratch("mpi_kill");
+  const std::string out = (d / "killed_run").string();
+  write(d / "kill.sh",
+        "export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1\n"
+        "timeout 120 " +
+            std::string(FF_MPIEXEC) + " --oversubscribe -np 2 " + FF_BINARY + " run " + torus +
+            " --set grid=64 --steps 100000 --quiet --out " + out +
+            " >/dev/null 2>&1 &\npid=$!\nsleep 3\npkill -KILL -n -f '^" + FF_BINARY + " run .*" +
+            out + "'\nwait $pid\necho $? > " + (d / "rc").string() + "\n");
+  ASSERT_EQ(std::system(("bash " + (d / "kill.sh").string()).c_str()), 0);
+  const int rc = std::stoi(bytes(d / "rc"));
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(rc, 124) << "mpiexec was still waiting after 120 s";
+}
+
+}  // namespace
+#endif
