@@ -36,6 +36,43 @@ static void zsweep_planes(benchmark::State& st) {
   }
   st.SetItemsProcessed(st.iterations() * n * n * n);
 }
+// The same sweep as an MPI slab runs it, all planes one run (BM_ZsweepRun: the run kernels).
+template <class T, bool Simd>
+static void zsweep_run(benchmark::State& st) {
+  using namespace ff;
+  const int n = int(st.range(0));
+  const grid_shape g = make_shape<T>(n);
+  vec_field<T> u(g), conv(g), cz(g), y(g), x0(g);
+  ffb::fill_random(u), ffb::fill_random(conv, 7);
+  std::vector<aligned_vector<T>> acc(5, aligned_vector<T>(g.sz));
+  const zsums<T> s{{acc[0].data(), acc[1].data(), acc[2].data(), acc[3].data(), acc[4].data()}};
+  const adi_coeffs<T> cf{T(0.3), T(0.01)};
+  const zlanes all{0, n, 0, Simd ? (n + simd::width<T> - 1) / simd::width<T> * simd::width<T> : n};
+  const zplanes<T> last{{u[0] + (n - 1) * g.sz, u[1] + (n - 1) * g.sz, u[2] + (n - 1) * g.sz},
+                        cz[0] + (n - 1) * g.sz,
+                        cz[1] + (n - 1) * g.sz};
+  T *yp[3] = {y[0], y[1], y[2]}, *xp[3] = {x0[0], x0[1], x0[2]}, *d[3] = {u[0], u[1], u[2]};
+  for (auto _ : st) {
+    (Simd ? simd::zsweep_forward_run<T> : ref::zsweep_forward_run<T>)(cf, 1, n, n, g, conv[2], d,
+                                                                      cz[0], cz[1], last, s, all);
+    (Simd ? simd::zsweep_x0<T> : ref::zsweep_x0<T>)(cf, n, g, conv[2], d, last, s, all);
+    (Simd ? simd::zsweep_back_run<T> : ref::zsweep_back_run<T>)(1, n, n, g, d, cz[0], cz[1],
+                                                                nullptr, yp, xp, all);
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations() * n * n * n);
+}
+template <class T>
+static void BM_ZsweepRun_Ref(benchmark::State& st) {
+  zsweep_run<T, false>(st);
+}
+template <class T>
+static void BM_ZsweepRun_Simd(benchmark::State& st) {
+  zsweep_run<T, true>(st);
+}
+BENCHMARK_TEMPLATE(BM_ZsweepRun_Ref, double)->Arg(64)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ZsweepRun_Simd, double)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+
 template <class T>
 static void BM_ZsweepPlanes_Ref(benchmark::State& st) {
   zsweep_planes<T, false>(st);

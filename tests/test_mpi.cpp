@@ -13,11 +13,12 @@ const std::string torus = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
 const std::string pump = std::string(FF_SOURCE_DIR) + "/scenes/pump.toml";
 
 // `fiberflow run args` on np ranks (np = 0: without mpiexec).
-result mpi_run(int np, const std::string& args, const fs::path& dir, int timeout_s = 300) {
-  if (np == 0) return run(args, dir, "run", timeout_s);
+result mpi_run(int np, const std::string& args, const fs::path& dir, int timeout_s = 300,
+               const std::string& sub = "run") {
+  if (np == 0) return run(args, dir, sub, timeout_s);
   const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout " +
                           std::to_string(timeout_s) + " " + FF_MPIEXEC + " --oversubscribe -np " +
-                          std::to_string(np) + " " + FF_BINARY + " run " + args + " >" +
+                          std::to_string(np) + " " + FF_BINARY + " " + sub + " " + args + " >" +
                           (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
   const int rc = std::system(cmd.c_str());
   std::stringstream ss;

@@ -8,6 +8,7 @@
 #include "solver/commands/run.hpp"
 #include "solver/commands/tradeoff.hpp"
 #include "solver/scene/scene.hpp"
+#include "solver/step/slabs.hpp"
 
 namespace {
 
@@ -162,6 +163,12 @@ int main(int argc, char** argv) {
   }
   if (*run) return ff::run_command(ro);
   if (*bench) return ff::bench_step_command(bo);
+  if (const ff::slabs* w = ff::slabs::world(); w && w->size() > 1) {  // studies: one process
+    if (w->rank() == 0)
+      std::cerr << "fiberflow: error: converge, tradeoff and stability run in one process (each "
+                   "configuration its own): run them without mpirun\n";
+    return ff::exit_bad_input;
+  }
   if (*conv) return ff::converge_command(co);
   if (*trade) return ff::tradeoff_command(to);
   if (*stab) return ff::stability_command(so);
