@@ -77,6 +77,22 @@ TEST(Mpi, FramesAndDiagnosticsAreTheOneProcessFilesByteForByte) {
   EXPECT_EQ(bytes(d / "one" / "diagnostics.csv"), bytes(d / "three" / "diagnostics.csv"));
 }
 
+// The VTK reader test (tests/test_vtk.cpp) on frames written by 3 ranks.
+TEST(Mpi, FramesWrittenOnThreeRanksReadBackByVtk) {
+  const fs::path d = scratch("mpi_vtk");
+  const result r = mpi_run(3,
+                           torus +
+                               " --set grid=32 --set torus.amplitude=0 --steps 4 --frames 2 "
+                               "--planes 4 --save-velocity --quiet --out " +
+                               (d / "o").string(),
+                           d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string cmd = "/usr/bin/python3 " + std::string(FF_SOURCE_DIR) + "/tests/read_vtk.py " +
+                          (d / "o").string() + " 4 3400 0.93 >" + (d / "py").string() + " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << bytes(d / "py");
+  EXPECT_NE(bytes(d / "py").find("ok"), std::string::npos) << bytes(d / "py");
+}
+
 TEST(Mpi, ACheckpointWrittenOnTwoRanksRestartsOnOneAndOnThree) {
   const fs::path d = scratch("mpi_restart");
   const std::string base = torus + " --set grid=48 --quiet";
