@@ -7,75 +7,35 @@
 #include "kernels/zsolve_planes.hpp"
 #include "kernels/zsweep.hpp"
 
-// One z-sweep's lattice, factors and buffers.
-template <class T, bool Simd>
-struct zsweep_setup {
-  int n;
-  ff::grid_shape g = ff::make_shape<T>(n);
-  ff::vec_field<T> u{g}, conv{g}, cz{g}, y{g}, x0{g};
-  std::vector<ff::aligned_vector<T>> acc{5, ff::aligned_vector<T>(g.sz)};
-  ff::zsums<T> s{{acc[0].data(), acc[1].data(), acc[2].data(), acc[3].data(), acc[4].data()}};
-  ff::adi_coeffs<T> cf{T(0.3), T(0.01)};
-  static constexpr int W = ff::simd::width<T>;
-  ff::zlanes all{0, n, 0, Simd ? (n + W - 1) / W* W : n};
-  T *yp[3] = {y[0], y[1], y[2]}, *xp[3] = {x0[0], x0[1], x0[2]}, *d[3] = {u[0], u[1], u[2]};
-  explicit zsweep_setup(int nn) : n(nn) { ffb::fill_random(u), ffb::fill_random(conv, 7); }
-  ff::zplanes<T> zp(int m) {
-    return {
-        {u[0] + m * g.sz, u[1] + m * g.sz, u[2] + m * g.sz}, cz[0] + m * g.sz, cz[1] + m * g.sz};
-  }
-};
-
 template <class T, bool Simd>
 static void zsweep_planes(benchmark::State& st) {
   using namespace ff;
-  zsweep_setup<T, Simd> z(int(st.range(0)));
-  const int n = z.n;
+  const int n = int(st.range(0));
+  const grid_shape g = make_shape<T>(n);
+  vec_field<T> u(g), conv(g), cz(g), y(g), x0(g);
+  ffb::fill_random(u), ffb::fill_random(conv, 7);
+  std::vector<aligned_vector<T>> acc(5, aligned_vector<T>(g.sz));
+  const zsums<T> s{{acc[0].data(), acc[1].data(), acc[2].data(), acc[3].data(), acc[4].data()}};
+  const adi_coeffs<T> cf{T(0.3), T(0.01)};
+  const zlanes all{0, n, 0, Simd ? (n + simd::width<T> - 1) / simd::width<T> * simd::width<T> : n};
+  auto zp = [&](int m) {
+    return zplanes<T>{
+        {u[0] + m * g.sz, u[1] + m * g.sz, u[2] + m * g.sz}, cz[0] + m * g.sz, cz[1] + m * g.sz};
+  };
+  T *yp[3] = {y[0], y[1], y[2]}, *xp[3] = {x0[0], x0[1], x0[2]}, *d0[3] = {u[0], u[1], u[2]};
   for (auto _ : st) {
     for (int m = 1; m < n; ++m)
-      (Simd ? simd::zsweep_forward<T> : ref::zsweep_forward<T>)(z.cf, m, n, z.g,
-                                                                z.conv[2] + m * z.g.sz, z.zp(m),
-                                                                z.zp(m - 1), z.s, z.all);
-    (Simd ? simd::zsweep_x0<T> : ref::zsweep_x0<T>)(z.cf, n, z.g, z.conv[2], z.d, z.zp(n - 1), z.s,
-                                                    z.all);
+      (Simd ? simd::zsweep_forward<T> : ref::zsweep_forward<T>)(cf, m, n, g, conv[2] + m * g.sz,
+                                                                zp(m), zp(m - 1), s, all);
+    (Simd ? simd::zsweep_x0<T> : ref::zsweep_x0<T>)(cf, n, g, conv[2], d0, zp(n - 1), s, all);
     for (int m = n - 1; m >= 1; --m)
-      (Simd ? simd::zsweep_back<T> : ref::zsweep_back<T>)(m, n, z.g, z.zp(m),
-                                                          m + 1 < n ? z.cz[1] + (m + 1) * z.g.sz
-                                                                    : nullptr,
-                                                          z.yp, z.xp, z.all);
+      (Simd ? simd::zsweep_back<T>
+            : ref::zsweep_back<T>)(m, n, g, zp(m), m + 1 < n ? cz[1] + (m + 1) * g.sz : nullptr, yp,
+                                   xp, all);
     benchmark::ClobberMemory();
   }
   st.SetItemsProcessed(st.iterations() * n * n * n);
 }
-// The same sweep as an MPI slab runs it, all planes one run (BM_ZsweepRun: the run kernels).
-template <class T, bool Simd>
-static void zsweep_run(benchmark::State& st) {
-  using namespace ff;
-  zsweep_setup<T, Simd> z(int(st.range(0)));
-  const int n = z.n;
-  for (auto _ : st) {
-    (Simd ? simd::zsweep_forward_run<T> : ref::zsweep_forward_run<T>)(z.cf, 1, n, n, z.g, z.conv[2],
-                                                                      z.d, z.cz[0], z.cz[1],
-                                                                      z.zp(n - 1), z.s, z.all);
-    (Simd ? simd::zsweep_x0<T> : ref::zsweep_x0<T>)(z.cf, n, z.g, z.conv[2], z.d, z.zp(n - 1), z.s,
-                                                    z.all);
-    (Simd ? simd::zsweep_back_run<T> : ref::zsweep_back_run<T>)(1, n, n, z.g, z.d, z.cz[0], z.cz[1],
-                                                                nullptr, z.yp, z.xp, z.all);
-    benchmark::ClobberMemory();
-  }
-  st.SetItemsProcessed(st.iterations() * n * n * n);
-}
-template <class T>
-static void BM_ZsweepRun_Ref(benchmark::State& st) {
-  zsweep_run<T, false>(st);
-}
-template <class T>
-static void BM_ZsweepRun_Simd(benchmark::State& st) {
-  zsweep_run<T, true>(st);
-}
-BENCHMARK_TEMPLATE(BM_ZsweepRun_Ref, double)->Arg(64)->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_ZsweepRun_Simd, double)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
-
 template <class T>
 static void BM_ZsweepPlanes_Ref(benchmark::State& st) {
   zsweep_planes<T, false>(st);

@@ -5,8 +5,6 @@
 // are the nodes (i, j) of a plane with i0 <= i < i1 (a thread's columns; i0, i1 multiples of the
 // vector width, i1 <= the row stride) and j0 <= j < j1; every pointer is a plane's first node.
 #pragma once
-#include <algorithm>
-
 #include "kernels/adi.hpp"
 
 namespace ff {
@@ -91,32 +89,6 @@ void zsweep_back(int m, int n, const grid_shape& g, const zplanes<T>& cur, const
     }
 }
 
-// A slab's planes in one call: m0 <= m < m1 forward, plane m0 - 1's values from `front`
-// (unused for m0 = 1), the later ones from the planes themselves; d, cp, z and conv are whole
-// lattice arrays. The plane kernels above, plane after plane.
-template <class T>
-void zsweep_forward_run(const adi_coeffs<T>& cf, int m0, int m1, int n, const grid_shape& g,
-                        const T* conv, T* const d[3], T* cp, T* z, const zplanes<T>& front,
-                        const zsums<T>& s, const zlanes& r) {
-  auto pl = [&](int m) {
-    const index_t o = m * g.sz;
-    return zplanes<T>{{d[0] + o, d[1] + o, d[2] + o}, cp + o, z + o};
-  };
-  for (int m = m0; m < m1; ++m)
-    zsweep_forward(cf, m, n, g, conv + m * g.sz, pl(m), m == m0 ? front : pl(m - 1), s, r);
-}
-
-// Planes m1 - 1 down to m0 back in one call: z_{m1} from next_z (unused when m1 = n), y in/out.
-template <class T>
-void zsweep_back_run(int m0, int m1, int n, const grid_shape& g, T* const d[3], T* cp, T* z,
-                     const T* next_z, T* const y[3], T* const x0[3], const zlanes& r) {
-  for (int m = m1 - 1; m >= m0; --m) {
-    const index_t o = m * g.sz;
-    const zplanes<T> cur{{d[0] + o, d[1] + o, d[2] + o}, cp + o, z + o};
-    zsweep_back(m, n, g, cur, m + 1 < m1 ? z + o + g.sz : next_z, y, x0, r);
-  }
-}
-
 }  // namespace ref
 
 namespace simd {
@@ -183,88 +155,6 @@ void zsweep_back(int m, int n, const grid_shape& g, const zplanes<T>& cur, const
         store_a(y[c3] + q, ym);
         store_a(cur.d[c3] + q, ym + load_a(x0[c3] + q) * zm);
       }
-    }
-}
-
-// Same contracts as ref::zsweep_forward_run and ref::zsweep_back_run. Chunks of up to 8
-// vectors of lanes go through the planes together (as the line kernel's lanes do), the front,
-// the sums and y held in a chunk's registers and L1 instead of plane arrays; element by element
-// the operations of the plane kernels above, in their order.
-template <class T>
-void zsweep_forward_run(const adi_coeffs<T>& cf, int m0, int m1, int n, const grid_shape& g,
-                        const T* conv, T* const d[3], T* cp, T* z, const zplanes<T>& front,
-                        const zsums<T>& s, const zlanes& r) {
-  constexpr int W = width<T>, C = 8;
-  const vec<T> nu(cf.nu), gamma(cf.gamma), b(T(1) + T(2) * cf.nu), one(T(1)), zero(T(0));
-  for (int j = r.j0; j < r.j1; ++j)
-    for (int i0 = r.i0; i0 < r.i1; i0 += C * W) {
-      const int nv = std::min(C, (r.i1 - i0) / W);
-      const index_t q0 = i0 + g.sy * j;
-      vec<T> cpv[C], zv[C], dv[3][C], Pv[C], s1[C], sy[3][C];
-      for (int v = 0; v < nv; ++v) {
-        const index_t q = q0 + v * W;
-        Pv[v] = load_a(s.acc[0] + q), s1[v] = load_a(s.acc[1] + q);
-        for (int c3 = 0; c3 < 3; ++c3) sy[c3][v] = load_a(s.acc[2 + c3] + q);
-        const bool f = m0 > 1;
-        cpv[v] = f ? load_a(front.cp + q) : zero, zv[v] = f ? load_a(front.z + q) : zero;
-        for (int c3 = 0; c3 < 3; ++c3) dv[c3][v] = f ? load_a(front.d[c3] + q) : zero;
-      }
-      for (int m = m0; m < m1; ++m)
-        for (int v = 0; v < nv; ++v) {
-          const index_t o = m * g.sz + q0 + v * W;
-          const vec<T> w = load_a(conv + o), a = -nu - gamma * w, c = -nu + gamma * w;
-          const vec<T> mi = one / (m == 1 ? b : b - a * cpv[v]);
-          const vec<T> zm = m == 1 ? -a * mi : ((m == n - 1 ? -c : zero) - a * zv[v]) * mi;
-          const vec<T> P = m == 1 ? one : -(Pv[v] * cpv[v]);
-          cpv[v] = c * mi, zv[v] = zm, Pv[v] = P;
-          store_a(cp + o, cpv[v]), store_a(z + o, zm);
-          s1[v] = (m == 1 ? zero : s1[v]) + P * zm;
-          for (int c3 = 0; c3 < 3; ++c3) {
-            const vec<T> x = load_a(d[c3] + o);
-            const vec<T> gm = m == 1 ? x * mi : (x - a * dv[c3][v]) * mi;
-            store_a(d[c3] + o, gm);
-            dv[c3][v] = gm, sy[c3][v] = (m == 1 ? zero : sy[c3][v]) + P * gm;
-          }
-        }
-      for (int v = 0; v < nv; ++v) {
-        const index_t q = q0 + v * W;
-        store_a(s.acc[0] + q, Pv[v]), store_a(s.acc[1] + q, s1[v]);
-        for (int c3 = 0; c3 < 3; ++c3) store_a(s.acc[2 + c3] + q, sy[c3][v]);
-      }
-    }
-}
-
-template <class T>
-void zsweep_back_run(int m0, int m1, int n, const grid_shape& g, T* const d[3], T* cp, T* z,
-                     const T* next_z, T* const y[3], T* const x0[3], const zlanes& r) {
-  constexpr int W = width<T>, C = 8;
-  for (int j = r.j0; j < r.j1; ++j)
-    for (int i0 = r.i0; i0 < r.i1; i0 += C * W) {
-      const int nv = std::min(C, (r.i1 - i0) / W);
-      const index_t q0 = i0 + g.sy * j;
-      vec<T> zn[C], yv[3][C], xv[3][C];
-      for (int v = 0; v < nv; ++v) {
-        const index_t q = q0 + v * W;
-        zn[v] = m1 < n ? load_a(next_z + q) : vec<T>(T(0));
-        for (int c3 = 0; c3 < 3; ++c3)
-          yv[c3][v] = load_a(y[c3] + q), xv[c3][v] = load_a(x0[c3] + q);
-      }
-      for (int m = m1 - 1; m >= m0; --m)
-        for (int v = 0; v < nv; ++v) {
-          const index_t o = m * g.sz + q0 + v * W;
-          const vec<T> cpv = load_a(cp + o), zc = load_a(z + o);
-          const vec<T> zm = m == n - 1 ? zc : zc - cpv * zn[v];
-          store_a(z + o, zm);
-          zn[v] = zm;
-          for (int c3 = 0; c3 < 3; ++c3) {
-            const vec<T> gm = load_a(d[c3] + o);
-            const vec<T> ym = m == n - 1 ? gm : gm - cpv * yv[c3][v];
-            yv[c3][v] = ym;
-            store_a(d[c3] + o, ym + xv[c3][v] * zm);
-          }
-        }
-      for (int v = 0; v < nv; ++v)
-        for (int c3 = 0; c3 < 3; ++c3) store_a(y[c3] + q0 + v * W, yv[c3][v]);
     }
 }
 

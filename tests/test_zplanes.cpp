@@ -81,52 +81,6 @@ TEST(ZPlanes, ZSweepByPlanesIsTheZSweep) {
   for (int n : {8, 24, 37}) check_zsweep<double>(n), check_zsweep<float>(n);
 }
 
-// The z-sweep as MPI slabs run it (solver/step/slab_zlines.hpp): planes in runs [1, a), [a, b),
-// [b, n), each run's front the plane below it and the sums carried, x_0, then the runs back from
-// the top, each with y and the z above carried: bit for bit the line kernel's z-sweep.
-template <class T>
-void check_zsweep_runs(int n, bool simd) {
-  std::mt19937 r(7 * n);
-  const grid_shape g = make_shape<T>(n);
-  vec_field<T> u(g), conv(g);
-  fill(u, r, -1, 1), fill(conv, r, -0.5, 0.5);
-  const adi_coeffs<T> cf{T(0.7), T(0.3)};
-  vec_field<T> a = u, b = u, cz(g);
-  aligned_vector<T> scratch(adi_scratch_size<T>(n));
-  (simd ? simd::adi_sweep<T> : ref::adi_sweep<T>)(2, cf, conv[2], view(a), scratch.data(), 0, -1);
-  std::vector<aligned_vector<T>> acc(5, aligned_vector<T>(g.sz)), y(3, aligned_vector<T>(g.sz));
-  const zsums<T> s{{acc[0].data(), acc[1].data(), acc[2].data(), acc[3].data(), acc[4].data()}};
-  const int W = simd::width<T>, cut[4] = {1, n / 3, 2 * n / 3 + 1, n};
-  const zlanes all{0, n, 0, simd ? (n + W - 1) / W * W : n};
-  T* d[3] = {b[0], b[1], b[2]};
-  auto zp = [&](int m) {
-    return zplanes<T>{
-        {b[0] + m * g.sz, b[1] + m * g.sz, b[2] + m * g.sz}, cz[0] + m * g.sz, cz[1] + m * g.sz};
-  };
-  for (int k = 0; k < 3; ++k)
-    (simd ? simd::zsweep_forward_run<T> : ref::zsweep_forward_run<T>)(cf, cut[k], cut[k + 1], n, g,
-                                                                      conv[2], d, cz[0], cz[1],
-                                                                      zp(cut[k] - 1), s, all);
-  (simd ? simd::zsweep_x0<T> : ref::zsweep_x0<T>)(cf, n, g, conv[2], d, zp(n - 1), s, all);
-  std::vector<aligned_vector<T>> x0(3, aligned_vector<T>(g.sz));
-  for (int c = 0; c < 3; ++c) std::copy(b[c], b[c] + g.sz, x0[c].begin());
-  T *yp[3] = {y[0].data(), y[1].data(), y[2].data()},
-    *xp[3] = {x0[0].data(), x0[1].data(), x0[2].data()};
-  for (int k = 2; k >= 0; --k)
-    (simd ? simd::zsweep_back_run<T>
-          : ref::zsweep_back_run<T>)(cut[k], cut[k + 1], n, g, d, cz[0], cz[1],
-                                     cut[k + 1] < n ? cz[1] + cut[k + 1] * g.sz : nullptr, yp, xp,
-                                     all);
-  EXPECT_TRUE(same(a, b)) << "n " << n << " simd " << simd;
-  EXPECT_FALSE(same(a, u));
-}
-
-TEST(ZPlanes, ZSweepInRunsOfPlanesIsTheZSweep) {
-  for (int n : {8, 24, 37, 70})
-    for (bool simd : {false, true})
-      check_zsweep_runs<double>(n, simd), check_zsweep_runs<float>(n, simd);
-}
-
 // The Poisson z-solves as passes 2 and 3 run them: planes from the top down, then up, the
 // factor's tables made plane by plane, the null modes gauged on the side.
 template <class T>

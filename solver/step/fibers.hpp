@@ -12,7 +12,6 @@
 #include "solver/step/fiber_markers.hpp"
 #include "solver/step/phases.hpp"
 #include "solver/step/scatter.hpp"
-#include "solver/step/slabs.hpp"
 
 namespace ff {
 
@@ -98,10 +97,8 @@ class ib_fibers {
   int implicit_forces() {
     int worst = 0, failed = 0;
     const int ni = int(items_.size());
-    slabs* mp = cfg_.mpi && cfg_.mpi->size() > 1 ? cfg_.mpi : nullptr;
-    const auto [i0, i1] = mp ? share(ni, mp->rank(), mp->size()) : std::pair<int, int>{0, ni};
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt_) reduction(max : worst, failed)
-    for (int i = i0; i < i1; ++i) {
+    for (int i = 0; i < ni; ++i) {
       auto& fg = fm_.groups[items_[i].group];
       const int t = omp_get_thread_num(), l = items_[i].lane;
       const int it = cfg_.simd ? simd::newton_lanes(fg.law, fg.ds, params(fg), fg.X0.cview(),
@@ -109,11 +106,6 @@ class ib_fibers {
                                : ref::newton_fiber(fg.law, fg.ds, params(fg), fg.X0.cview(),
                                                    fg.f.view(), l, fg.work[t]);
       worst = std::max(worst, it), failed = std::max(failed, int(it < 0));
-    }
-    if (mp) {  // MPI: each rank its share of the work items, then every item's f* to every rank
-      worst = mp->max(std::max(worst, failed ? 1 << 30 : 0));
-      if (worst >= 1 << 30) return -1;
-      share_forces(*mp);
     }
     if (failed) return -1;
     fm_.for_markers([&](fiber_group<T>& fg, index_t q, int m) {
@@ -154,33 +146,6 @@ class ib_fibers {
   struct work_item {
     int group, lane;  // a group's lane batch (simd) or fiber (ref) for Newton
   };
-  // f* of each rank's work items (3 np lanes values each, in item order) to every rank.
-  void share_forces(slabs& mp) {
-    const int ni = int(items_.size()), lanes = cfg_.simd ? simd::width<T> : 1;
-    std::vector<int>& off = item_at_;
-    off.assign(ni + 1, 0);
-    for (int i = 0; i < ni; ++i) off[i + 1] = off[i] + 3 * fm_.groups[items_[i].group].f.np * lanes;
-    packed_.resize(off[ni]);
-    auto each = [&](int i, auto&& fn) {  // fn(value in fg.f, slot in packed_)
-      auto& fg = fm_.groups[items_[i].group];
-      T* c[3] = {fg.f.x.data(), fg.f.y.data(), fg.f.z.data()};
-      for (int k = 0, at = off[i]; k < fg.f.np; ++k)
-        for (int s = 0; s < 3; ++s)
-          for (int l = 0; l < lanes; ++l)
-            fn(c[s][size_t(k) * fg.f.ld + items_[i].lane + l], packed_[at++]);
-    };
-    const auto [i0, i1] = share(ni, mp.rank(), mp.size());
-    for (int i = i0; i < i1; ++i) each(i, [](T& f, T& p) { p = f; });
-    std::vector<int> cut(mp.size() + 1);
-    for (int r = 0; r <= mp.size(); ++r)
-      cut[r] = off[r == mp.size() ? ni : share(ni, r, mp.size()).first];
-    T* a[1] = {packed_.data()};
-    mp.gather_markers(a, 1, cut);
-    for (int i = 0; i < ni; ++i)
-      if (i < i0 || i >= i1) each(i, [](T& f, T& p) { f = p; });
-  }
-  std::vector<int> item_at_;  // each work item's first value in packed_
-  std::vector<T> packed_;
   step_config cfg_;
   T h_, dt_;
   int nt_;

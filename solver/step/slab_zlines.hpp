@@ -56,6 +56,7 @@ class slab_zlines {
   T* b(int i) { return buf_.data() + size_t(i) * g_.sz; }
   T* at(aligned_vector<T>& a, int m) { return a.data() + m * g_.sz; }
   T* ud(int c, int m) { return u_[c] + m * g_.sz; }
+  zplanes<T> plane(int m) { return {{ud(0, m), ud(1, m), ud(2, m)}, at(cp_, m), at(z_, m)}; }
   zplanes<T> buffered(int i) { return {{b(i + 2), b(i + 3), b(i + 4)}, b(i), b(i + 1)}; }
   zsums<T> sums(int i) { return {{b(i), b(i + 1), b(i + 2), b(i + 3), b(i + 4)}}; }
   int chunk_rows() const { return std::max(1, (g_.n + 4 * mp_.size() - 1) / (4 * mp_.size())); }
@@ -81,10 +82,16 @@ class slab_zlines {
                    b(acc),   b(acc + 1),   b(acc + 2),   b(acc + 3),   b(acc + 4)};
       mp_.recv_rows(r - 1, in, 10, g_.sy, j0, j1, tag(0, j0));
     }
-    rows(j0, j1, [&](const zlanes& l) {
-      (simd_ ? simd::zsweep_forward_run<T>
-             : ref::zsweep_forward_run<T>)(cf_, std::max(k0, 1), k1, n, g_, conv_, u_, cp_.data(),
-                                           z_.data(), buffered(front), sums(acc), l);
+    rows(j0, j1, [&](const zlanes& l) {  // a few rows at a time through the planes
+      for (zlanes r1 = l; r1.j0 < l.j1; r1.j0 += rc()) {
+        r1.j1 = std::min(r1.j0 + rc(), l.j1);
+        for (int m = std::max(k0, 1); m < k1; ++m) {
+          const zplanes<T> prev = m - 1 >= k0 ? plane(m - 1) : buffered(front);
+          (simd_ ? simd::zsweep_forward<T> : ref::zsweep_forward<T>)(cf_, m, n, g_,
+                                                                     conv_ + m * g_.sz, plane(m),
+                                                                     prev, sums(acc), r1);
+        }
+      }
     });
     const auto out = front_of(k1 - 1, acc);
     mp_.send_rows(r + 1 < P ? r + 1 : 0, out.data(), 10, g_.sy, j0, j1, tag(r + 1 < P ? 0 : 1, j0),
@@ -115,15 +122,22 @@ class slab_zlines {
       mp_.recv_rows(r + 1, in, 4, g_.sy, j0, j1, tag(3, j0));
     }
     rows(j0, j1, [&](const zlanes& l) {
-      (simd_ ? simd::zsweep_back_run<T>
-             : ref::zsweep_back_run<T>)(std::max(k0, 1), k1, n, g_, u_, cp_.data(), z_.data(),
-                                        k1 < n ? b(znext) : nullptr, y, x0p, l);
+      for (zlanes r1 = l; r1.j0 < l.j1; r1.j0 += rc()) {
+        r1.j1 = std::min(r1.j0 + rc(), l.j1);
+        for (int m = k1 - 1; m >= std::max(k0, 1); --m) {
+          const T* next = m + 1 < n ? (m + 1 < k1 ? at(z_, m + 1) : b(znext)) : nullptr;
+          (simd_ ? simd::zsweep_back<T> : ref::zsweep_back<T>)(m, n, g_, plane(m), next, y, x0p,
+                                                               r1);
+        }
+      }
     });
     if (r > 0) {
       T* out[4] = {y[0], y[1], y[2], at(z_, k0)};
       mp_.send_rows(r - 1, out, 4, g_.sy, j0, j1, tag(3, j0), comm_pipeline_adi);
     }
   }
+  // Rows a kernel call takes: about 4 KiB of each plane, its sums and front stay in L1.
+  int rc() const { return std::max(1, int(4096 / (g_.sy * sizeof(T)))); }
   int tag(int stage, int j0) const { return (stage * 4096 + j0) * 16; }
 
   slabs& mp_;

@@ -210,11 +210,6 @@ bool slabs::any(bool mine) {
   MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
   return out != 0;
 }
-int slabs::max(int mine) {
-  int out = 0;
-  MPI_Allreduce(&mine, &out, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  return out;
-}
 void slabs::barrier() { MPI_Barrier(MPI_COMM_WORLD); }
 void slabs::abort(int status) {
   if (slabs* w = world(); w && w->size() > 1) MPI_Abort(MPI_COMM_WORLD, status);

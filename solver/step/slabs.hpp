@@ -70,9 +70,8 @@ class slabs {
   template <class T>
   void recv_rows(int from, T* const* planes, int np, index_t sy, int j0, int j1, int tag);
   void wait_sends();
-  // Whether any rank says so (the same answer on every rank); the largest value.
+  // Whether any rank says so (the same answer on every rank).
   bool any(bool mine);
-  int max(int mine);
   void barrier();
   // Under mpirun with more than one rank: end every rank with this status (MPI_Abort).
   static void abort(int status);

@@ -25,7 +25,6 @@ void slabs::recv_rows(int, T* const*, int, index_t, int, int, int) {}
 void slabs::wait_sends() {}
 void slabs::gather_plane_values(std::vector<double>&) {}
 bool slabs::any(bool mine) { return mine; }
-int slabs::max(int mine) { return mine; }
 void slabs::barrier() {}
 template <class T>
 struct mpi_fft3d<T>::impl {};
