@@ -78,7 +78,7 @@ int run_command(const run_options& given) {
     }
     return exit_bad_input;
   } catch (const output_error& e) {
-    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
+    if (io_root()) std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
     slabs::abort(exit_output);  // rank 0 alone writes: the others must not wait for it
     return exit_output;
   } catch (const fs::filesystem_error& e) {  // not expected: each file's errors say more
