@@ -110,7 +110,7 @@ TEST(Mpi, ACheckpointWrittenOnTwoRanksRestartsOnOneAndOnThree) {
   }
 }
 
-TEST(Mpi, TooManyRanksOrAOneProcessScheduleIsRefusedInOneLine) {
+TEST(Mpi, RefusalsAndOutputErrorsEndEveryRankInOneLine) {
   const fs::path d = scratch("mpi_refuse");
   const std::pair<int, std::string> cases[] = {
       {9, torus + " --set grid=16 --steps 2"},
@@ -124,6 +124,12 @@ TEST(Mpi, TooManyRanksOrAOneProcessScheduleIsRefusedInOneLine) {
   EXPECT_NE(mpi_run(9, torus + " --set grid=16 --steps 1 --out " + (d / "p").string(), d)
                 .err.find("at least 2 whole z-planes"),
             std::string::npos);
+  const result out = mpi_run(2, torus + " --set grid=16 --steps 2 --quiet --out /proc/ff_no", d);
+  EXPECT_EQ(out.status, 4);  // an output error: every rank ends, one line
+  EXPECT_EQ(std::count(out.err.begin(), out.err.end(), '\n'), 1) << out.err;
+  const result study = mpi_run(2, torus + " --out " + (d / "s").string(), d, 120, "converge");
+  EXPECT_EQ(study.status, 2);
+  EXPECT_EQ(std::count(study.err.begin(), study.err.end(), '\n'), 1) << study.err;
 }
 
 // 8 times the paper's dt at 32^3: the paper's coupling blows up (docs/stability).
