@@ -1,6 +1,5 @@
 // The z-slab exchanges over MPI (solver/step/slabs.hpp; slabs_none.cpp without MPI):
-// blocks of whole rows, described by MPI vector types over the lattice arrays themselves (no
-// packing of our own).
+// point-to-point messages of whole rows straight between the ranks' lattice arrays (no packing).
 #include "solver/step/slabs.hpp"
 
 #include <fftw3-mpi.h>
