@@ -86,20 +86,20 @@ struct timed_turns {
   std::vector<std::unique_ptr<ib_solver<T>>> solver;
   std::vector<std::function<double()>> fft;  // one 3D r2c + c2r, timed
   std::vector<std::vector<double>> step_s, fft_s;
-  std::vector<std::array<double, comm_kinds>> sent,
-      wait;  // bytes this rank sent, seconds, per step
+  // bytes, messages this rank sent and seconds in the exchanges, per step, by kind
+  std::vector<std::array<double, comm_kinds>> sent, msgs, wait;
   std::vector<std::array<std::vector<double>, ph_count>> phase_s;  // per step, as step_s
 
   std::vector<int> yardstick;  // each solver's FFT yardstick
   void run(int steps, int ffts, int rounds) {
     step_s.assign(solver.size(), {}), fft_s.assign(fft.size(), {});
-    phase_s.assign(solver.size(), {}), sent.assign(solver.size(), {}), wait = sent;
+    phase_s.assign(solver.size(), {}), sent.assign(solver.size(), {}), msgs = wait = sent;
     for (int r = 0; r < rounds; ++r)
       for (size_t i = 0; i < solver.size(); ++i) {
         omp_set_num_threads(solver[i]->threads());
         slabs* w = solver[i]->mpi();
         const std::array<double, comm_kinds> b0 = w ? w->bytes : std::array<double, comm_kinds>{},
-                                             s0 = w ? w->seconds : b0;
+                                             s0 = w ? w->seconds : b0, m0 = w ? w->messages : b0;
         for (int k = share(steps, r, rounds).first; k < share(steps, r, rounds).second; ++k) {
           const std::array<double, ph_count> before = solver[i]->phase_seconds;
           const auto t0 = clock_type::now();
@@ -111,7 +111,8 @@ struct timed_turns {
         }
         for (int c = 0; w && c < comm_kinds; ++c)
           sent[i][c] += (w->bytes[c] - b0[c]) / steps,
-              wait[i][c] += (w->seconds[c] - s0[c]) / steps;
+              wait[i][c] += (w->seconds[c] - s0[c]) / steps,
+              msgs[i][c] += (w->messages[c] - m0[c]) / steps;
         const int y = yardstick[i];
         if (i + 1 < solver.size() && yardstick[i + 1] == y) continue;  // after its last solver
         for (int k = share(ffts, r, rounds).first; k < share(ffts, r, rounds).second; ++k)
@@ -177,10 +178,12 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
         ph[phase_name(p)] = median(tt.phase_s[i][p]);
     if (nranks > 1) {  // the exchanges: their time, and the bytes this rank sent per step
       ph[phase_name(ph_comm)] = median(tt.phase_s[i][ph_comm]);
-      nlohmann::json b, sec;
+      nlohmann::json b, sec, m;
       for (int c = 0; c < comm_kinds; ++c)
-        b[comm_name(c)] = tt.sent[i][c], sec[comm_name(c)] = tt.wait[i][c];
-      r["bytes_sent_per_step"] = b, r["communication_seconds_per_step"] = sec;
+        b[comm_name(c)] = tt.sent[i][c], sec[comm_name(c)] = tt.wait[i][c],
+        m[comm_name(c)] = tt.msgs[i][c];
+      r["bytes_sent_per_step"] = b, r["communication_seconds_per_step"] = sec,
+      r["messages_sent_per_step"] = m;
     }
     r["phases"] = ph, r["ranks"] = nranks;
     if (nranks > 1) r["zlines"] = what[i].zlines;

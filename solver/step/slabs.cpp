@@ -123,7 +123,8 @@ void slabs::ghosts(const grid_shape& g, T* const* f, int nf, int below, int abov
   const std::int64_t plane = g.sz * std::int64_t(sizeof(T));
   const int lo = (rank_ + size_ - 1) % size_, hi = (rank_ + 1) % size_;
   auto at = [&](int k) { return std::int64_t(wrap(k, n_)) * plane; };
-  std::vector<MPI_Request> req;
+  std::vector<MPI_Request>& req = requests();
+  req.clear();
   double sent = 0;
   for (int a = 0; a < nf; ++a) {
     char* b = reinterpret_cast<char*>(f[a]);
@@ -209,21 +210,12 @@ bool slabs::any(bool mine) {
   MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
   return out != 0;
 }
-void slabs::barrier() { MPI_Barrier(MPI_COMM_WORLD); }
 void slabs::abort(int status) {
   if (slabs* w = world(); w && w->size() > 1) MPI_Abort(MPI_COMM_WORLD, status);
 }
 
-#define FF_SLABS(T)                                                                      \
-  template void slabs::transpose<T>(const grid_shape&, T* const*, int, bool, int);       \
-  template void slabs::transpose_spectrum<T>(std::complex<T>*, int, int, index_t, bool); \
-  template void slabs::ghosts<T>(const grid_shape&, T* const*, int, int, int);           \
-  template void slabs::gather_planes<T>(const grid_shape&, T* const*, int);              \
-  template void slabs::gather_markers<T>(T* const*, int, const std::vector<int>&);       \
-  template void slabs::send_rows<T>(int, T* const*, int, index_t, int, int, int, int);   \
-  template void slabs::recv_rows<T>(int, T* const*, int, index_t, int, int, int);
-FF_SLABS(float)
-FF_SLABS(double)
+FF_SLABS_INSTANTIATE(float)
+FF_SLABS_INSTANTIATE(double)
 template void slabs::transpose<std::complex<float>>(const grid_shape&, std::complex<float>* const*,
                                                     int, bool, int);
 template void slabs::transpose<std::complex<double>>(const grid_shape&,

@@ -72,7 +72,6 @@ class slabs {
   void wait_sends();
   // Whether any rank says so (the same answer on every rank).
   bool any(bool mine);
-  void barrier();
   // Under mpirun with more than one rank: end every rank with this status (MPI_Abort).
   static void abort(int status);
 
@@ -84,6 +83,16 @@ class slabs {
   int rank_ = 0, size_ = 1, n_ = 0;
   std::vector<int> cut_{0, 0};
 };
+
+// The instances slabs.cpp (MPI) and slabs_none.cpp (one process) both define.
+#define FF_SLABS_INSTANTIATE(T)                                                          \
+  template void slabs::transpose<T>(const grid_shape&, T* const*, int, bool, int);       \
+  template void slabs::transpose_spectrum<T>(std::complex<T>*, int, int, index_t, bool); \
+  template void slabs::ghosts<T>(const grid_shape&, T* const*, int, int, int);           \
+  template void slabs::gather_planes<T>(const grid_shape&, T* const*, int);              \
+  template void slabs::gather_markers<T>(T* const*, int, const std::vector<int>&);       \
+  template void slabs::send_rows<T>(int, T* const*, int, index_t, int, int, int, int);   \
+  template void slabs::recv_rows<T>(int, T* const*, int, index_t, int, int, int);
 
 // Whether this process writes the outputs and prints (rank 0, or no MPI).
 bool io_root();

@@ -25,7 +25,6 @@ void slabs::recv_rows(int, T* const*, int, index_t, int, int, int) {}
 void slabs::wait_sends() {}
 void slabs::gather_plane_values(std::vector<double>&) {}
 bool slabs::any(bool mine) { return mine; }
-void slabs::barrier() {}
 template <class T>
 struct mpi_fft3d<T>::impl {};
 template <class T>
@@ -39,16 +38,8 @@ double mpi_fft3d<T>::seconds() {
 template class mpi_fft3d<float>;
 template class mpi_fft3d<double>;
 void slabs::abort(int) {}
-#define FF_SLABS(T)                                                                      \
-  template void slabs::transpose<T>(const grid_shape&, T* const*, int, bool, int);       \
-  template void slabs::transpose_spectrum<T>(std::complex<T>*, int, int, index_t, bool); \
-  template void slabs::ghosts<T>(const grid_shape&, T* const*, int, int, int);           \
-  template void slabs::gather_planes<T>(const grid_shape&, T* const*, int);              \
-  template void slabs::gather_markers<T>(T* const*, int, const std::vector<int>&);       \
-  template void slabs::send_rows<T>(int, T* const*, int, index_t, int, int, int, int);   \
-  template void slabs::recv_rows<T>(int, T* const*, int, index_t, int, int, int);
-FF_SLABS(float)
-FF_SLABS(double)
+FF_SLABS_INSTANTIATE(float)
+FF_SLABS_INSTANTIATE(double)
 
 bool io_root() { return true; }
 
