@@ -3,26 +3,9 @@
 
 #include "bench/bench_util.hpp"
 
-template <class T>
-struct layer {
-  ff::fiber_block<T> X, f;
-  ff::tension_law<T> law;
-  T ds;
-  explicit layer(const ff::group_init& g)
-      : X(g.nf, g.np), f(g.nf, g.np), law{g.law.kind, T(g.law.k), T(g.law.t0)}, ds(T(g.ds)) {
-    for (int k = 0; k < g.np; ++k)
-      for (int l = 0; l < g.nf; ++l) {
-        const size_t s = size_t(k) * g.nf + l;
-        const auto d = X.view().at(k, l);
-        X.x[d] = T(g.x[s]), X.y[d] = T(g.y[s]), X.z[d] = T(g.z[s]);
-      }
-    X.fill_padding();
-  }
-};
-
 template <class T, bool Simd>
 static void force_bench(benchmark::State& st) {
-  layer<T> L(ffb::torus(int(st.range(0)))[0]);
+  ffb::layer<T> L(ffb::torus(int(st.range(0)))[0]);
   for (auto _ : st) {
     if (Simd)
       ff::simd::fiber_force(L.law, L.ds, L.X.cview(), L.f.view());
@@ -52,7 +35,7 @@ template <class T, bool Simd, bool Tethered = false>
 static void newton_bench(benchmark::State& st) {
   const int n = int(st.range(0));
   const auto g = ffb::torus(n)[0];
-  layer<T> L(g);
+  ffb::layer<T> L(g);
   const ff::fiber_block<T> Y = L.X;
   ff::aligned_vector<T> kappa(L.X.x.size(), T(1e4));
   for (size_t q = 0; q < L.X.x.size(); ++q) L.X.x[q] += T(0.1 / n * std::sin(double(q)));

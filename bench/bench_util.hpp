@@ -47,4 +47,22 @@ ff::marker_set<T> torus_markers(int n) {
   return mk;
 }
 
+// A torus layer's fibers as a group block (X, f), its law and ds.
+template <class T>
+struct layer {
+  ff::fiber_block<T> X, f;
+  ff::tension_law<T> law;
+  T ds;
+  explicit layer(const ff::group_init& g)
+      : X(g.nf, g.np), f(g.nf, g.np), law{g.law.kind, T(g.law.k), T(g.law.t0)}, ds(T(g.ds)) {
+    for (int k = 0; k < g.np; ++k)
+      for (int l = 0; l < g.nf; ++l) {
+        const size_t s = size_t(k) * g.nf + l;
+        const auto d = X.view().at(k, l);
+        X.x[d] = T(g.x[s]), X.y[d] = T(g.y[s]), X.z[d] = T(g.z[s]);
+      }
+    X.fill_padding();
+  }
+};
+
 }  // namespace ffb

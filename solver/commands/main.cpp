@@ -24,6 +24,9 @@ CLI::App* add_study(CLI::App& app, const char* name, const char* what, ff::study
   c->add_option("--threads", o.threads, "OpenMP threads of each run")->capture_default_str();
   c->add_flag("--quick", o.quick, "The small version (a minute or less)");
   c->add_option("--schedule", o.schedule, "phases or streamed: the schedule of every run");
+  c->add_option("--coupling", o.coupling,
+                "paper, implicit or both (default): the couplings studied (docs/implicit.md)")
+      ->check(CLI::IsMember({"paper", "implicit", "both"}));
   return c;
 }
 

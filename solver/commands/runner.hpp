@@ -54,6 +54,8 @@ struct runner {
   nlohmann::json frames, vtk;  // the frames' indexes
   state good;                  // the state before the step under way: the last good state
   int n0 = 0, steps = 0, done = 0, its_max = 0, failed = 0;
+  long krylov_sum = 0, krylov_runs = 0;  // the implicit coupling's iterations over the steps run
+  int krylov_max = 0;
   std::string status = "ok", message;
   std::vector<std::string> checkpoints;
   std::string fingerprint;        // of the scene file, for the checkpoints (read once)
@@ -180,6 +182,8 @@ struct runner {
       return false;
     }
     its_max = std::max(its_max, its), done = n;
+    krylov_sum += s.krylov_iterations(), ++krylov_runs;
+    krylov_max = std::max(krylov_max, s.krylov_iterations());
     if (!std::isnan(row.div)) last = row;  // the last full row: volume changes are taken to it
     return true;
   }
@@ -284,6 +288,14 @@ struct runner {
     j["steps_completed"] = done, j["dt"] = cfg.dt, j["beta"] = cfg.beta, j["t_end"] = done * cfg.dt;
     j["rho"] = sc.rho, j["mu"] = sc.mu, j["kernel"] = kernel_name(sc.kernel);
     j["interaction"] = interaction_name(sc.interaction);
+    j["coupling"] = coupling_name(sc.coupling), j["convection"] = sc.convection;
+    if (sc.coupling == coupling_kind::implicit) {
+      const implicit_config& im = sc.implicit;
+      j["implicit"] = {
+          {"tol", im.tol}, {"max_iter", im.max_iter}, {"restart", im.restart}, {"beta", im.beta}};
+      j["krylov_iterations"] = {{"mean", krylov_runs ? double(krylov_sum) / krylov_runs : 0.0},
+                                {"max", krylov_max}};
+    }
     j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
     j["schedule"] = s.streamed() ? "streamed" : "phases";
     j["ranks"] = s.ranks();

@@ -1,5 +1,7 @@
-// `fiberflow stability`: short torus runs over stiffness x dt x beta, each classified stable or
-// unstable by the run's own blow-up detection, and the explicit boundary fitted to k dt^2 / h.
+// `fiberflow stability`: short torus runs over stiffness x dt x beta (the paper's coupling) and
+// stiffness x dt (the implicit coupling, dt up to 64 times the paper's: past the advective CFL
+// limit), each classified stable or unstable by the run's own blow-up detection, and the
+// explicit boundary fitted to k dt^2 / h.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -16,7 +18,7 @@ namespace fs = std::filesystem;
 
 struct grid_of_runs {
   int grid;
-  std::vector<double> stiffness_factor, dt_factor, beta_over_dt;
+  std::vector<double> stiffness_factor, dt_factor, beta_over_dt, implicit_dt_factor;
   double time;  // each run lasts max(time, min_steps dt)
   int min_steps;
 };
@@ -24,10 +26,11 @@ struct grid_of_runs {
 // beta = dt (the paper's) adds little at these dt: lam dt^2 times the fibers' spring constant
 // is about 0.8 beta at 32^3 (46), so the implicit force bites from beta ~ 1000 dt.
 grid_of_runs study(bool quick) {
-  if (quick) return {16, {0.01, 0.1, 1}, {0.25, 1, 4}, {0, 1, 1000}, 0.02, 20};
-  std::vector<double> dts;  // 1/4 to 16 times the paper's dt in steps of sqrt(2)
-  for (int i = -4; i <= 8; ++i) dts.push_back(std::pow(2.0, 0.5 * i));
-  return {32, {0.01, 0.03, 0.1, 0.3, 1, 3, 10}, dts, {0, 1, 100, 1000, 10000}, 0.0625, 40};
+  if (quick) return {16, {0.01, 0.1, 1}, {0.25, 1, 4}, {0, 1, 1000}, {1, 16}, 0.02, 20};
+  std::vector<double> dts, idts;  // 1/4 to 16 (implicit: 64) times the paper's dt by sqrt(2)
+  for (int i = -4; i <= 12; ++i) (i <= 8 ? dts : idts).push_back(std::pow(2.0, 0.5 * i));
+  idts.insert(idts.begin(), dts.begin(), dts.end());
+  return {32, {0.01, 0.03, 0.1, 0.3, 1, 3, 10}, dts, {0, 1, 100, 1000, 10000}, idts, 0.0625, 40};
 }
 
 // Least squares of log dt_max = a + b log k over the stiffnesses where beta = 0 has a boundary
@@ -40,7 +43,7 @@ nlohmann::json fit_boundary(const nlohmann::json& runs, double h) {
   for (double k : ks) {
     double ok = 0, bad = INFINITY;
     for (const auto& r : runs)
-      if (r["stiffness"] == k && r["beta"] == 0.0) {
+      if (r["stiffness"] == k && r["beta"] == 0.0 && r.value("coupling", "paper") == "paper") {
         const double dt = r["dt"];
         if (r["status"] == "ok")
           ok = std::max(ok, dt);
@@ -65,6 +68,46 @@ nlohmann::json fit_boundary(const nlohmann::json& runs, double h) {
   return f;
 }
 
+// One cell: the torus at stiffness kf k, dt df dt_paper, beta bf dt (the paper's coupling; the
+// implicit coupling: its default beta, bf = -1).
+nlohmann::json stability_run(const study_options& o, const scene& sc, const grid_of_runs& g,
+                             const std::string& coupling, double kf, double df, double bf,
+                             const fs::path& out) {
+  const double dt0 = scene::paper_dt(g.grid);
+  const double k = kf * sc.torus.stiffness, dt = df * dt0, beta = bf * dt;
+  const int steps = std::max(g.min_steps, int(std::ceil(g.time / dt - 1e-9)));
+  std::vector<std::string> a = {
+      o.scene,        "--steps", std::to_string(steps), "--threads", std::to_string(o.threads),
+      "--diag-every", "1000000"};
+  if (!o.schedule.empty()) a.insert(a.end(), {"--schedule", o.schedule});
+  for (const std::string& s : o.sets) a.insert(a.end(), {"--set", s});
+  for (const std::string& s : {"grid=" + std::to_string(g.grid), "dt=" + exact(dt),
+                               "torus.stiffness=" + exact(k), "coupling=" + coupling})
+    a.insert(a.end(), {"--set", s});
+  if (bf >= 0) a.insert(a.end(), {"--set", "beta=" + exact(beta)});
+  const std::string id = "k" + exact(kf) + "_dt" + exact(df) +
+                         (bf >= 0 ? "_beta" + exact(bf) : std::string("_implicit"));
+  const trial_result t = run_trial(a, out / "runs" / id);
+  nlohmann::json r = {{"stiffness", k},
+                      {"stiffness_factor", kf},
+                      {"dt", dt},
+                      {"dt_factor", df},
+                      {"coupling", coupling},
+                      {"beta", bf >= 0 ? beta : 1.0},
+                      {"beta_over_dt", bf >= 0 ? bf : 1.0 / dt},
+                      {"status", trial_status(t)},
+                      {"exit_status", t.exit_status},
+                      {"steps", steps}};
+  const bool s = t.summary.is_object();
+  r["steps_survived"] = s ? t.summary.value("steps_completed", 0) : 0;
+  if (s && t.summary.contains("failed_step"))
+    r["failed_step"] = t.summary["failed_step"], r["reason"] = t.summary.value("message", "");
+  if (s && t.summary.contains("krylov_iterations"))
+    r["krylov_iterations"] = t.summary["krylov_iterations"];
+  std::cerr << "stability: " << id << ": " << r["status"].get<std::string>() << "\n";
+  return r;
+}
+
 }  // namespace
 
 int stability_command(const study_options& o) {
@@ -79,40 +122,17 @@ int stability_command(const study_options& o) {
     fs::create_directories(out);
     const grid_of_runs g = study(o.quick);
     const double dt0 = scene::paper_dt(g.grid);
+    if (o.coupling != "both" && o.coupling != "paper" && o.coupling != "implicit")
+      throw input_error("--coupling must be paper, implicit or both");
     nlohmann::json runs = nlohmann::json::array();
-    for (double kf : g.stiffness_factor)
-      for (double df : g.dt_factor)
-        for (double bf : g.beta_over_dt) {
-          const double k = kf * sc.torus.stiffness, dt = df * dt0, beta = bf * dt;
-          const int steps = std::max(g.min_steps, int(std::ceil(g.time / dt - 1e-9)));
-          std::vector<std::string> a = {o.scene,
-                                        "--steps",
-                                        std::to_string(steps),
-                                        "--threads",
-                                        std::to_string(o.threads),
-                                        "--diag-every",
-                                        "1000000"};
-          if (!o.schedule.empty()) a.insert(a.end(), {"--schedule", o.schedule});
-          for (const std::string& s : o.sets) a.insert(a.end(), {"--set", s});
-          for (const std::string& s : {"grid=" + std::to_string(g.grid), "dt=" + exact(dt),
-                                       "beta=" + exact(beta), "torus.stiffness=" + exact(k)})
-            a.insert(a.end(), {"--set", s});
-          const std::string id = "k" + exact(kf) + "_dt" + exact(df) + "_beta" + exact(bf);
-          const trial_result t = run_trial(a, out / "runs" / id);
-          nlohmann::json r = {{"stiffness", k},
-                              {"dt", dt},
-                              {"beta", beta},
-                              {"beta_over_dt", bf},
-                              {"status", trial_status(t)},
-                              {"exit_status", t.exit_status},
-                              {"steps", steps}};
-          r["steps_survived"] = t.summary.is_object() ? t.summary.value("steps_completed", 0) : 0;
-          if (t.summary.is_object() && t.summary.contains("failed_step"))
-            r["failed_step"] = t.summary["failed_step"],
-            r["reason"] = t.summary.value("message", "");
-          std::cerr << "stability: " << id << ": " << r["status"].get<std::string>() << "\n";
-          runs.push_back(r);
-        }
+    for (const char* coupling : {"paper", "implicit"}) {
+      const bool imp = coupling[0] == 'i';
+      if (o.coupling != "both" && o.coupling != coupling) continue;
+      for (double kf : g.stiffness_factor)
+        for (double df : imp ? g.implicit_dt_factor : g.dt_factor)
+          for (double bf : imp ? std::vector<double>{-1} : g.beta_over_dt)
+            runs.push_back(stability_run(o, sc, g, coupling, kf, df, bf, out));
+    }
     const nlohmann::json fit = fit_boundary(runs, 1.0 / g.grid);
     std::ofstream(out / "stability.json")
         << runs.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";

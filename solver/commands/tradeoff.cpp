@@ -23,11 +23,15 @@ struct config {
   std::string precision, scaling, kernel;  // scaling: "h^2" (the paper's) or "h"
   double beta_over_dt;                     // 1: the paper's beta = dt
   std::string interaction = "paper";       // or "divfree" (its kernel: bspline3)
-  // The scaling's dt (2^-12 at 64^3), shortened where needed to reach the time in whole steps.
+  std::string coupling = "paper";          // or "implicit" (its own beta, 1)
+  double dt_factor = 1;                    // times the scaling's dt
+  // The scaling's dt (2^-12 at 64^3) times dt_factor, shortened where needed to reach the time
+  // in whole steps.
   int steps() const {
     const double r = 64.0 / grid, base = scaling == "h^2" ? r * r / 4096 : r / 4096;
-    return int(std::ceil(comparison_time / base - 1e-9));
+    return int(std::ceil(comparison_time / (base * dt_factor) - 1e-9));
   }
+  bool paper() const { return coupling == "paper"; }
   double dt() const { return comparison_time / steps(); }
   std::vector<std::string> args(const study_options& o) const {
     std::vector<std::string> a = {o.scene,
@@ -41,15 +45,17 @@ struct config {
     if (!o.schedule.empty()) a.insert(a.end(), {"--schedule", o.schedule});
     for (const std::string& s : o.sets) a.insert(a.end(), {"--set", s});
     for (const std::string& s :
-         {"grid=" + std::to_string(grid), "dt=" + exact(dt()), "beta=" + exact(beta_over_dt * dt()),
-          "kernel=" + kernel, "interaction=" + interaction})
+         {"grid=" + std::to_string(grid), "dt=" + exact(dt()), "kernel=" + kernel,
+          "interaction=" + interaction, "coupling=" + coupling})
       a.insert(a.end(), {"--set", s});
+    if (paper()) a.insert(a.end(), {"--set", "beta=" + exact(beta_over_dt * dt())});
     return a;
   }
   std::string id() const {
     return std::to_string(grid) + "_" + precision + "_dt" + (scaling == "h" ? "h" : "h2") + "_" +
            kernel + "_beta" + exact(beta_over_dt) +
-           (interaction == "paper" ? "" : "_" + interaction);
+           (interaction == "paper" ? "" : "_" + interaction) +
+           (paper() ? "" : "_implicit_x" + exact(dt_factor));
   }
 };
 
@@ -68,6 +74,18 @@ std::vector<config> configurations(bool quick) {
   for (int n : grids)  // the divergence-free interaction (docs/volume.md) at the paper's dt
     for (const char* p : {"double", "float"})
       c.push_back({n, p, "h^2", "bspline3", 1.0, "divfree"});
+  return c;
+}
+
+// The implicit coupling (docs/implicit.md) at 1 to 16 times the paper's dt (up to the advective
+// CFL number ~0.3 at 128^3).
+std::vector<config> implicit_configurations(bool quick) {
+  const std::vector<int> grids =
+      quick ? std::vector<int>{16, 32} : std::vector<int>{32, 64, 96, 128};
+  std::vector<config> c;
+  for (int n : grids)
+    for (double f : quick ? std::vector<double>{1, 4} : std::vector<double>{1, 4, 16})
+      c.push_back({n, "double", "h^2", "cosine", 1.0, "paper", "implicit", f});
   return c;
 }
 
@@ -94,8 +112,10 @@ nlohmann::json run_config(const config& c, const study_options& o, const fs::pat
                       {"steps", c.steps()},
                       {"kernel", c.kernel},
                       {"interaction", c.interaction},
-                      {"beta", c.beta_over_dt * c.dt()},
-                      {"beta_over_dt", c.beta_over_dt},
+                      {"coupling", c.coupling},
+                      {"dt_factor", c.dt_factor},
+                      {"beta", c.paper() ? c.beta_over_dt * c.dt() : 1.0},
+                      {"beta_over_dt", c.paper() ? c.beta_over_dt : 1.0 / c.dt()},
                       {"status", trial_status(t)},
                       {"peak_rss_mb", t.peak_rss_mb}};
   // The median step times the steps: one slow step of a busy machine does not count.
@@ -127,9 +147,9 @@ void write_md(const nlohmann::json& runs, const nlohmann::json& ref, const fs::p
         "and Max), u_ref trilinear from the reference (exact at shared nodes). Reference: "
      << ref["grid"].get<int>() << "^3, double, cosine kernel, dt " << ref["dt"].get<double>()
      << ", beta = dt (" << ref["seconds"].get<double>() << " s).\n\n"
-     << "| grid | precision | dt (scaling) | kernel | interaction | beta/dt | seconds | peak RSS "
-        "MB | error L2 | error Max | volume loss | status | Pareto |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| grid | precision | dt (scaling) | kernel | interaction | coupling | beta/dt | seconds | "
+        "peak RSS MB | error L2 | error Max | volume loss | status | Pareto |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   const auto num = [](const nlohmann::json& v) {
     return v.is_number() ? readable(v.get<double>()) : std::string("-");
   };
@@ -137,10 +157,11 @@ void write_md(const nlohmann::json& runs, const nlohmann::json& ref, const fs::p
     md << "| " << r["grid"] << " | " << r["precision"].get<std::string>() << " | "
        << r["dt"].get<double>() << " (" << r["dt_scaling"].get<std::string>() << ") | "
        << r["kernel"].get<std::string>() << " | " << r.value("interaction", "paper") << " | "
-       << r["beta_over_dt"] << " | " << r["seconds"].get<double>() << " | "
-       << r["peak_rss_mb"].get<double>() << " | " << num(r["error_L2"]) << " | "
-       << num(r["error_max"]) << " | " << num(r.value("volume_loss", nlohmann::json())) << " | "
-       << r["status"].get<std::string>() << " | " << (r["pareto"] ? "yes" : "") << " |\n";
+       << r.value("coupling", "paper") << " | " << r["beta_over_dt"] << " | "
+       << r["seconds"].get<double>() << " | " << r["peak_rss_mb"].get<double>() << " | "
+       << num(r["error_L2"]) << " | " << num(r["error_max"]) << " | "
+       << num(r.value("volume_loss", nlohmann::json())) << " | " << r["status"].get<std::string>()
+       << " | " << (r["pareto"] ? "yes" : "") << " |\n";
   }
 }
 
@@ -172,7 +193,11 @@ int tradeoff_command(const study_options& o) {
                                {"peak_rss_mb", t.peak_rss_mb},
                                {"time", comparison_time}};
     nlohmann::json runs = nlohmann::json::array();
-    for (const config& c : configurations(o.quick)) {
+    std::vector<config> cs;
+    if (o.coupling != "implicit") cs = configurations(o.quick);
+    if (o.coupling != "paper")
+      for (const config& c : implicit_configurations(o.quick)) cs.push_back(c);
+    for (const config& c : cs) {
       runs.push_back(run_config(c, o, out, ref));
       std::cerr << "tradeoff: " << c.id() << ": " << runs.back()["status"].get<std::string>()
                 << ", " << runs.back()["seconds"].get<double>() << " s\n";
@@ -208,8 +233,8 @@ nlohmann::json pick_configuration(const nlohmann::json& runs, double tol, std::s
   why = "grid " + std::to_string(b["grid"].get<int>()) + ", " + b["precision"].get<std::string>() +
         ", dt " + readable(b["dt"].get<double>()) + " (proportional to " +
         b["dt_scaling"].get<std::string>() + "), " + b["kernel"].get<std::string>() + " kernel, " +
-        b.value("interaction", "paper") +
-        " interaction, beta = " + readable(b["beta_over_dt"].get<double>()) + " dt: error_L2 " +
+        b.value("interaction", "paper") + " interaction, " + b.value("coupling", "paper") +
+        " coupling, beta = " + readable(b["beta_over_dt"].get<double>()) + " dt: error_L2 " +
         readable(b["error_L2"].get<double>()) + " in " + readable(b["seconds"].get<double>()) +
         " s, the cheapest of " + std::to_string(below) + " configurations within " + readable(tol) +
         " (of " + std::to_string(runs.size()) + ")";
@@ -239,7 +264,8 @@ int apply_tolerance(run_options& o) {
   for (const std::string& s :
        {"grid=" + std::to_string(c["grid"].get<int>()), "dt=" + exact(c["dt"].get<double>()),
         "beta=" + exact(c["beta"].get<double>()), "kernel=" + c["kernel"].get<std::string>(),
-        "interaction=" + c.value("interaction", "paper")})
+        "interaction=" + c.value("interaction", "paper"),
+        "coupling=" + c.value("coupling", "paper")})
     o.sets.push_back(s);
   o.precision = c["precision"].get<std::string>();
   return 0;

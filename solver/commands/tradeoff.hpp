@@ -16,7 +16,8 @@ struct study_options {
   std::string out;                // default out/<scene name>-tradeoff (or -stability)
   bool quick = false;             // the small version (tests)
   int threads = 2;
-  std::string schedule;  // of every run: phases (default) or streamed
+  std::string schedule;           // of every run: phases (default) or streamed
+  std::string coupling = "both";  // the couplings studied: paper, implicit or both
 };
 
 int tradeoff_command(const study_options& o);

@@ -18,6 +18,7 @@ struct diag_row {
   double t, ke, div, vout, vin, cfl, bump;
   int its;
   double flux = NAN;  // through the scene's flux plane (full rows; NaN: none)
+  int krylov = -1;    // the implicit coupling's Krylov iterations (-1: the paper's coupling)
 };
 
 // The torus layers' volumes and the bump amplitude, from a solver's group positions.
@@ -53,6 +54,7 @@ diag_row measure_row(ib_solver<T>& s, torus_probe<T>& probe, const step_config& 
                      int its, bool full) {
   diag_row r{};
   r.step = step, r.t = step * cfg.dt, r.its = its;
+  if (cfg.coupling == coupling_kind::implicit) r.krylov = step > 0 ? s.krylov_iterations() : 0;
   double umax;
   s.energy(r.ke, umax);
   r.cfl = umax * cfg.dt * cfg.n;
@@ -61,19 +63,23 @@ diag_row measure_row(ib_solver<T>& s, torus_probe<T>& probe, const step_config& 
   return r;
 }
 
-// Why a step blew up, "" if it did not: Newton failed (its < 0; r is then not looked at), a
-// non-finite velocity, or a CFL number above 1.
+// Why a step blew up, "" if it did not: Newton failed (its = -1; r is then not looked at), the
+// implicit coupling's Krylov solve did not converge (its = -2), a non-finite velocity, or a CFL
+// number above 1.
 inline std::string blow_up_reason(int its, const diag_row& r) {
+  if (its == -2) return "the implicit coupling's Krylov solve did not converge";
   if (its < 0) return "Newton did not converge for the fiber forces";
   if (!std::isfinite(r.ke)) return "non-finite velocity";
   if (!std::isfinite(r.cfl) || r.cfl > 1) return "CFL number " + std::to_string(r.cfl) + " > 1";
   return "";
 }
 
-// The diagnostics.csv header; with a flux plane of normal 0, 1, 2 its column flux_x, _y, _z.
+// The diagnostics.csv header; with a flux plane of normal 0, 1, 2 its column flux_x, _y, _z;
+// with the implicit coupling a column krylov_iters.
 inline std::string diag_header(const scene& sc) {
   std::string h =
       "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump";
+  if (sc.coupling == coupling_kind::implicit) h += ",krylov_iters";
   if (sc.flux.normal >= 0) h += std::string(",flux_") + char('x' + sc.flux.normal);
   return h + "\n";
 }
@@ -89,6 +95,7 @@ inline void write_row(std::ofstream& f, const diag_row& r, bool flux) {
   num(r.t), num(r.ke), num(r.div), num(r.vout), num(r.vin), num(r.vout - r.vin);
   f << "," << r.its;
   num(r.cfl), num(r.bump);
+  if (r.krylov >= 0) f << "," << r.krylov;
   if (flux) num(r.flux);
   f << "\n";
 }

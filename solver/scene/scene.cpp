@@ -103,6 +103,24 @@ void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& 
   }
 }
 
+void read_coupling(const toml::table& t, scene& sc) {
+  const std::string c = get_or<std::string>(t, "coupling", "paper");
+  require(c == "paper" || c == "implicit", "unknown coupling '" + c + "' (paper, implicit)");
+  sc.coupling = c == "paper" ? coupling_kind::paper : coupling_kind::implicit;
+  require(sc.coupling == coupling_kind::implicit || !t.contains("implicit"),
+          "an [implicit] table needs coupling = \"implicit\"");
+  implicit_config& im = sc.implicit;
+  im.tol = get_or(t, "implicit.tol", im.tol);
+  require(std::isfinite(im.tol) && im.tol > 0 && im.tol < 1, "implicit.tol must be in (0, 1)");
+  im.rtol = get_or(t, "implicit.rtol", im.rtol);
+  require(std::isfinite(im.rtol) && im.rtol > 0 && im.rtol < 1, "implicit.rtol must be in (0, 1)");
+  im.guess = get_or(t, "implicit.guess", im.guess);
+  im.max_iter = get_int(t, "implicit.max_iter", im.max_iter, 1, 1000);
+  im.restart = get_int(t, "implicit.restart", im.restart, 1, 100);
+  im.beta = get_or(t, "implicit.beta", im.beta);
+  require(std::isfinite(im.beta) && im.beta >= 0, "implicit.beta must be >= 0");
+}
+
 void read_top(const toml::table& t, scene& sc) {
   sc.kind = get_or<std::string>(t, "scene", t.contains("fibers") ? "fibers" : "torus");
   require(sc.kind == "torus" || sc.kind == "fibers",
@@ -131,6 +149,7 @@ void read_top(const toml::table& t, scene& sc) {
   if (sc.interaction == interaction_kind::divfree) sc.kernel = kernel_kind::bspline3;
   sc.rho = get_or(t, "fluid.rho", sc.rho);
   sc.mu = get_or(t, "fluid.mu", sc.mu);
+  sc.convection = get_or(t, "fluid.convection", sc.convection);
   require(std::isfinite(sc.rho) && sc.rho > 0, "fluid.rho must be > 0");
   require(std::isfinite(sc.mu) && sc.mu > 0, "fluid.mu must be > 0");
   sc.newton_tol = get_or(t, "newton.tol", 0.0);
@@ -138,6 +157,7 @@ void read_top(const toml::table& t, scene& sc) {
   sc.newton_max_iter = get_int(t, "newton.max_iter", sc.newton_max_iter, 1, 1000);
   require(sc.newton_max_iter >= 1, "newton.max_iter must be >= 1");
   sc.newton_fixed_point = get_int(t, "newton.fixed_point", sc.newton_fixed_point, 0, 1000);
+  read_coupling(t, sc);
 }
 
 scene scene_from_table(const toml::table& t, const std::string& stem,

@@ -9,6 +9,26 @@
 
 namespace ff {
 
+// How the fiber force is coupled to the fluid: the paper's (44)-(47) (f* by Newton on a local
+// model of the fluid, then the fluid step), or implicit (f at X^{n+1} itself, by Newton-Krylov
+// on the positions with the fluid step in each product: solver/step/implicit.hpp).
+enum class coupling_kind { paper, implicit };
+inline const char* coupling_name(coupling_kind c) {
+  return c == coupling_kind::paper ? "paper" : "implicit";
+}
+struct implicit_config {
+  // Stop when the mismatch Z - X^{n+1} (Z: where F is taken) has rms <= tol h and 2-norm <=
+  // rtol times the paper step's (after the guess).
+  double tol = 1e-2;
+  double rtol = 0.75;
+  int max_iter = 50;  // Krylov iterations (each a fluid solve) before the step fails
+  int restart = 10;   // GMRES restart length (at most this many fluid fields are kept)
+  // The linear preconditioner's local fluid response: the paper's Newton matrix (76) with lam =
+  // dt^2 beta dq ds (3/(8h))^3 / rho as in (46), this beta; 0: none.
+  double beta = 0;
+  bool guess = true;  // start from the last step's correction (its force in the paper's step)
+};
+
 // Bad input: reported on one line, exit status 2.
 struct input_error : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -81,20 +101,27 @@ struct scene {
   int grid = 64;
   int steps = 100;
   double dt = 0;     // 0: the paper's scaling 2^-12 (64/N)^2
-  double beta = -1;  // < 0: the paper's scaling beta = dt
+  double beta = -1;  // < 0: the paper's scaling beta = dt (1 with the implicit coupling)
   double rho = 1, mu = 0.125;
+  bool convection = true;  // fluid.convection = false: unsteady Stokes
   kernel_kind kernel = kernel_kind::cosine;
   interaction_kind interaction = interaction_kind::paper;
   double newton_tol = 0;  // 0: by precision (1e-10 h in double, 1e-4 h in float)
   int newton_max_iter = 30;
   int newton_fixed_point = 3;  // fixed-point first iterations (see newton_params)
+  coupling_kind coupling = coupling_kind::paper;
+  implicit_config implicit;  // its tolerances (coupling = implicit)
   torus_spec torus;
   std::vector<fiber_file_spec> fibers;
   std::vector<tether_spec> tethers;
   flux_spec flux;
   double h() const { return 1.0 / grid; }
   double dt_or_default() const { return dt > 0 ? dt : paper_dt(grid); }
-  double beta_or_default() const { return beta >= 0 ? beta : dt_or_default(); }
+  // The paper's beta = dt; with the implicit coupling 1, the fluid's local response (the
+  // predictor its Krylov iteration corrects: docs/implicit.md).
+  double beta_or_default() const {
+    return beta >= 0 ? beta : coupling == coupling_kind::implicit ? 1.0 : dt_or_default();
+  }
   static double paper_dt(int n) { return (1.0 / 4096) * (64.0 / n) * (64.0 / n); }
 };
 

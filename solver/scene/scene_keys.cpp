@@ -26,7 +26,9 @@ const key_info schema[] = {
     {"grid", ktype::integer, "lattice points per axis N (even, >= 8); h = 1/N"},
     {"steps", ktype::integer, "time steps to run (>= 1)"},
     {"dt", ktype::real, "time step (> 0); default the paper's 2^-12 (64/N)^2"},
-    {"beta", ktype::real, "implicit-force parameter of (46) (>= 0; 0 = explicit); default dt"},
+    {"beta", ktype::real,
+     "implicit-force parameter of (46) (>= 0; 0 = explicit); default dt, with coupling = "
+     "\"implicit\" 1"},
     {"kernel", ktype::string,
      "delta function of the paper's interaction: \"cosine\" (40), the default, \"peskin4\", "
      "or \"bspline3\" (cubic B-spline; interaction = \"divfree\" always uses it)"},
@@ -36,6 +38,8 @@ const key_info schema[] = {
      "docs/volume.md)"},
     {"fluid.rho", ktype::real, "density (> 0), default 1"},
     {"fluid.mu", ktype::real, "viscosity (> 0), default 0.125"},
+    {"fluid.convection", ktype::boolean,
+     "false: no convection (unsteady Stokes; the phases schedule), default true"},
     {"newton.tol", ktype::real,
      "Newton stop: max residual / h (> 0); default 1e-10 double, 1e-4 float"},
     {"newton.max_iter", ktype::integer,
@@ -43,6 +47,25 @@ const key_info schema[] = {
     {"newton.fixed_point", ktype::integer,
      "first iterations that may be fixed-point steps X <- X0 + lam f(X), kept while each cuts "
      "the residual 10x (default 3; 0: Newton only)"},
+    {"coupling", ktype::string,
+     "fiber force and fluid: \"paper\" (44)-(47), the default, or \"implicit\" (the force at "
+     "X^{n+1}, by Newton-Krylov with the fluid step in each product; phases schedule, one "
+     "process; docs/implicit.md)"},
+    {"implicit.tol", ktype::real,
+     "implicit coupling's stop: the rms mismatch |Z - X^{n+1}| (Z where the force is taken) / h, "
+     "in (0, 1); default 1e-2"},
+    {"implicit.rtol", ktype::real,
+     "and the mismatch at most this fraction of the paper step's, in (0, 1); default 0.75"},
+    {"implicit.guess", ktype::boolean,
+     "start each step from the last step's correction (default true; its force rides in the "
+     "paper's fluid solve)"},
+    {"implicit.max_iter", ktype::integer,
+     "Krylov iterations (each a fluid solve) before the step fails (1-1000), default 50"},
+    {"implicit.restart", ktype::integer,
+     "GMRES restart length (1-100; at most this many fluid fields kept in memory), default 10"},
+    {"implicit.beta", ktype::real,
+     "a linear preconditioner, the paper's Newton matrix with this beta of (46) as the fluid's "
+     "local response (>= 0); default 0: none (docs/implicit.md: it does not pay)"},
     {"torus.major_radius", ktype::real, "R, default 0.25"},
     {"torus.minor_radius", ktype::real,
      "r of the outer layer; default sqrt(2) n R / m (equilibrium pitch)"},

@@ -89,6 +89,16 @@ step_config scene_config(const scene& sc, bool simd, bool streamed) {
   cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T
   cfg.newton_max_iter = sc.newton_max_iter;
   cfg.newton_fixed_point = sc.newton_fixed_point;
+  cfg.coupling = sc.coupling, cfg.implicit = sc.implicit;
+  cfg.convection = sc.convection;
+  if (streamed && !sc.convection)
+    throw input_error("fluid.convection = false runs with the phases schedule only");
+  if (streamed && sc.coupling != coupling_kind::paper)
+    throw input_error(
+        "coupling = \"implicit\" runs with the phases schedule only (its Krylov products keep "
+        "whole-lattice fields): drop --schedule streamed / --store files");
+  if (sc.coupling != coupling_kind::paper && sc.interaction != interaction_kind::paper)
+    throw input_error("coupling = \"implicit\" takes interaction = \"paper\"");
   cfg.simd = simd;
   return cfg;
 }

@@ -20,6 +20,7 @@ namespace ff {
 template <class T>
 struct fiber_group {
   fiber_block<T> X, X0, f;
+  fiber_block<T> d;  // the implicit coupling's last correction (its next guess; else empty)
   tension_law<T> law;
   T ds, dq;
   int offset = 0;  // its first fiber point in the solver's numbering (k * nf + l within)
@@ -170,12 +171,16 @@ class fiber_markers {
     s.point = mpoint_;
     s.f.clear();
     for (const auto& fg : groups)
-      for (const auto* a : {&fg.f.x, &fg.f.y, &fg.f.z}) s.f.insert(s.f.end(), a->begin(), a->end());
+      for (const auto* a : {&fg.f.x, &fg.f.y, &fg.f.z, &fg.d.x, &fg.d.y, &fg.d.z})
+        s.f.insert(s.f.end(), a->begin(), a->end());
   }
-  size_t f_size() const {
+  size_t f_size() const {  // f* (and d) of every group
     size_t n = 0;
-    for (const auto& fg : groups) n += 3 * fg.f.x.size();
+    for (const auto& fg : groups) n += 3 * (fg.f.x.size() + fg.d.x.size());
     return n;
+  }
+  void keep_corrections() {  // the implicit coupling: each group's d, zero
+    for (auto& fg : groups) fg.d = fiber_block<T>(fg.X.nf, fg.X.np);
   }
   void restore(const marker_state<T>& s) {  // s as save() fills it (sizes checked by the caller)
     std::copy(s.x.begin(), s.x.end(), mk.x.begin());
@@ -185,7 +190,7 @@ class fiber_markers {
     for (int m = 0; m < points_; ++m) pslot_[mpoint_[m]] = m;
     auto src = s.f.begin();
     for (auto& fg : groups)
-      for (auto* a : {&fg.f.x, &fg.f.y, &fg.f.z})
+      for (auto* a : {&fg.f.x, &fg.f.y, &fg.f.z, &fg.d.x, &fg.d.y, &fg.d.z})
         std::copy(src, src + a->size(), a->begin()), src += a->size();
     stale_ = true;
   }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "kernels/fiber_jacobian.hpp"
 #include "kernels/interp.hpp"
 #include "kernels/newton.hpp"
 #include "solver/step/fiber_markers.hpp"
@@ -28,6 +29,7 @@ class ib_fibers {
     const int lanes = cfg.simd ? simd::width<T> : 1;  // Newton's work items
     for (size_t g = 0; g < fm_.groups.size(); ++g)
       for (int l = 0; l < fm_.groups[g].X.nf; l += lanes) items_.push_back({int(g), l});
+    if (cfg.coupling == coupling_kind::implicit) fm_.keep_corrections();
   }
 
   // (45)/(54): U = sum u delta_h(x - X) h^3 of the markers m0 <= m < m0 + count into mk.u (each
@@ -131,11 +133,104 @@ class ib_fibers {
   fiber_markers<T>& markers() { return fm_; }
   const fiber_markers<T>& markers() const { return fm_; }
 
+  // The implicit coupling (implicit.hpp), on vectors in marker order (x, y, z of the points in
+  // turn). After Newton: the linearization point Z0 = X0 + lam f* (the paper's X*, where f* is
+  // the force), and the guess: mk.f += dq ds K(Z0) d, d the last step's correction.
+  void coupling_point() {
+    if (lin_.size() != fm_.groups.size())
+      for (const auto& fg : fm_.groups) lin_.push_back({fg.X, fg.X, fg.X});
+    for (size_t g = 0; g < fm_.groups.size(); ++g) {
+      const auto& fg = fm_.groups[g];
+      const T lam = params(fg).lam;
+      for (int c = 0; c < 3; ++c) {
+        const auto& x0 = c == 0 ? fg.X0.x : c == 1 ? fg.X0.y : fg.X0.z;
+        const auto& f = c == 0 ? fg.f.x : c == 1 ? fg.f.y : fg.f.z;
+        auto& z = c == 0 ? lin_[g].z0.x : c == 1 ? lin_[g].z0.y : lin_[g].z0.z;
+        for (size_t q = 0; q < z.size(); ++q) z[q] = x0[q] + lam * f[q];
+      }
+    }
+    over_items([&](fiber_group<T>& fg, int g, int l, int) { jacobian(fg, g, fg.d, l); });
+    fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
+      const fiber_block<T>& o = lin_[&fg - fm_.groups.data()].out;
+      const T w = fg.dq * fg.ds;
+      mk.f[0][m] += w * o.x[q], mk.f[1][m] += w * o.y[q], mk.f[2][m] += w * o.z[q];
+    });
+  }
+  // Z0 + d, where the guess has the force, into z (marker order).
+  void coupling_guess_point(T* const z[3]) {
+    fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
+      const fiber_block<T>& z0 = lin_[&fg - fm_.groups.data()].z0;
+      z[0][m] = z0.x[q] + fg.d.x[q], z[1][m] = z0.y[q] + fg.d.y[q], z[2][m] = z0.z[q] + fg.d.z[q];
+    });
+  }
+  // The step's correction d (marker order), added to the guess: the next step's guess.
+  void coupling_keep(const T* const dd[3]) {
+    fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
+      fg.d.x[q] += dd[0][m], fg.d.y[q] += dd[1][m], fg.d.z[q] += dd[2][m];
+    });
+    for (auto& fg : fm_.groups) fg.d.fill_padding();
+  }
+  // out = the markers' force change dq ds K(Z0) z (their mk.f for a spreading).
+  void coupling_jacobian(const T* const z[3], T* const out[3]) {
+    to_groups(z, &lin::in);
+    over_items([&](fiber_group<T>& fg, int g, int l, int) { jacobian(fg, g, lin_[g].in, l); });
+    from_groups(&lin::out, out, true);
+  }
+  // z = (I - lam_p K(Z0))^-1 r, lam_p from beta_p as (46) (the preconditioner).
+  void coupling_precondition(const T* const r[3], T* const z[3], double beta_p) {
+    to_groups(r, &lin::in);
+    over_items([&](fiber_group<T>& fg, int g, int l, int t) {
+      newton_params<T> p = params(fg);
+      p.lam = T(lam_of(fg, beta_p));
+      cfg_.simd
+          ? simd::coupling_precondition(fg.law, fg.ds, p, lin_[g].z0.cview(), lin_[g].in.cview(),
+                                        lin_[g].out.view(), l, fg.swork[t])
+          : ref::coupling_precondition(fg.law, fg.ds, p, lin_[g].z0.cview(), lin_[g].in.cview(),
+                                       lin_[g].out.view(), l, fg.work[t]);
+    });
+    from_groups(&lin::out, z, false);
+  }
+
  private:
+  struct lin {
+    fiber_block<T> z0, in, out;  // the linearization point, a vector's and a result's
+  };
+  std::vector<lin> lin_;
+  // out = K(Z0) z on Newton's work item (group g, lane batch or fiber l)
+  void jacobian(fiber_group<T>& fg, int g, const fiber_block<T>& z, int l) {
+    cfg_.simd ? simd::fiber_jacobian(fg.law, fg.ds, params(fg), lin_[g].z0.cview(), z.cview(),
+                                     lin_[g].out.view(), l)
+              : ref::fiber_jacobian(fg.law, fg.ds, params(fg), lin_[g].z0.cview(), z.cview(),
+                                    lin_[g].out.view(), l);
+  }
+  void to_groups(const T* const v[3], fiber_block<T> lin::*b) {
+    fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
+      fiber_block<T>& d = lin_[&fg - fm_.groups.data()].*b;
+      d.x[q] = v[0][m], d.y[q] = v[1][m], d.z[q] = v[2][m];
+    });
+    for (auto& l : lin_) (l.*b).fill_padding();
+  }
+  void from_groups(fiber_block<T> lin::*b, T* const v[3], bool weight) {
+    fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
+      const fiber_block<T>& d = lin_[&fg - fm_.groups.data()].*b;
+      const T w = weight ? fg.dq * fg.ds : T(1);
+      v[0][m] = w * d.x[q], v[1][m] = w * d.y[q], v[2][m] = w * d.z[q];
+    });
+  }
+  template <class F>
+  void over_items(F&& fn) {  // fn(group, its index, lane or fiber, thread) on Newton's items
+    const int ni = int(items_.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt_)
+    for (int i = 0; i < ni; ++i)
+      fn(fm_.groups[items_[i].group], items_[i].group, items_[i].lane, omp_get_thread_num());
+  }
+  double lam_of(const fiber_group<T>& fg, double beta) const {  // (46) times dt^2
+    const double c = 3.0 / (8.0 * h_);
+    return cfg_.dt * cfg_.dt * beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
+  }
   newton_params<T> params(const fiber_group<T>& fg) const {
     // (46) with dq for da (a layer, Eq. 11), times dt^2 as in (55)
-    const double c = 3.0 / (8.0 * h_);
-    const double lam = cfg_.dt * cfg_.dt * cfg_.beta * fg.dq * fg.ds * c * c * c / cfg_.rho;
+    const double lam = lam_of(fg, cfg_.beta);
     const double tol = cfg_.newton_tol > 0 ? cfg_.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
     newton_params<T> p{T(lam), T(tol * h_), cfg_.newton_max_iter, cfg_.newton_fixed_point, true};
     p.open = fg.open;

@@ -31,14 +31,21 @@ class ib_solver {
             "run it without mpirun, or drop --schedule streamed");
       if (cfg.interaction == interaction_kind::divfree)
         throw input_error("interaction = \"divfree\" runs in one process: run it without mpirun");
+      if (cfg.coupling == coupling_kind::implicit)
+        throw input_error("coupling = \"implicit\" runs in one process: run it without mpirun");
     }
+    if (cfg.coupling == coupling_kind::implicit && (cfg.streamed || so.files))
+      throw input_error(
+          "coupling = \"implicit\" runs with the phases schedule only: drop --schedule streamed "
+          "/ --central-memory");
     if (cfg.streamed || so.files)
       st_ = std::make_unique<streamed_step<T>>(cfg, nt_, so);
     else
       ph_ = std::make_unique<phases_step<T>>(cfg, nt_);
   }
 
-  // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
+  // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed,
+  // -2 if the implicit coupling did not converge.
   int step() {
     timer t{phase_seconds};
     fib_.set_time(double(steps_ + 1) * cfg_.dt);  // the laws and anchors at t^{n+1}
@@ -59,6 +66,12 @@ class ib_solver {
   T h() const { return T(1) / cfg_.n; }
   T dt() const { return T(cfg_.dt); }
   int threads() const { return nt_; }
+  // The implicit coupling's solver (nullptr: the paper's coupling).
+  implicit_coupling<T>* coupling() { return ph_ ? ph_->coupling() : nullptr; }
+  // The implicit coupling's Krylov iterations in the last step (0 with the paper's coupling).
+  int krylov_iterations() const {
+    return ph_ && ph_->coupling() ? ph_->coupling()->iterations() : 0;
+  }
   bool streamed() const { return bool(st_); }
   // The MPI ranks the lattice is split over (1: one process).
   int ranks() const { return ph_ && ph_->mpi() ? ph_->mpi()->size() : 1; }

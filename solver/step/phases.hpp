@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "kernels/delta.hpp"
+#include "solver/scene/scene.hpp"
 
 namespace ff {
 
@@ -23,6 +24,8 @@ enum phase {
   ph_pass2,      // z back substitution, divergence, 2D FFT, Poisson elimination
   ph_pass3,      // Poisson back substitution, inverse FFT, gradient, both interpolations
   ph_comm,       // MPI: the slabs' exchanges (transposes, ghost planes, markers)
+  ph_krylov,     // the implicit coupling's Krylov vectors and preconditioner (its fluid
+                 // solves are timed in the fluid phases)
   ph_count
 };
 inline const char* phase_name(int p) {
@@ -40,13 +43,15 @@ inline const char* phase_name(int p) {
                                 "pass1_spread_sweeps",
                                 "pass2_zback_fft",
                                 "pass3_poisson_interp",
-                                "communication"};
+                                "communication",
+                                "krylov"};
   return names[p];
 }
 // The phases a schedule times (the others stay 0); the vector potential only for divfree.
 inline bool schedule_phase(bool streamed, int p, bool divfree = false) {
   if (p == ph_potential) return divfree && !streamed;
-  if (p == ph_comm) return false;  // only under MPI (bench-step adds it there)
+  if (p == ph_comm) return false;    // only under MPI (bench-step adds it there)
+  if (p == ph_krylov) return false;  // only with the implicit coupling (its caller adds it)
   return streamed ? (p == ph_newton || p == ph_update || p >= ph_pass1) : p < ph_pass1;
 }
 
@@ -76,6 +81,9 @@ struct step_config {
   bool streamed = false;          // the schedule: phases over the lattice, or streamed passes
   bool zlines_transpose = false;  // MPI: the z-lines by transposes, not the pipeline
   slabs* mpi = nullptr;  // the MPI ranks' z-slabs (solver/step/slabs.hpp); none: one process
+  coupling_kind coupling = coupling_kind::paper;
+  implicit_config implicit;
+  bool convection = true;  // false: the Stokes limit (no u^n . grad u in the sweeps)
 };
 
 }  // namespace ff

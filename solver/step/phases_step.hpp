@@ -14,6 +14,7 @@
 #include "kernels/stencil.hpp"
 #include "kernels/vector_potential.hpp"
 #include "solver/step/fibers.hpp"
+#include "solver/step/implicit.hpp"
 #include "solver/step/slab_zlines.hpp"
 
 namespace ff {
@@ -40,9 +41,12 @@ class phases_step {
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
     if (mp_ && !cfg.zlines_transpose)
       zl_ = std::make_unique<slab_zlines<T>>(*mp_, g_, cfg.simd, nt_);
+    if (cfg.coupling == coupling_kind::implicit)
+      im_ = std::make_unique<implicit_coupling<T>>(cfg.implicit, g_, dt_, nt_);
   }
 
-  // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed.
+  // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed,
+  // -2 if the implicit coupling's Krylov solve did not converge.
   int step(ib_fibers<T>& fib, timer& t) {
     synced_ = false;
     fib.markers().sort(h_);  // X^n, plane indices, the sort by plane
@@ -52,14 +56,20 @@ class phases_step {
     const int its = fib.implicit_forces();  // (44)-(47), (55): f* by Newton
     t.lap(ph_newton);
     if (its < 0) return its;
+    if (im_) fib.coupling_point(), t.lap(ph_krylov);  // implicit: and the last correction's
     if (!un_valid_) save_un();  // u^n convects the sweeps (else kept by the last projection)
     t.lap(ph_adi_x);
-    spread_forces(fib);  // (48)-(49): u = u^n + dt/rho F*, by plane owners
+    spread_forces(fib, u);  // (48)-(49): u = u^n + dt/rho F*, by plane owners
     t.lap(ph_spread);
-    sweep(0), t.lap(ph_adi_x), sweep(1), t.lap(ph_adi_y);  // (50), each rank its planes
+    sweep(0, u), t.lap(ph_adi_x), sweep(1, u), t.lap(ph_adi_y);  // (50), each rank its planes
     zsweep(t);
-    project(t);                  // (51)-(53)
-    interpolate(fib, t);         // (54): U = interp(u^{n+1}, X^n)
+    project(t, u, p_, !im_);  // (51)-(53)
+    interpolate(fib, t);      // (54): U = interp(u^{n+1}, X^n)
+    if (im_) {                // U, u^{n+1}, p with F at X^{n+1} (implicit.hpp)
+      const auto respond = [&](vec_field<T>& v, scalar_field<T>& q) { response(fib, v, q, t); };
+      if (im_->solve(fib, u, p_, un_, respond, t) < 0) return -2;
+      un_valid_ = true;  // the solve left un_ = u
+    }
     fib.markers().advance(dt_);  // X^{n+1} = X^n + dt U
     t.lap(ph_update);
     return its;
@@ -91,7 +101,7 @@ class phases_step {
   }
   void divergence_planes(std::vector<double>& sum, std::vector<double>& max) {
     if (mp_ && !ghosts_ok_) ghost(1, 2, 3);
-    divergence(T(1));
+    divergence(T(1), u);
     over_planes(sum, max, [&](index_t q) { return double(std::abs(rhs_.v[q])); });
   }
 
@@ -107,6 +117,8 @@ class phases_step {
   }
   bool synced() const { return !mp_ || synced_; }
   slabs* mpi() const { return mp_; }
+  const implicit_coupling<T>* coupling() const { return im_.get(); }
+  implicit_coupling<T>* coupling() { return im_.get(); }
 
  private:
   // u^n, the sweeps' convection coefficients, before the forces are added.
@@ -165,13 +177,14 @@ class phases_step {
       t.lap(ph_adi_z);
     } else {
       if (mp_) to_rows(true), t.lap(ph_comm);
-      sweep(2), t.lap(ph_adi_z);
+      sweep(2, u), t.lap(ph_adi_z);
       if (mp_) to_rows(false);
     }
     if (mp_) ghost(1, 1, 1), t.lap(ph_comm);  // w's, for D.u
   }
   adi_coeffs<T> coeffs() const {
-    return {T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)), dt_ / (T(2) * h_)};
+    return {T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)),
+            cfg_.convection ? dt_ / (T(2) * h_) : T(0)};
   }
   // The z-sweep's layout (true: u and its convection w^n by rows) or back.
   void to_rows(bool rows) {
@@ -206,7 +219,7 @@ class phases_step {
   }
   // Each thread spreads into its planes, cut where the markers that reach them balance. The
   // divergence-free pair spreads g into a_, then u += dt/rho (M g + sum f).
-  void spread_forces(ib_fibers<T>& fib) {
+  void spread_forces(ib_fibers<T>& fib, vec_field<T>& w) {
     const T scale = T(cfg_.dt / cfg_.rho);
     const bool c = fib.curl();
     if (c)
@@ -218,7 +231,7 @@ class phases_step {
 #pragma omp single
       plane_owners(fib.markers().sorted, omp_get_num_threads(), owners_, lo_, hi_);
       const int t = omp_get_thread_num();
-      fib.spread(c ? view(a_) : view(u), scale, owners_[t], owners_[t + 1], 0, g_.n);
+      fib.spread(c ? view(a_) : view(w), scale, owners_[t], owners_[t + 1], 0, g_.n);
     }
     if (!c) return;
     a_valid_ = false;
@@ -234,7 +247,7 @@ class phases_step {
     });
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
-  void sweep(int s) {
+  void sweep(int s, vec_field<T>& w) {
     const adi_coeffs<T> cf = coeffs();
 #pragma omp parallel num_threads(nt_)
     {
@@ -242,9 +255,9 @@ class phases_step {
       auto [o0, o1] = share(hi_ - lo_, t, omp_get_num_threads());
       o0 += lo_, o1 += lo_;
       if (cfg_.simd)
-        simd::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
+        simd::adi_sweep(s, cf, un_[s], view(w), line_[t].data(), o0, o1);
       else
-        ref::adi_sweep(s, cf, un_[s], view(u), line_[t].data(), o0, o1);
+        ref::adi_sweep(s, cf, un_[s], view(w), line_[t].data(), o0, o1);
     }
   }
   // fn(t, first, end) on each thread's share of the n planes (or spectrum rows).
@@ -257,8 +270,9 @@ class phases_step {
       fn(t, lo_ + k0, lo_ + k1);
     }
   }
-  void project(timer& t) {
-    divergence(T(cfg_.rho / cfg_.dt));
+  // (51)-(53) on w, its pressure into q; next: w is u^{n+1}, kept as the next step's u^n.
+  void project(timer& t, vec_field<T>& w, scalar_field<T>& q, bool next) {
+    divergence(T(cfg_.rho / cfg_.dt), w);
     t.lap(ph_project);
     by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });  // (53)
     t.lap(ph_fft);
@@ -267,34 +281,45 @@ class phases_step {
     by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });  // each rank its rows
     t.lap(ph_zsolve);
     if (mp_) mp_->transpose_spectrum(sp.plane(0), g_.n, sp.nxc, sp.cplane, false), t.lap(ph_comm);
-    by_planes([&](int, int k0, int k1) { poisson_.inverse(p_.data(), k0, k1); });
+    by_planes([&](int, int k0, int k1) { poisson_.inverse(q.data(), k0, k1); });
     t.lap(ph_fft);
     const T scale = T(cfg_.dt / cfg_.rho);
     if (mp_) {
-      T* pf[1] = {p_.data()};
+      T* pf[1] = {q.data()};
       mp_->ghosts(g_, pf, 1, 1, 1), t.lap(ph_comm);
     }
     by_planes([&](int, int k0, int k1) {  // (51)-(52), then u^{n+1} kept while in cache
       for (int k = k0; k < k1; ++k) {
         if (cfg_.simd)
-          simd::grad_correct(p_.data(), h_, scale, view(u), k, k + 1);
+          simd::grad_correct(q.data(), h_, scale, view(w), k, k + 1);
         else
-          ref::grad_correct(p_.data(), h_, scale, view(u), k, k + 1);
-        for (int c = 0; c < 3; ++c)
-          std::copy(u[c] + k * g_.sz, u[c] + (k + 1) * g_.sz, un_[c] + k * g_.sz);
+          ref::grad_correct(q.data(), h_, scale, view(w), k, k + 1);
+        for (int c = 0; c < 3 && next; ++c)
+          std::copy(w[c] + k * g_.sz, w[c] + (k + 1) * g_.sz, un_[c] + k * g_.sz);
       }
     });
-    un_valid_ = true;  // the next step's u^n
+    un_valid_ = next;  // the next step's u^n
     ghosts_ok_ = false;
     t.lap(ph_project);
   }
-  void divergence(T scale) {  // rhs = scale D.u
+  void divergence(T scale, const vec_field<T>& w) {  // rhs = scale D.w
     by_planes([&](int, int k0, int k1) {
       if (cfg_.simd)
-        simd::divergence(view(std::as_const(u)), h_, scale, rhs_.data(), k0, k1);
+        simd::divergence(view(w), h_, scale, rhs_.data(), k0, k1);
       else
-        ref::divergence(view(std::as_const(u)), h_, scale, rhs_.data(), k0, k1);
+        ref::divergence(view(w), h_, scale, rhs_.data(), k0, k1);
     });
+  }
+  // v = the fluid step's response to the markers' forces mk.f alone, A(dt/rho S f): spreading
+  // at X^n, the sweeps convected by u^n, the projection (q its pressure). Linear in f.
+  void response(ib_fibers<T>& fib, vec_field<T>& v, scalar_field<T>& q, timer& t) {
+    by_planes([&](int, int k0, int k1) {
+      for (int s = 0; s < 3; ++s) std::fill(v[s] + k0 * g_.sz, v[s] + k1 * g_.sz, T(0));
+    });
+    t.lap(ph_krylov);
+    spread_forces(fib, v), t.lap(ph_spread);
+    sweep(0, v), t.lap(ph_adi_x), sweep(1, v), t.lap(ph_adi_y), sweep(2, v), t.lap(ph_adi_z);
+    project(t, v, q, false);
   }
 
   step_config cfg_;
@@ -323,6 +348,7 @@ class phases_step {
   bool synced_ = false;                            // every plane is u's and p's (outputs)
   std::vector<int> mcut_;                          // each rank's markers
   std::unique_ptr<slab_zlines<T>> zl_;             // the pipelined z-lines (MPI)
+  std::unique_ptr<implicit_coupling<T>> im_;       // the implicit coupling's solver (or none)
 };
 
 }  // namespace ff
