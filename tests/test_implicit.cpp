@@ -51,10 +51,14 @@ struct ring_solver {
 // The system (I - dt J A S W K) d = b of a step, assembled column by column from its products
 // and solved by LU in long double, against the restarted GMRES's d (restart 4 < 48 unknowns: the
 // folds and restarts are exercised), at the first step (u^n = 0) and the third (convected).
-TEST(Implicit, KrylovSolveMatchesDenseSolve) {
-  ring_solver r(ring_scene(16, 16, 0.2, 1000, 1e6, "implicit", true),
-                {"dt=0.003", "implicit.tol=1e-13", "implicit.rtol=1e-13", "implicit.max_iter=400",
-                 "implicit.restart=4", "implicit.guess=false"});
+// Without a preconditioner, and with the linear one (right: the same d).
+class ImplicitDense : public ::testing::TestWithParam<const char*> {};
+INSTANTIATE_TEST_SUITE_P(Preconditioner, ImplicitDense, ::testing::Values("0", "0.25"));
+TEST_P(ImplicitDense, KrylovSolveMatchesDenseSolve) {
+  ring_solver r(
+      ring_scene(16, 16, 0.2, 1000, 1e6, "implicit", true),
+      {"dt=0.003", "implicit.tol=1e-13", "implicit.rtol=1e-13", "implicit.max_iter=400",
+       "implicit.restart=4", "implicit.guess=false", std::string("implicit.beta=") + GetParam()});
   ff::implicit_coupling<double>* im = r.s->coupling();
   ASSERT_NE(im, nullptr);
   std::vector<ff::test::ld> b;

@@ -170,12 +170,15 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
     r["grid"] = sc.grid, r["threads"] = what[i].threads, r["schedule"] = what[i].schedule;
     r["precision"] = sizeof(T) == 8 ? "double" : "float";
     r["interaction"] = interaction_name(sc.interaction);
+    r["coupling"] = coupling_name(sc.coupling);
     r["steps"] = steps, r["seconds_per_step"] = median(ts);
     r["seconds_per_step_min"] = *std::min_element(ts.begin(), ts.end());
     const bool streamed = tt.solver[i]->streamed();
     for (int p = 0; p < ph_count; ++p)
       if (schedule_phase(streamed, p, sc.interaction == interaction_kind::divfree))
         ph[phase_name(p)] = median(tt.phase_s[i][p]);
+    if (sc.coupling == coupling_kind::implicit)
+      ph[phase_name(ph_krylov)] = median(tt.phase_s[i][ph_krylov]);
     if (nranks > 1) {  // the exchanges: their time, and the bytes this rank sent per step
       ph[phase_name(ph_comm)] = median(tt.phase_s[i][ph_comm]);
       nlohmann::json b, sec, m;
