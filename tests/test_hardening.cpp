@@ -131,9 +131,9 @@ TEST(Hardening, ASecondSigintEndsAtOnceAndLeavesThePreviousCheckpointValid) {
       0);
 }
 
-// kill -9 at 50 random moments of a run writing a checkpoint every step: every checkpoint_*.ck
-// left reads whole (checksum and header), the newest restarts, and a temporary left behind is
-// either refused or complete, never half-read.
+// kill -9 at 50 (to 150) random moments of a run writing a checkpoint every step: every
+// checkpoint_*.ck left reads whole (checksum and header), the newest restarts, and a temporary left
+// behind is either refused or complete, never half-read.
 TEST(Hardening, KillNineAtRandomMomentsAlwaysLeavesTheNewestCheckpointReadable) {
   const fs::path d = scratch("kill9");
   write(d / "t.toml", "grid = 32\nsteps = 2000\n");
@@ -150,7 +150,9 @@ TEST(Hardening, KillNineAtRandomMomentsAlwaysLeavesTheNewestCheckpointReadable) 
   std::mt19937 rng(12);
   std::uniform_int_distribution<int> delay_ms(ms / 2, ms + 400);
   int kills = 0, with_checkpoint = 0, restarted = 0, temporaries = 0, refused = 0;
-  for (int i = 0; i < 50; ++i) {
+  // 50 kills, more (up to 150) while fewer than 25 left a checkpoint: a loaded machine's runs
+  // are slower than the first one that set the delays
+  for (int i = 0; i < 50 || (with_checkpoint < 25 && i < 150); ++i) {
     const fs::path out = d / "run";
     fs::remove_all(out);
     const pid_t pid = spawn(
