@@ -308,7 +308,7 @@ TEST(Implicit, BadInputIsRefused) {
   const std::string torus =
       std::string(FF_SOURCE_DIR) + "/scenes/torus.toml --steps 1 --set grid=16 ";
   for (const std::string& a :
-       {std::string("--set coupling=sideways"), std::string("--set implicit.tol=0.5"),
+       {std::string("--set coupling=sideways"), std::string("--set coupling=implicit --set implicit.tol=1.5"),
         std::string("--set coupling=implicit --set implicit.rtol=1.5"),
         std::string("--set coupling=implicit --schedule streamed"),
         std::string("--set coupling=implicit --set interaction=divfree"),

@@ -291,8 +291,8 @@ struct runner {
     j["coupling"] = coupling_name(sc.coupling), j["convection"] = sc.convection;
     if (sc.coupling == coupling_kind::implicit) {
       const implicit_config& im = sc.implicit;
-      j["implicit"] = {
-          {"tol", im.tol}, {"max_iter", im.max_iter}, {"restart", im.restart}, {"beta", im.beta}};
+      j["implicit"] = {{"tol", im.tol},         {"rtol", im.rtol}, {"max_iter", im.max_iter},
+                       {"restart", im.restart}, {"beta", im.beta}, {"guess", im.guess}};
       j["krylov_iterations"] = {{"mean", krylov_runs ? double(krylov_sum) / krylov_runs : 0.0},
                                 {"max", krylov_max}};
     }

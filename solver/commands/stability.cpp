@@ -84,7 +84,7 @@ nlohmann::json stability_run(const study_options& o, const scene& sc, const grid
   for (const std::string& s : {"grid=" + std::to_string(g.grid), "dt=" + exact(dt),
                                "torus.stiffness=" + exact(k), "coupling=" + coupling})
     a.insert(a.end(), {"--set", s});
-  if (bf >= 0) a.insert(a.end(), {"--set", "beta=" + exact(beta)});
+  a.insert(a.end(), {"--set", "beta=" + (bf >= 0 ? exact(beta) : std::string("1"))});
   const std::string id = "k" + exact(kf) + "_dt" + exact(df) +
                          (bf >= 0 ? "_beta" + exact(bf) : std::string("_implicit"));
   const trial_result t = run_trial(a, out / "runs" / id);

@@ -48,7 +48,7 @@ struct config {
          {"grid=" + std::to_string(grid), "dt=" + exact(dt()), "kernel=" + kernel,
           "interaction=" + interaction, "coupling=" + coupling})
       a.insert(a.end(), {"--set", s});
-    if (paper()) a.insert(a.end(), {"--set", "beta=" + exact(beta_over_dt * dt())});
+    a.insert(a.end(), {"--set", "beta=" + (paper() ? exact(beta_over_dt * dt()) : "1")});
     return a;
   }
   std::string id() const {

@@ -175,10 +175,9 @@ nlohmann::json checkpoint_header(const scene& sc, const step_config& cfg,
                       {"newton_max_iter", cfg.newton_max_iter},
                       {"newton_fixed_point", cfg.newton_fixed_point}};
   if (cfg.coupling == coupling_kind::implicit)
-    h["implicit"] = {{"tol", cfg.implicit.tol},
-                     {"max_iter", cfg.implicit.max_iter},
-                     {"restart", cfg.implicit.restart},
-                     {"beta", cfg.implicit.beta}};
+    h["implicit"] = {{"tol", cfg.implicit.tol},         {"rtol", cfg.implicit.rtol},
+                     {"guess", cfg.implicit.guess},     {"max_iter", cfg.implicit.max_iter},
+                     {"restart", cfg.implicit.restart}, {"beta", cfg.implicit.beta}};
   if (sc.kind == "torus") h["volumes_initial"] = {{"outer", vout}, {"inner", vin}};
   return h;
 }

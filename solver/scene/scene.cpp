@@ -107,8 +107,6 @@ void read_coupling(const toml::table& t, scene& sc) {
   const std::string c = get_or<std::string>(t, "coupling", "paper");
   require(c == "paper" || c == "implicit", "unknown coupling '" + c + "' (paper, implicit)");
   sc.coupling = c == "paper" ? coupling_kind::paper : coupling_kind::implicit;
-  require(sc.coupling == coupling_kind::implicit || !t.contains("implicit"),
-          "an [implicit] table needs coupling = \"implicit\"");
   implicit_config& im = sc.implicit;
   im.tol = get_or(t, "implicit.tol", im.tol);
   require(std::isfinite(im.tol) && im.tol > 0 && im.tol < 1, "implicit.tol must be in (0, 1)");

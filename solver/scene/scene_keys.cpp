@@ -52,7 +52,8 @@ const key_info schema[] = {
      "X^{n+1}, by Newton-Krylov with the fluid step in each product; phases schedule, one "
      "process; docs/implicit.md)"},
     {"implicit.tol", ktype::real,
-     "implicit coupling's stop: the rms mismatch |Z - X^{n+1}| (Z where the force is taken) / h, "
+     "(the [implicit] keys act with coupling = \"implicit\") the stop: the rms mismatch |Z - "
+     "X^{n+1}| (Z where the force is taken) / h, "
      "in (0, 1); default 1e-2"},
     {"implicit.rtol", ktype::real,
      "and the mismatch at most this fraction of the paper step's, in (0, 1); default 0.75"},

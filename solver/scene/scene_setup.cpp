@@ -1,6 +1,7 @@
 // From a scene to what a run needs: its fibers, its step configuration, the memory check.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -14,7 +15,13 @@ void check_memory(const scene& sc, std::size_t elem, const std::vector<group_ini
   size_t points = 0;
   for (const auto& g : init) points += size_t(g.nf) * g.np;
   const grid_shape g = elem == 4 ? make_shape<float>(sc.grid) : make_shape<double>(sc.grid);
-  const double words = (lattice ? 12.0 * g.size() : 0.0) + 40.0 * points;
+  // the implicit coupling keeps up to min(restart, max_iter) products' velocity and pressure,
+  // and about 12 Krylov vectors of 3 coordinates a point per product
+  const int kept = sc.coupling == coupling_kind::implicit
+                       ? std::min(sc.implicit.restart, sc.implicit.max_iter)
+                       : 0;
+  const double words = (lattice ? (12.0 + 4.0 * kept) * g.size() : 0.0) +
+                       (40.0 + (kept > 0 ? 12.0 * (kept + 1) : 0.0)) * points;
   const double need = words * elem * copies;
   const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
   if (need > 0.8 * have) {

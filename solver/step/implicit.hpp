@@ -34,7 +34,8 @@ class implicit_coupling {
       : c_(c), g_(g), dt_(dt), nt_(threads), m_(std::min(c.restart, c.max_iter)) {}
 
   // After the paper's step (u = u_0 and p = p_0 the fluid with F* + the guess's force, the
-  // markers' U = J u_0): u, p, the markers' U with F at the solution, and un = u. respond(v, q):
+  // markers' U = J u_0): u, p and the markers' U with the force at the solution, and un = u
+  // (mk.f back to F* + the guess's: nothing later reads it). respond(v, q):
   // v, q = the fluid's response to the markers' forces mk.f. Returns the Krylov iterations, -1
   // if they did not reach tol within max_iter (or a residual is not finite).
   template <class Respond>
