@@ -307,12 +307,12 @@ TEST(Implicit, BadInputIsRefused) {
   const fs::path d = scratch("implicit_bad");
   const std::string torus =
       std::string(FF_SOURCE_DIR) + "/scenes/torus.toml --steps 1 --set grid=16 ";
-  for (const std::string& a :
-       {std::string("--set coupling=sideways"), std::string("--set coupling=implicit --set implicit.tol=1.5"),
-        std::string("--set coupling=implicit --set implicit.rtol=1.5"),
-        std::string("--set coupling=implicit --schedule streamed"),
-        std::string("--set coupling=implicit --set interaction=divfree"),
-        std::string("--set coupling=implicit --set implicit.restart=0")}) {
+  for (const std::string& a : {std::string("--set coupling=sideways"),
+                               std::string("--set coupling=implicit --set implicit.tol=1.5"),
+                               std::string("--set coupling=implicit --set implicit.rtol=1.5"),
+                               std::string("--set coupling=implicit --schedule streamed"),
+                               std::string("--set coupling=implicit --set interaction=divfree"),
+                               std::string("--set coupling=implicit --set implicit.restart=0")}) {
     const result r = run(torus + a + " --out " + (d / "o").string(), d);
     EXPECT_EQ(r.status, 2) << a;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << a << ": " << r.err;
