@@ -66,7 +66,6 @@ class implicit_coupling {
     const double stop = std::min(c_.tol * std::sqrt(3.0 * n_) / g_.n, c_.rtol * b);
     int status = 0;
     for (double rn = b;;) {
-      res_ = rn / std::sqrt(3.0 * n_) * g_.n;
       if (!std::isfinite(rn) || (rn > stop && its_ >= c_.max_iter)) status = -1;
       if (status < 0 || rn <= stop) break;
       rn = cycle(fib, u, p, un, respond, t, stop);
@@ -85,8 +84,7 @@ class implicit_coupling {
   std::function<void(const std::vector<T>&, const apply_fn&)> probe;
   // The last step's correction Z - (Z0 + the guess), marker order x y z.
   const std::vector<T>& correction() const { return d_; }
-  int iterations() const { return its_; }   // of the last step
-  double residual() const { return res_; }  // its rms |Z - X^{n+1}| / h
+  int iterations() const { return its_; }  // of the last step
 
  private:
   // One GMRES cycle from r_ (up to m_ products, fewer once |r| <= stop); folds its correction
@@ -252,7 +250,6 @@ class implicit_coupling {
   std::vector<std::vector<T>> V_, AV_, W_, Z_;  // Krylov basis, products, J A S parts, P^-1 V
   mutable std::vector<double> part_;
   int its_ = 0;
-  double res_ = 0;
   bool folded_ = false;  // un holds u (the last cycle's fold wrote it)
 };
 
