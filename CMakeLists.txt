@@ -77,7 +77,7 @@ add_library(ffcore STATIC
   solver/commands/stability.cpp
   solver/commands/tradeoff.cpp
   solver/commands/trial.cpp
-  solver/step/slabs_none.cpp)
+  solver/dist/slabs_none.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
 target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(ffcore PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
@@ -106,7 +106,7 @@ if(FF_MPI AND NOT FF_FUZZ)
     message(FATAL_ERROR "FF_MPI: OpenMPI and FFTW-MPI not found (tools/setup installs "
       "libopenmpi-dev, openmpi-bin, libfftw3-mpi-dev; or configure with -DFF_MPI=OFF)")
   endif()
-  add_library(ffmpi OBJECT solver/step/slabs.cpp)
+  add_library(ffmpi OBJECT solver/dist/slabs.cpp)
   target_link_libraries(ffmpi PRIVATE ffcore MPI::MPI_CXX)
   target_link_libraries(fiberflow PRIVATE ffmpi ${FFTW_MPI} ${FFTWF_MPI} MPI::MPI_CXX)
 endif()

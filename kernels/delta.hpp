@@ -206,7 +206,7 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
   using I = ivec<T>;
   using ii = typename I::value_type;
   const I nI = I(ii(n)), sy = I(ii(g.sy)), sz = I(ii(g.sz)), wy = I(ii(n * g.sy)),
-          pm = I(ii(g.pmask));
+          pm = I(ii(g.pmask)), kb = I(ii(g.kb));
   for (int p = 0; p < batch_size; p += W) {  // the rows' offsets, wrapped in y and z
     const I bi = xsimd::batch_cast<ii>(load_a(bx + p)), bj = xsimd::batch_cast<ii>(load_a(by + p));
     const I bk = xsimd::batch_cast<ii>(load_a(bz + p));
@@ -216,7 +216,8 @@ void delta_coefficients(kernel_kind kind, const point_view<T>& X, int first, T h
       const I yo = yo0 + I(ii(a)) * sy, kw = xsimd::select(kk >= nI, kk - nI, kk);
       xsimd::select(jj >= nI, yo - wy, yo).store_aligned(d.yoff[a] + p);
       xsimd::select(jj >= nI, jj - nI, jj).store_aligned(d.yrow[a] + p);
-      (bi + (kw & pm) * sz).store_aligned(d.zoff[a] + p);  // the plane's slot (grid_shape)
+      const I ks = kw - kb, kslot = xsimd::select(ks < I(ii(0)), ks + nI, ks) & pm;
+      (bi + kslot * sz).store_aligned(d.zoff[a] + p);  // the plane's slot (grid_shape)
       kw.store_aligned(d.plane[a] + p);
     }
   }

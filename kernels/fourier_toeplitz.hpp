@@ -16,9 +16,18 @@ class fourier_toeplitz {
   using api = fftw_api<T>;
   // simd: the z-solves by simd::zsolve (lanes over Fourier modes), else ref::zsolve. threads:
   // the callers of zsolve at once (scratch each). planes: the spectrum's planes (n; fewer for a
-  // streamed pass that keeps only a window of them). Reproducible plans: see plane_plan.
-  fourier_toeplitz(const grid_shape& g, T h, bool simd = false, int threads = 1, int planes = -1)
-      : g_(g), h_(h), simd_(simd), sp_(g.n, planes), zs_(g.n, h) {
+  // streamed pass that keeps only a window of them). [k0, k1): an MPI rank's planes of the
+  // spectrum and its rows of every plane for the z-solves, in a second buffer (the caller
+  // transposes between them); k1 < 0: every plane. Reproducible plans: see plane_plan.
+  fourier_toeplitz(const grid_shape& g, T h, bool simd = false, int threads = 1, int planes = -1,
+                   int k0 = 0, int k1 = -1)
+      : g_(g),
+        h_(h),
+        simd_(simd),
+        k0_(k1 < 0 ? 0 : k0),
+        sp_(g.n, k1 < 0 ? planes : k1 - k0),
+        rows_(k1 < 0 ? spectrum<T>() : spectrum<T>(g.n, g.n, k0, k1 - k0)),
+        zs_(g.n, h) {
     for (int t = 0; t < threads; ++t) scratch_.emplace_back(simd::zsolve_scratch_size<T>(g.n));
     aligned_vector<T> plane(g.sz);
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
@@ -35,18 +44,19 @@ class fourier_toeplitz {
 
   // 2D r2c of planes k0 <= k < k1 of rhs (rhs is not modified).
   void forward(const T* rhs, int k0, int k1) {
-    for (int k = k0; k < k1; ++k) forward_plane(rhs + k * g_.sz, sp_.plane(k));
+    for (int k = k0; k < k1; ++k) forward_plane(rhs + g_.slot(k), sp_.plane(k - k0_));
   }
   // Rows ky0 <= ky < ky1 of the spectrum, with caller t's scratch (t < threads).
   void zsolve(int ky0, int ky1, int t = 0) {
+    spectrum<T>& s = rows_.n ? rows_ : sp_;
     if (simd_)
-      simd::zsolve(sp_, zs_, scratch_[t].data(), ky0, ky1);
+      simd::zsolve(s, zs_, scratch_[t].data(), ky0, ky1);
     else
-      ref::zsolve(sp_, zs_, scratch_[t].data(), ky0, ky1);
+      ref::zsolve(s, zs_, scratch_[t].data(), ky0, ky1);
   }
   // 2D c2r of planes k0 <= k < k1 into p (destroys those planes of the spectrum).
   void inverse(T* p, int k0, int k1) {
-    for (int k = k0; k < k1; ++k) inverse_plane(sp_.plane(k), p + k * g_.sz);
+    for (int k = k0; k < k1; ++k) inverse_plane(sp_.plane(k - k0_), p + g_.slot(k));
   }
   void solve(const T* rhs, T* p) {
     forward(rhs, 0, g_.n);
@@ -59,6 +69,13 @@ class fourier_toeplitz {
   }
   void inverse_plane(std::complex<T>* in, T* p) { api::c2r(inv_, in, p); }
   spectrum<T>& spec() { return sp_; }
+  spectrum<T>& rows() { return rows_; }  // an MPI rank's rows of every plane (else empty)
+  // The spectrum's planes and rows in storage of `capacity` reals each (64-byte aligned) that
+  // the caller keeps free between forward() and inverse(), where it is large enough.
+  void lend(T* planes, T* rows, std::size_t capacity) {
+    sp_.lend(planes, capacity), rows_.lend(rows, capacity);
+  }
+  std::size_t bytes() const { return (sp_.c.size() + rows_.c.size()) * sizeof(std::complex<T>); }
   const zsystem<T>& zsys() const { return zs_; }
   bool simd() const { return simd_; }
 
@@ -66,7 +83,8 @@ class fourier_toeplitz {
   grid_shape g_;
   T h_;
   bool simd_;
-  spectrum<T> sp_;
+  int k0_;  // the first plane of sp_
+  spectrum<T> sp_, rows_;
   zsystem<T> zs_;
   std::vector<aligned_vector<T>> scratch_;
   typename api::plan fwd_, inv_;

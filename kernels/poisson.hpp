@@ -16,23 +16,34 @@
 
 namespace ff {
 
-// Fourier coefficients of all planes: plane k, row ky, column kx at k*cplane + ky*nxc + kx.
+// Fourier coefficients of planes 0 <= k < planes: plane k, row ky, column kx at
+// k*cplane + (ky - ky0)*nxc + kx. Every row of a plane (ky0 = 0, rows = n), or rows
+// [ky0, ky0 + rows) of every plane (an MPI rank's share of the z-systems).
 template <class T>
 struct spectrum {
-  int n = 0, nxc = 0;
+  int n = 0, nxc = 0, ky0 = 0;
   index_t cplane = 0;
   aligned_vector<std::complex<T>> c;
-  explicit spectrum(int nn = 0, int planes = -1) : n(nn), nxc(nn / 2 + 1) {
+  std::complex<T>* lent = nullptr;  // storage lent by its owner instead of c (see lend)
+  explicit spectrum(int nn = 0, int planes = -1, int first_row = 0, int rows = -1)
+      : n(nn), nxc(nn / 2 + 1), ky0(first_row) {
     // Planes start on cache lines; neither the plane stride nor the two-plane stride of the
     // sub-lattice z-solves may be a bad stride (a multiple of 4 KiB maps them onto one set).
     const index_t line = cache_line / sizeof(std::complex<T>);
-    cplane = (index_t(n) * nxc + line - 1) / line * line;
+    cplane = (index_t(rows < 0 ? n : rows) * nxc + line - 1) / line * line;
     while (bad_stride(cplane, sizeof(std::complex<T>)) ||
            bad_stride(2 * cplane, sizeof(std::complex<T>)))
       cplane += line;
     c.assign(cplane * (planes < 0 ? n : planes), std::complex<T>(0));
   }
-  std::complex<T>* plane(int k) { return c.data() + k * cplane; }
+  std::complex<T>* plane(int k) { return (lent ? lent : c.data()) + k * cplane; }
+  // Storage of `capacity` reals (64-byte aligned) in place of c, if it holds c: c is freed.
+  bool lend(T* storage, std::size_t capacity) {
+    if (c.empty() || capacity < 2 * c.size()) return false;
+    lent = reinterpret_cast<std::complex<T>*>(storage);
+    aligned_vector<std::complex<T>>().swap(c);
+    return true;
+  }
   T* reals(int k) { return reinterpret_cast<T*>(plane(k)); }
 };
 
@@ -87,7 +98,7 @@ void zsolve_mode(spectrum<T>& sp, const zsystem<T>& zs, int kx, int ky, int pari
   T *a = scratch, *bb = a + M, *work = bb + M, *mi = work, *z = work + 2 * M, *P = work + 3 * M;
   for (int m = 0; m < M; ++m) a[m] = T(1), bb[m] = zs.b[size_t(ky) * zs.ld + kx];
   periodic_tridiag_factor_x0first(M, a, bb, a, work, zs.null_mode(kx, ky));
-  const index_t col = index_t(ky) * sp.nxc + kx;
+  const index_t col = index_t(ky - sp.ky0) * sp.nxc + kx;
   auto p = [&](int m) -> std::complex<T>& { return sp.plane(2 * m + parity)[col]; };
   for (int m = 0; m < M; ++m) p(m) *= zs.scale;
   std::complex<T> sy(0), g(0);
@@ -208,7 +219,7 @@ void zsolve(spectrum<T>& sp, const zsystem<T>& zs, T* scratch, int ky0 = 0, int 
   for (int ky = ky0; ky < ky1; ++ky) {
     zfactor_row(zs, ky, fmi, fP, fz, zi);
     for (int parity = 0; parity < 2; ++parity) {
-      T* d = sp.reals(parity) + 2 * index_t(ky) * sp.nxc;
+      T* d = sp.reals(parity) + 2 * index_t(ky - sp.ky0) * sp.nxc;
       auto each = [&](auto&& fn) { row_lanes<T>(L, fn); };
       for (int m = 0; m < M; ++m)
         each([&](int l, auto V) FF_INLINE {

@@ -10,23 +10,41 @@ namespace ff {
 
 using index_t = std::ptrdiff_t;
 
-// Element (i, j, k) of a lattice array sits at i + sy*j + sz*(k & pmask). x is contiguous.
-// pmask = -1: the whole lattice; a ring of b planes (b a power of two dividing n, the paper's
-// KX = MOD b (K)): b - 1; one plane: 0.
+// Element (i, j, k) of a lattice array sits at i + sy*j + sz*slot(k): x is contiguous. Plane k
+// is held in slot wrap(k - kb) & pmask. The whole lattice: kb = 0, pmask = -1; a ring of b
+// planes (b a power of two dividing n, the paper's KX = MOD b (K)): pmask = b - 1; an MPI
+// rank's slab, planes [k0 - below, k1 + above) cyclically: kb = that first plane, held planes.
 struct grid_shape {
   int n = 0;           // lattice points per axis
   index_t sy = 0;      // row stride (elements)
   index_t sz = 0;      // plane stride (elements)
-  index_t pmask = -1;  // plane k is held in slot k & pmask
-  index_t at(int i, int j, int k) const { return i + sy * j + sz * (k & pmask); }
-  index_t slot(int k) const { return sz * (k & pmask); }  // the offset of plane k
-  index_t planes() const { return pmask < 0 ? n : pmask + 1; }
+  index_t pmask = -1;  // a ring's mask (-1: none)
+  int kb = 0;          // the plane in slot 0
+  int held = 0;        // planes held without a ring (0: all n)
+  index_t plane_slot(int k) const {
+    const int s = k - kb;
+    return (s < 0 ? s + n : s) & pmask;
+  }
+  index_t at(int i, int j, int k) const { return i + sy * j + sz * plane_slot(k); }
+  index_t slot(int k) const { return sz * plane_slot(k); }  // the offset of plane k
+  index_t planes() const { return pmask >= 0 ? pmask + 1 : held > 0 ? held : n; }
   index_t size() const { return sz * planes(); }  // elements of one lattice array
+  bool whole() const { return planes() == n; }
 };
 
 // The shape of g held as a ring of b planes (b = n: the whole lattice, b = 1: one plane).
 inline grid_shape ring_shape(grid_shape g, int b) {
   g.pmask = b >= g.n ? -1 : b - 1;
+  return g;
+}
+
+// The shape of g held as planes [k0 - below, k1 + above) (cyclic): a z-slab and its ghost
+// planes. The whole lattice when that is every plane.
+inline grid_shape slab_shape(grid_shape g, int k0, int k1, int below, int above) {
+  const int held = k1 - k0 + below + above;
+  g.pmask = -1;
+  if (held >= g.n) return g.kb = 0, g.held = 0, g;
+  g.kb = ((k0 - below) % g.n + g.n) % g.n, g.held = held;
   return g;
 }
 

@@ -1,4 +1,4 @@
-// fiberflow under mpiexec (the z-slabs of solver/step/slabs.hpp): the same state_checksum as one
+// fiberflow under mpiexec (the z-slabs of solver/dist/slabs.hpp): the same state_checksum as one
 // process for 1 to 4 ranks, frames byte for byte, restart across rank counts, refusals, a
 // blow-up and a killed rank ending the job. Each run has a timeout: a hang fails the test.
 // Built only with MPI and without the sanitizers (OpenMPI's own allocations are not ours).
@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_util.hpp"
+#include "layout/grid.hpp"
 
 namespace {
 
@@ -93,16 +94,16 @@ TEST(Mpi, FramesWrittenOnThreeRanksReadBackByVtk) {
   EXPECT_NE(bytes(d / "py").find("ok"), std::string::npos) << bytes(d / "py");
 }
 
-TEST(Mpi, ACheckpointWrittenOnTwoRanksRestartsOnOneAndOnThree) {
+TEST(Mpi, ACheckpointWrittenOnThreeRanksRestartsOnOneAndOnTwo) {
   const fs::path d = scratch("mpi_restart");
   const std::string base = torus + " --set grid=48 --quiet";
   ASSERT_EQ(mpi_run(0, base + " --steps 6 --out " + (d / "whole").string(), d).status, 0);
   ASSERT_EQ(
-      mpi_run(2, base + " --steps 3 --checkpoint-every 3 --out " + (d / "a").string(), d).status,
+      mpi_run(3, base + " --steps 3 --checkpoint-every 3 --out " + (d / "a").string(), d).status,
       0);
   const std::string ck = (d / "a" / "checkpoint_3.ck").string();
   ASSERT_TRUE(fs::exists(ck));
-  for (int np : {1, 3}) {
+  for (int np : {1, 2}) {
     const fs::path out = d / ("b" + std::to_string(np));
     const result r = mpi_run(np, "--restart " + ck + " --steps 3 --quiet --out " + out.string(), d);
     ASSERT_EQ(r.status, 0) << r.err;
@@ -110,12 +111,59 @@ TEST(Mpi, ACheckpointWrittenOnTwoRanksRestartsOnOneAndOnThree) {
   }
 }
 
+// What each rank allocates for the lattice (the heap's count, not the resident size) is its
+// slab: its planes and 3 ghost planes of each array, plus the z-line pipeline's 27 plane
+// buffers; never the whole lattice. The one process's count is the yardstick.
+TEST(Mpi, EachRankAllocatesItsSlabNotTheLattice) {
+  const fs::path d = scratch("mpi_slab_bytes");
+  const int n = 64;
+  const std::string a = torus + " --set grid=64 --steps 1 --threads 1 --quiet --out ";
+  ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
+  const double one = summary(d / "one")["lattice_bytes_per_rank"][0];
+  const double plane = double(ff::make_shape<double>(n).sz) * sizeof(double);
+  EXPECT_GT(one, 8.0 * n * plane);  // u, u^n (3 each), D.u, p: the whole lattice each
+  for (int np : {2, 4}) {
+    const fs::path out = d / ("np" + std::to_string(np));
+    ASSERT_EQ(mpi_run(np, a + out.string(), d).status, 0);
+    const auto bytes = summary(out)["lattice_bytes_per_rank"];
+    ASSERT_EQ(int(bytes.size()), np);
+    const int planes = (n + np - 1) / np + 3;
+    for (int r = 0; r < np; ++r)
+      EXPECT_LE(double(bytes[r]), one * planes / n + 27 * plane) << r << " of " << np;
+  }
+}
+
+// The fibers' work is split: each rank owns a share of the points (its Newton items), and the
+// plane owners hold the markers of their planes. At 4 ranks the torus (z in [0.3, 0.7]) lies
+// in ranks 1 and 2's planes: rank 0 owns fibers whose points are all in other ranks' planes.
+TEST(Mpi, EachRankOwnsAShareOfTheFibers) {
+  const fs::path d = scratch("mpi_owned");
+  ASSERT_EQ(
+      mpi_run(4, torus + " --set grid=48 --steps 2 --quiet --out " + (d / "o").string(), d).status,
+      0);
+  const auto s = summary(d / "o");
+  const auto owned = s["fiber_points_per_rank"], held = s["markers_per_rank"];
+  const int total = s["fiber_points"];
+  int sum = 0;
+  for (int r = 0; r < 4; ++r) {
+    sum += int(owned[r]);
+    EXPECT_LT(std::abs(double(owned[r]) - total / 4.0), 0.1 * total) << "rank " << r;
+  }
+  EXPECT_EQ(sum, total);
+  EXPECT_EQ(int(held[0]), 0);  // no torus point near rank 0's planes
+  EXPECT_GT(int(owned[0]), 0);
+  EXPECT_GT(int(held[1]), 0);
+  EXPECT_GT(int(held[2]), 0);
+  EXPECT_LT(int(held[1]), total);
+}
+
 TEST(Mpi, RefusalsAndOutputErrorsEndEveryRankInOneLine) {
   const fs::path d = scratch("mpi_refuse");
   const std::pair<int, std::string> cases[] = {
       {9, torus + " --set grid=16 --steps 2"},
       {2, torus + " --set grid=16 --steps 2 --schedule streamed"},
-      {2, torus + " --set grid=16 --steps 2 --set interaction=divfree"}};
+      {2, torus + " --set grid=16 --steps 2 --set interaction=divfree"},
+      {2, torus + " --set grid=16 --steps 2 --set coupling=implicit"}};
   for (const auto& [np, args] : cases) {
     const result r = mpi_run(np, args + " --quiet --out " + (d / "o").string(), d, 120);
     EXPECT_EQ(r.status, 2) << args;

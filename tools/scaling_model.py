@@ -33,7 +33,7 @@ def one_process(d, n):
     return ph, med([x["seconds_per_step"] for x in r])
 
 def comm_here(n, P):
-    """Bytes and messages per rank per step, as the code counts them (solver/step/slabs.cpp)."""
+    """Bytes and messages per rank per step, as the code counts them (solver/dist/slabs.cpp)."""
     e, sy = 8, (n + 7) // 8 * 8 + (8 if n % 128 == 0 else 0)
     plane = sy * n * e
     nxc = n // 2 + 1

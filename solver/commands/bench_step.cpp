@@ -18,10 +18,10 @@
 #include <thread>
 
 #include "solver/commands/run.hpp"
+#include "solver/dist/slabs.hpp"
 #include "solver/output/summary.hpp"
 #include "solver/step/ib.hpp"
 #include "solver/step/markers.hpp"
-#include "solver/step/slabs.hpp"
 
 namespace ff {
 namespace {
@@ -174,13 +174,19 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
     r["steps"] = steps, r["seconds_per_step"] = median(ts);
     r["seconds_per_step_min"] = *std::min_element(ts.begin(), ts.end());
     const bool streamed = tt.solver[i]->streamed();
+    slabs* w = tt.solver[i]->mpi();
+    const auto largest = [&](double v) {  // under MPI: the largest rank's (a collective call)
+      if (!w) return v;
+      const std::vector<double> all = w->all_values(v);
+      return *std::max_element(all.begin(), all.end());
+    };
     for (int p = 0; p < ph_count; ++p)
       if (schedule_phase(streamed, p, sc.interaction == interaction_kind::divfree))
-        ph[phase_name(p)] = median(tt.phase_s[i][p]);
+        ph[phase_name(p)] = largest(median(tt.phase_s[i][p]));
     if (sc.coupling == coupling_kind::implicit)
       ph[phase_name(ph_krylov)] = median(tt.phase_s[i][ph_krylov]);
     if (nranks > 1) {  // the exchanges: their time, and the bytes this rank sent per step
-      ph[phase_name(ph_comm)] = median(tt.phase_s[i][ph_comm]);
+      ph[phase_name(ph_comm)] = largest(median(tt.phase_s[i][ph_comm]));
       nlohmann::json b, sec, m;
       for (int c = 0; c < comm_kinds; ++c)
         b[comm_name(c)] = tt.sent[i][c], sec[comm_name(c)] = tt.wait[i][c],
@@ -220,8 +226,12 @@ int bench_step_command(const bench_options& o) {
         throw input_error("--precision must be double or float, got '" + p + "'");
     for (const auto& s : o.schedule) streamed_schedule(s);
     for (const auto& z : o.zlines)
-      if (z != "pipeline" && z != "transpose")
-        throw input_error("--zlines must be pipeline, transpose or both, got '" + z + "'");
+      if (z == "transpose")
+        throw input_error(
+            "--zlines transpose is gone: each rank holds only its slab, and the z-lines cross "
+            "the ranks by the pipeline (--zlines pipeline)");
+      else if (z != "pipeline")
+        throw input_error("--zlines must be pipeline, got '" + z + "'");
     if (o.steps < 0 || o.warmup < 0) throw input_error("--steps and --warmup must be >= 0");
     nlohmann::json out;
     out["scene"] = o.scene, out["cores"] = std::thread::hardware_concurrency();

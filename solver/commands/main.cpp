@@ -7,8 +7,8 @@
 #include "solver/commands/converge.hpp"
 #include "solver/commands/run.hpp"
 #include "solver/commands/tradeoff.hpp"
+#include "solver/dist/slabs.hpp"
 #include "solver/scene/scene.hpp"
-#include "solver/step/slabs.hpp"
 
 namespace {
 
@@ -113,8 +113,8 @@ int main(int argc, char** argv) {
   bench->add_option("--out", bo.out, "Write the results as JSON");
   bench
       ->add_option("--zlines", bo.zlines,
-                   "Under mpirun: the ADI z-lines across the slabs by the pipelined recurrence, "
-                   "by transposes, or pipeline,transpose (timed in turns)")
+                   "Under mpirun: the ADI z-lines across the slabs by the pipelined recurrence "
+                   "(pipeline, the only one since the ranks hold only their slabs)")
       ->delimiter(',')
       ->capture_default_str();
   bench->footer(

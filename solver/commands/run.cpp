@@ -19,16 +19,26 @@
 #include "solver/commands/runner.hpp"
 #include "solver/commands/tradeoff.hpp"
 #include "solver/commands/trial.hpp"
+#include "solver/dist/slabs.hpp"
 #include "solver/output/checkpoint.hpp"
 #include "solver/output/diagnostics.hpp"
 #include "solver/output/frames.hpp"
 #include "solver/output/summary.hpp"
 #include "solver/output/vtk.hpp"
 #include "solver/step/ib.hpp"
-#include "solver/step/slabs.hpp"
 #include "solver/store/central_memory.hpp"
 
 namespace ff {
+
+namespace {
+// The fibers' points and tethers, once the solver holds them: the run keeps their shapes (the
+// diagnostics' meshes) and no copy of what every rank's solver has.
+void forget_points(std::vector<group_init>& init) {
+  for (group_init& gi : init)
+    for (auto* v : {&gi.x, &gi.y, &gi.z, &gi.kappa, &gi.amp, &gi.offset, &gi.period})
+      std::vector<double>().swap(*v);
+}
+}  // namespace
 namespace fs = std::filesystem;
 
 using run_detail::make_directory;
@@ -59,15 +69,19 @@ int run_command(const run_options& given) {
     if (slabs* w = slabs::world()) w->set_lattice(sc.grid);  // enough planes for every rank?
     if (out.empty()) out = fs::path("out") / sc.name;
     // A restart's fibers are overwritten by the checkpoint: no relaxation for them.
-    const std::vector<group_init> init = scene_fibers(sc, o.restart.empty());
+    std::vector<group_init> init = scene_fibers(sc, o.restart.empty());
     if (o.threads > 0) omp_set_num_threads(o.threads);
     const std::size_t elem = o.precision == "float" ? 4 : 8;
     const store_options so = store_for(o, out, sc.grid, elem, omp_get_max_threads());
     check_memory(sc, elem, init, 1, !so.files);
     make_directory(out);
     const resume_point* from = o.restart.empty() ? nullptr : &rp;
-    if (o.precision == "float") return runner<float>(sc, o, out, init, so).run(from);
-    return runner<double>(sc, o, out, init, so).run(from);
+    if (o.precision == "float") {
+      runner<float> r(sc, o, out, init, so);
+      return forget_points(init), r.run(from);
+    }
+    runner<double> r(sc, o, out, init, so);
+    return forget_points(init), r.run(from);
   } catch (const input_error& e) {
     if (!io_root()) return exit_bad_input;  // every rank refuses; rank 0 says why
     std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "solver/dist/slabs.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/scene/setup.hpp"
 #include "solver/step/phases.hpp"
-#include "solver/step/slabs.hpp"
 #include "solver/store/plane_store.hpp"
 
 namespace ff {

@@ -29,6 +29,8 @@ namespace ff {
 namespace run_detail {
 namespace fs = std::filesystem;
 
+inline double max_of(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
 inline void make_directory(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -123,10 +125,9 @@ struct runner {
   std::string checkpoint(int step) {
     char name[40];
     std::snprintf(name, sizeof name, "checkpoint_%d.ck", step);
-    s.sync();
     checkpoints.push_back((out / name).string());
+    s.with_planes([&] { write_checkpoint<T>(out / name, header(step), s); });
     if (!root()) return checkpoints.back();
-    write_checkpoint<T>(out / name, header(step), s);
     std::vector<fs::path> all;
     std::error_code ec;
     for (fs::directory_iterator e(out, ec), end; !ec && e != end; e.increment(ec))
@@ -156,11 +157,12 @@ struct runner {
   void frame(int n) {
     const fs::path fdir = out / "frames";
     const bool planes = planes_due(n), vtk_due = this->vtk_due(n);
-    if (planes || vtk_due) s.sync();
-    if (!root()) return;
-    if (planes || vtk_due) make_directory(fdir);
-    if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);
-    if (vtk_due) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
+    if (!planes && !vtk_due) return;
+    s.with_planes([&] {
+      make_directory(fdir);
+      if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);
+      if (vtk_due) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
+    });
   }
 
   // Step n; false (status, message, failed set) when it blew up.
@@ -268,8 +270,8 @@ struct runner {
 
   // The files written once at the end: diagnostics, frame indexes, velocity, summary.
   void finish(const resume_point* rp) {
-    s.sync();
     const nlohmann::json sum = summary(rp);  // collective under MPI (the energy's planes)
+    if (o.save_velocity) s.with_planes([&] { write_velocity(out / "velocity.npy", s); });
     if (!root()) return;
     csv.flush();
     if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
@@ -277,7 +279,6 @@ struct runner {
       write_atomically(out / "frames" / "index.json",
                        frames.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
     if (o.frames_every > 0) finish_pvd(out / "frames", vtk);
-    if (o.save_velocity) write_velocity(out / "velocity.npy", s);
     write_atomically(out / "summary.json",
                      sum.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   }
@@ -300,7 +301,9 @@ struct runner {
     j["schedule"] = s.streamed() ? "streamed" : "phases";
     j["ranks"] = s.ranks();
     const int ran_steps = std::max(1, done - n0);
-    j["central_memory_bytes"] = s.central_bytes();
+    const double central = double(s.central_bytes());  // the largest rank's
+    j["central_memory_bytes"] =
+        s.mpi() ? std::size_t(max_of(s.mpi()->all_values(central))) : s.central_bytes();
     j["store_bytes_read"] = s.store() ? double(s.store()->bytes_read() - io0[0]) / ran_steps : 0.0;
     j["store_bytes_written"] =
         s.store() ? double(s.store()->bytes_written() - io0[1]) / ran_steps : 0.0;
@@ -332,13 +335,24 @@ struct runner {
     j["newton_iterations_max"] = its_max;
     const auto period = sc.kind == "torus" ? estimate_period(ts, bumps) : std::nullopt;
     j["period"] = period ? nlohmann::json(*period) : nlohmann::json(nullptr);
-    j["state_checksum"] = state_checksum(s);
+    s.with_planes([&] { j["state_checksum"] = state_checksum(s); });
     j["seconds_per_step"] = {
         {"median", median(times)},
         {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};
     if (!o.chosen.empty()) j["tolerance_choice"] = o.chosen;
     j["wall_seconds"] = std::accumulate(times.begin(), times.end(), 0.0);
-    j["peak_rss_mb"] = peak_rss_mb();
+    const std::vector<double> rss =
+        s.mpi() ? s.mpi()->all_values(peak_rss_mb()) : std::vector<double>{peak_rss_mb()};
+    j["peak_rss_mb"] = max_of(rss);  // the largest rank's
+    j["peak_rss_mb_per_rank"] = rss;
+    const auto per_rank = [&](double v) {
+      return s.mpi() ? s.mpi()->all_values(v) : std::vector<double>{v};
+    };
+    // allocated for the lattice (not a resident size); the fiber points each rank owns and
+    // the markers it holds for its planes at the end
+    j["lattice_bytes_per_rank"] = per_rank(double(s.lattice_bytes()));
+    j["fiber_points_per_rank"] = per_rank(s.owned_points());
+    j["markers_per_rank"] = per_rank(s.lattice_markers());
     nlohmann::json phases;
     const int ran = done - n0;
     for (int p = 0; p < ph_count; ++p) phases[phase_name(p)] = ran ? s.phase_seconds[p] / ran : 0.0;

@@ -96,7 +96,7 @@ void write_checkpoint(const std::filesystem::path& file, nlohmann::json header, 
   const grid_shape& g = s.shape();
   header["format_version"] = checkpoint_version;
   header["precision"] = sizeof(T) == 8 ? "double" : "float";
-  header["lattice_size"] = std::size_t(g.size());
+  header["lattice_size"] = std::size_t(g.sz) * g.n;  // the whole lattice (a rank holds a slab)
   header["points"] = m.x.size();
   header["f_size"] = m.f.size();
   checkpoint_writer w(file, header);
@@ -116,7 +116,7 @@ void read_state(const nlohmann::json& header, const std::string& payload, ib_sol
   const std::string prec = sizeof(T) == 8 ? "double" : "float";
   if (header.value("precision", "") != prec)
     throw input_error("checkpoint is " + header.value("precision", "?") + ", not " + prec);
-  if (header.value("lattice_size", size_t(0)) != size_t(s.shape().size()) ||
+  if (header.value("lattice_size", size_t(0)) != size_t(s.shape().sz) * s.shape().n ||
       header.value("points", size_t(0)) != size_t(s.points()) ||
       header.value("f_size", size_t(0)) != s.marker_f_size())
     throw input_error("checkpoint does not fit the scene's lattice or fibers");

@@ -36,6 +36,8 @@ struct torus_probe {
     r.vout = r.vin = r.bump = NAN;
     if (full && sc.flux.normal >= 0) r.flux = s.flux(sc.flux.normal, sc.flux.plane, sc.flux.window);
     if (sc.kind != "torus") return;
+    s.gather_fibers(false);  // under MPI: every group to rank 0, which alone measures them
+    if (!io_root()) return;
     const auto& groups = s.fibers();
     const int ld0 = groups[0].X.ld, ld1 = groups[1].X.ld;
     load(groups[0]);

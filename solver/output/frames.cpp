@@ -8,17 +8,22 @@
 
 namespace ff {
 
-void write_npy(const std::filesystem::path& file, const std::vector<int>& shape,
-               const double* data) {
+std::string npy_header(const std::vector<int>& shape) {
   std::string dims;
-  size_t count = 1;
-  for (int d : shape) dims += std::to_string(d) + ", ", count *= size_t(d);
+  for (int d : shape) dims += std::to_string(d) + ", ";
   std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" + dims + "), }";
   header.append(63 - (10 + header.size()) % 64, ' ').push_back('\n');  // 64-byte aligned data
   const unsigned short len = static_cast<unsigned short>(header.size());
   const char lead[10] = {'\x93', 'N', 'U', 'M', 'P', 'Y', 1, 0, char(len & 0xff), char(len >> 8)};
+  return std::string(lead, 10) + header;
+}
+
+void write_npy(const std::filesystem::path& file, const std::vector<int>& shape,
+               const double* data) {
+  size_t count = 1;
+  for (int d : shape) count *= size_t(d);
   atomic_file o(file);
-  o.put(lead, 10), o.put(header), o.put(data, count * sizeof(double));
+  o.put(npy_header(shape)), o.put(data, count * sizeof(double));
   o.commit();
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/output/atomic_file.hpp"
 #include "solver/output/field.hpp"
 #include "solver/step/ib.hpp"
 
@@ -15,16 +16,30 @@ namespace ff {
 // An .npy file (format 1.0, little-endian float64, C order) of `shape` from `data`.
 void write_npy(const std::filesystem::path& file, const std::vector<int>& shape,
                const double* data);
+// Its magic, version and header for `shape`: the data follow (64-byte aligned).
+std::string npy_header(const std::vector<int>& shape);
 
 // Reads an .npy file of float64 in C order (as write_npy writes them); its shape into `shape`.
 // Throws input_error when the file is not such a file.
 std::vector<double> read_npy(const std::filesystem::path& file, std::vector<int>& shape);
 
 // Shape (3, N, N, N): the velocity, [component][z][y][x], without the lattice's padding.
+// Written plane by plane (read_plane: under MPI, inside with_planes), never the whole field.
 template <class T>
 void write_velocity(const std::filesystem::path& file, ib_solver<T>& s) {
-  const velocity_field f = unpadded_velocity(s);
-  write_npy(file, {3, f.n, f.n, f.n}, f.u.data());
+  const grid_shape& g = s.shape();
+  atomic_file o(file);
+  o.put(npy_header({3, g.n, g.n, g.n}));
+  std::vector<T> plane(g.sz);
+  std::vector<double> rows(size_t(g.n) * g.n);
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < g.n; ++k) {
+      s.read_plane(c, k, plane.data());
+      for (int j = 0; j < g.n; ++j)
+        for (int i = 0; i < g.n; ++i) rows[size_t(j) * g.n + i] = double(plane[i + g.sy * j]);
+      o.put(rows.data(), rows.size() * sizeof(double));
+    }
+  o.commit();
 }
 
 // Shape (3, 4, N, N): the planes z = c ([a][b] = [y][x]), y = c ([z][x]) and x = c ([z][y]),

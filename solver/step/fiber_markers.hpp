@@ -55,7 +55,7 @@ class fiber_markers {
     for (const auto& gi : init) add_group(gi, simd);
     mk.resize(points_);
     x2_ = y2_ = z2_ = u2_ = mk.x;
-    plane2_.resize(points_);
+    plane2_.resize(points_), from_.resize(points_);
     mpoint_.resize(points_), mpoint2_.resize(points_), pslot_.resize(points_);
     for (int p = 0; p < points_; ++p) {  // markers start in point order
       const fiber_group<T>& fg = groups[pg_[p]];
@@ -102,9 +102,10 @@ class fiber_markers {
     }
   }
   // The markers hold X^n (in their order); every step they are counting-sorted again by plane
-  // index K and row J (the paper's sort by plane), stably in their previous order: a plane's
-  // markers are contiguous, neighbours in the list are neighbours on the lattice, and the
-  // permutation is nearly the identity (few points change cells), so it streams.
+  // index K and row J (the paper's sort by plane), ties in fiber-major point order (fiber after
+  // fiber, point k innermost: order_of()): a plane's markers are contiguous, neighbours in the
+  // list are neighbours on the lattice, and the order depends on the positions alone (not on
+  // the last step's order, nor on how the points are split among threads or MPI ranks).
   // carry_u: the markers' velocities U follow them (the streamed step interpolated U^n at X^n
   // before this sort, in the last step's pass).
   void sort(T h, bool carry_u = false) {
@@ -112,36 +113,40 @@ class fiber_markers {
 #pragma omp parallel num_threads(nt_)
     {
       const int t = omp_get_thread_num();
-      const auto [m0, m1] = share(points_, t, omp_get_num_threads());
-      for (int m = m0; m < m1; ++m) {  // plane K in the old order, then the key
-        plane2_[m] = ref::plane_index(mk.z[m], h, n);
-        sorted.key[m] = sorted.cell(plane2_[m], ref::plane_index(mk.y[m], h, n));
+      const auto [s0, s1] = share(points_, t, omp_get_num_threads());
+      for (int q = s0; q < s1; ++q) {  // plane K in fiber-major order, then the key
+        const int m = pslot_[order_[q]];
+        plane2_[q] = ref::plane_index(mk.z[m], h, n);
+        sorted.key[q] = sorted.cell(plane2_[q], ref::plane_index(mk.y[m], h, n));
       }
-      sorted.count(t, m0, m1);
+      sorted.count(t, s0, s1);
 #pragma omp barrier
 #pragma omp single
       sorted.prefix(omp_get_num_threads());
-      sorted.place(t, m0, m1);
+      sorted.place(t, s0, s1);
 #pragma omp barrier
-      for (int m = m0; m < m1; ++m) {  // the same share, now of the new places
-        const int o = sorted.point[m], p = mpoint_[o];
+      for (int m = s0; m < s1; ++m) {  // the same share, now of the new places
+        const int q = sorted.point[m], p = order_[q], o = pslot_[p];
         x2_[m] = mk.x[o], y2_[m] = mk.y[o], z2_[m] = mk.z[o];
-        mpoint2_[m] = p, pslot_[p] = m;
-        mk.plane[m] = plane2_[o];
+        mpoint2_[m] = p, from_[m] = o;
+        mk.plane[m] = plane2_[q];
       }
-      if (carry_u) {
 #pragma omp barrier
+      for (int m = s0; m < s1; ++m) pslot_[mpoint2_[m]] = m;
+      if (carry_u)
         for (int c = 0; c < 3; ++c) {
-          for (int m = m0; m < m1; ++m) u2_[m] = mk.u[c][sorted.point[m]];
+          for (int m = s0; m < s1; ++m) u2_[m] = mk.u[c][from_[m]];
 #pragma omp barrier
-          for (int m = m0; m < m1; ++m) mk.u[c][m] = u2_[m];
+          for (int m = s0; m < s1; ++m) mk.u[c][m] = u2_[m];
 #pragma omp barrier
         }
-      }
     }
     std::swap(mk.x, x2_), std::swap(mk.y, y2_), std::swap(mk.z, z2_);
     std::swap(mpoint_, mpoint2_);
   }
+  // The points in fiber-major order: group after group, fiber after fiber, point k innermost
+  // (point ids, k nf + l within a group): the sort's ties, and the MPI ranks' shares.
+  const std::vector<int>& order_of() const { return order_; }
   // The markers m0 <= m < m0 + count.
   point_view<T> markers(int m0, int count) const {
     return {mk.x.data() + m0, mk.y.data() + m0, mk.z.data() + m0, count};
@@ -162,6 +167,12 @@ class fiber_markers {
   }
 
   int points() const { return points_; }
+  // Frees what sort() needs (the markers then stay in point order: MPI ranks' owned points).
+  void drop_sort() {
+    for (auto* a : {&x2_, &y2_, &z2_, &u2_}) aligned_vector<T>().swap(*a);
+    for (auto* a : {&plane2_, &from_, &mpoint2_}) std::vector<int>().swap(*a);
+    sorted = marker_sort();
+  }
 
   // The state round-trips bit for bit (no allocation once s has been filled).
   void save(marker_state<T>& s) const {
@@ -201,24 +212,15 @@ class fiber_markers {
 
  private:
   void add_group(const group_init& gi, bool simd) {
-    fiber_group<T> fg;
-    fg.X = fg.X0 = fg.f = fiber_block<T>(gi.nf, gi.np);
+    fiber_group<T> fg = group_of(gi);
     for (int k = 0; k < gi.np; ++k)
-      for (int l = 0; l < gi.nf; ++l) {
-        const size_t s = size_t(k) * gi.nf + l;
-        const index_t d = fg.X.view().at(k, l);
-        fg.X.x[d] = T(gi.x[s]), fg.X.y[d] = T(gi.y[s]), fg.X.z[d] = T(gi.z[s]);
-        pg_.push_back(int(groups.size())), pq_.push_back(d);
-      }
+      for (int l = 0; l < gi.nf; ++l)
+        pg_.push_back(int(groups.size())), pq_.push_back(fg.X.view().at(k, l));
     fg.offset = points_;
+    for (int l = 0; l < gi.nf; ++l)
+      for (int k = 0; k < gi.np; ++k) order_.push_back(points_ + k * gi.nf + l);
     points_ += gi.nf * gi.np;
     for (int k = 0; k < gi.np; ++k) rows_.push_back({int(groups.size()), k});
-    fg.X.fill_padding();
-    fg.law = {gi.law.kind, T(gi.law.k), T(gi.law.t0)};
-    fg.ds = T(gi.ds), fg.dq = T(gi.dq);
-    fg.open = !gi.closed, fg.activation = gi.activation, fg.t0 = gi.law.t0;
-    if (!gi.kappa.empty()) add_tethers(gi, fg);
-    fg.explicit_tethers = gi.explicit_tethers;
     if (simd)  // only the workspaces of the kernels in use
       fg.swork.resize(nt_);
     else
@@ -227,7 +229,29 @@ class fiber_markers {
     for (auto& w : fg.work) w.resize(gi.np);
     groups.push_back(std::move(fg));
   }
-  void add_tethers(const group_init& gi, fiber_group<T>& fg) {
+
+ public:
+  // A group's positions, laws and tethers from its description (no workspaces).
+  static fiber_group<T> group_of(const group_init& gi) {
+    fiber_group<T> fg;
+    fg.X = fg.X0 = fg.f = fiber_block<T>(gi.nf, gi.np);
+    for (int k = 0; k < gi.np; ++k)
+      for (int l = 0; l < gi.nf; ++l) {
+        const size_t s = size_t(k) * gi.nf + l;
+        const index_t d = fg.X.view().at(k, l);
+        fg.X.x[d] = T(gi.x[s]), fg.X.y[d] = T(gi.y[s]), fg.X.z[d] = T(gi.z[s]);
+      }
+    fg.X.fill_padding();
+    fg.law = {gi.law.kind, T(gi.law.k), T(gi.law.t0)};
+    fg.ds = T(gi.ds), fg.dq = T(gi.dq);
+    fg.open = !gi.closed, fg.activation = gi.activation, fg.t0 = gi.law.t0;
+    if (!gi.kappa.empty()) add_tethers(gi, fg);
+    fg.explicit_tethers = gi.explicit_tethers;
+    return fg;
+  }
+
+ private:
+  static void add_tethers(const group_init& gi, fiber_group<T>& fg) {
     fg.anchor0 = fg.amp = fiber_block<T>(gi.nf, gi.np);
     fg.kappa.assign(fg.X.x.size(), T(0)), fg.period.assign(fg.X.x.size(), 0.0);
     for (int k = 0; k < gi.np; ++k)
@@ -251,7 +275,9 @@ class fiber_markers {
   int n_, nt_, points_ = 0;
   aligned_vector<T> x2_, y2_, z2_, u2_;  // the markers' positions (a velocity) while re-sorted
   std::vector<int> mpoint_, mpoint2_;    // the fiber point of each marker (and while re-sorted)
-  std::vector<int> plane2_;              // the plane indices K while re-sorted
+  std::vector<int> plane2_;              // the plane indices K while re-sorted (fiber-major)
+  std::vector<int> from_;                // each new place's old place, while re-sorted
+  std::vector<int> order_;               // the points in fiber-major order
   std::vector<int> pslot_;               // the marker of each fiber point
   bool stale_ = false;                   // the groups' X behind the markers
   std::vector<int> pg_;                  // group of each fiber point

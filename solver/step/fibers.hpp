@@ -5,11 +5,14 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <memory>
 #include <vector>
 
 #include "kernels/fiber_jacobian.hpp"
 #include "kernels/interp.hpp"
 #include "kernels/newton.hpp"
+#include "solver/dist/fiber_share.hpp"
+#include "solver/dist/marker_exchange.hpp"
 #include "solver/step/fiber_markers.hpp"
 #include "solver/step/phases.hpp"
 #include "solver/step/scatter.hpp"
@@ -24,12 +27,34 @@ class ib_fibers {
         h_(T(1) / cfg.n),
         dt_(T(cfg.dt)),
         nt_(threads),
-        fm_(cfg.n, nt_, cfg.simd, init),
+        mp_(cfg.mpi && cfg.mpi->size() > 1 ? cfg.mpi : nullptr),
+        share_(init, lanes(cfg), mp_ ? mp_->size() : 1),
+        fm_(cfg.n, nt_, cfg.simd, mp_ ? share_.owned(init, mp_->rank()) : init),
         mk(fm_.mk) {
-    const int lanes = cfg.simd ? simd::width<T> : 1;  // Newton's work items
     for (size_t g = 0; g < fm_.groups.size(); ++g)
-      for (int l = 0; l < fm_.groups[g].X.nf; l += lanes) items_.push_back({int(g), l});
+      for (int l = 0; l < fm_.groups[g].X.nf; l += lanes(cfg)) items_.push_back({int(g), l});
     if (cfg.coupling == coupling_kind::implicit) fm_.keep_corrections();
+    if (mp_) mx_ = std::make_unique<marker_exchange<T>>(*mp_, cfg.n, nt_);
+    if (mp_ && mp_->rank() == 0)  // the whole groups, for the outputs (gather_to_root)
+      for (const group_init& gi : init) {
+        whole_.push_back(fiber_markers<T>::group_of(gi));
+        whole_.back().X0 = {};  // positions and forces only
+      }
+    if (mp_) fm_.drop_sort();  // the plane owners sort the markers
+  }
+  static int lanes(const step_config& c) { return c.simd ? simd::width<T> : 1; }  // Newton's items
+
+  // The markers the lattice sees: X^n by plane, sorted (one process: all; under MPI the
+  // owners' X^n to the plane owners, whose markers these are).
+  void route() { mx_ ? mx_->route(fm_, h_) : fm_.sort(h_); }
+  const marker_sort& lattice_sort() const { return mx_ ? mx_->sorted : fm_.sorted; }
+  int lattice_markers() const { return mx_ ? mx_->mk.count : fm_.points(); }
+  // U at the markers of this rank's planes (all, in one process) from u (its slab and ghosts),
+  // and under MPI to the points' owners.
+  void interpolate_lattice(const vec_view<const T>& u) {
+    if (!mx_) return interpolate_all(u);
+    interpolate_range(u, mx_->first, mx_->last);
+    mx_->return_u(fm_);
   }
 
   // (45)/(54): U = sum u delta_h(x - X) h^3 of the markers m0 <= m < m0 + count into mk.u (each
@@ -37,7 +62,8 @@ class ib_fibers {
   // The divergence-free interaction: u is the vector potential A, and U = curl interp A + mean,
   // mean[3] the lattice's mean velocity (divfree.hpp).
   void interpolate(const vec_view<const T>& u, int m0, int count, const T* mean = nullptr) {
-    T* U[3] = {mk.u[0].data() + m0, mk.u[1].data() + m0, mk.u[2].data() + m0};
+    marker_set<T>& L = lat();
+    T* U[3] = {L.u[0].data() + m0, L.u[1].data() + m0, L.u[2].data() + m0};
     for (T* c : U) std::fill(c, c + count, T(0));
     if (curl()) {
       const point_view<T> X = fm_.markers(m0, count);
@@ -45,9 +71,9 @@ class ib_fibers {
       for (int s = 0; s < 3; ++s)
         for (int m = 0; m < count; ++m) U[s][m] += mean[s];
     } else if (cfg_.simd)
-      simd::interp(cfg_.kernel, u, h_, fm_.markers(m0, count), U);
+      simd::interp(cfg_.kernel, u, h_, lat_markers(m0, count), U);
     else
-      ref::interp(cfg_.kernel, u, h_, fm_.markers(m0, count), U);
+      ref::interp(cfg_.kernel, u, h_, lat_markers(m0, count), U);
   }
   void interpolate_all(const vec_view<const T>& u, const T* mean = nullptr) {
     interpolate_batches(u, 0, mk.padded / batch_size, mean);
@@ -60,6 +86,17 @@ class ib_fibers {
       interpolate(u, (b0 + c0) * batch_size, (c1 - c0) * batch_size, mean);
     }
   }
+  // The markers m0 <= m < m1, shared by the threads in batches of 64 from m0 (each marker's U
+  // is its own: the same bits in any batch).
+  void interpolate_range(const vec_view<const T>& u, int m0, int m1) {
+#pragma omp parallel num_threads(nt_)
+    {
+      const int nb = (m1 - m0 + batch_size - 1) / batch_size;
+      const auto [c0, c1] = share(nb, omp_get_thread_num(), omp_get_num_threads());
+      const int a = m0 + c0 * batch_size, e = std::min(m1, m0 + c1 * batch_size);
+      if (a < e) interpolate(u, a, e - a);
+    }
+  }
   bool curl() const { return cfg_.interaction == interaction_kind::divfree; }
   // sum_k f_k dq ds over the markers, in marker order.
   void force_sum(T out[3]) const {
@@ -69,21 +106,22 @@ class ib_fibers {
   }
   // The laws and anchors at time t (the step's t^{n+1}: Newton evaluates them there).
   void set_time(double t) {
-    for (auto& fg : fm_.groups) {
-      if (fg.activation.on()) {
-        fg.a = fg.activation.value(t);
-        fg.law.t0 = T(fg.t0 * (1 - fg.activation.rest_shortening * fg.a));
-        fg.law.ka = T(fg.a * fg.activation.active_stiffness);
-      }
-      const double two_pi = 6.283185307179586;
-      for (size_t q = 0; q < fg.period.size(); ++q)
-        if (fg.period[q] > 0) {
-          const T s = T(std::sin(two_pi * t / fg.period[q]));
-          fg.anchor.x[q] = fg.anchor0.x[q] + fg.amp.x[q] * s;
-          fg.anchor.y[q] = fg.anchor0.y[q] + fg.amp.y[q] * s;
-          fg.anchor.z[q] = fg.anchor0.z[q] + fg.amp.z[q] * s;
+    for (auto* gs : {&fm_.groups, &whole_})
+      for (auto& fg : *gs) {
+        if (fg.activation.on()) {
+          fg.a = fg.activation.value(t);
+          fg.law.t0 = T(fg.t0 * (1 - fg.activation.rest_shortening * fg.a));
+          fg.law.ka = T(fg.a * fg.activation.active_stiffness);
         }
-    }
+        const double two_pi = 6.283185307179586;
+        for (size_t q = 0; q < fg.period.size(); ++q)
+          if (fg.period[q] > 0) {
+            const T s = T(std::sin(two_pi * t / fg.period[q]));
+            fg.anchor.x[q] = fg.anchor0.x[q] + fg.amp.x[q] * s;
+            fg.anchor.y[q] = fg.anchor0.y[q] + fg.amp.y[q] * s;
+            fg.anchor.z[q] = fg.anchor0.z[q] + fg.amp.z[q] * s;
+          }
+      }
   }
   void predict() {  // X0 = X^n + dt U^n
     fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
@@ -109,17 +147,20 @@ class ib_fibers {
                                                    fg.f.view(), l, fg.work[t]);
       worst = std::max(worst, it), failed = std::max(failed, int(it < 0));
     }
+    if (mp_) failed = mp_->max_over(failed), worst = mp_->max_over(worst);  // every rank's
     if (failed) return -1;
     fm_.for_markers([&](fiber_group<T>& fg, index_t q, int m) {
       const T w = fg.dq * fg.ds;
       mk.f[0][m] = w * fg.f.x[q], mk.f[1][m] = w * fg.f.y[q], mk.f[2][m] = w * fg.f.z[q];
     });
+    if (mx_) mx_->send_forces(fm_);
     return worst;
   }
   // (48)-(49), spreading by plane owners: planes [p0, p1), rows [j0, j1) of F += scale F*.
   void spread(const vec_view<T>& F, T scale, int p0, int p1, int j0, int j1) {
-    const T* f[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
-    spread_planes(cfg_.simd, cfg_.kernel, fm_.markers(0, fm_.points()), f, fm_.sorted, p0, p1, j0,
+    marker_set<T>& L = lat();
+    const T* f[3] = {L.f[0].data(), L.f[1].data(), L.f[2].data()};
+    spread_planes(cfg_.simd, cfg_.kernel, lat_markers(0, L.count), f, lattice_sort(), p0, p1, j0,
                   j1, h_, scale, F, curl());
   }
   // The markers of occurrence K of a plane index (scatter.hpp) into planes [lo, hi), rows
@@ -130,8 +171,12 @@ class ib_fibers {
                      j0, j1, h_, scale, F, curl());
   }
 
-  fiber_markers<T>& markers() { return fm_; }
+  fiber_markers<T>& markers() { return fm_; }  // the points this process owns
   const fiber_markers<T>& markers() const { return fm_; }
+  slabs* mpi() const { return mp_; }
+  const fiber_share& shares() const { return share_; }
+  // Rank 0 under MPI: every group whole, as gather_to_root left them (else empty).
+  std::vector<fiber_group<T>>& whole() { return whole_; }
 
   // The implicit coupling (implicit.hpp), on vectors in marker order (x, y, z of the points in
   // turn). After Newton: the linearization point Z0 = X0 + lam f* (the paper's X*, where f* is
@@ -241,10 +286,19 @@ class ib_fibers {
   struct work_item {
     int group, lane;  // a group's lane batch (simd) or fiber (ref) for Newton
   };
+  marker_set<T>& lat() { return mx_ ? mx_->mk : fm_.mk; }
+  point_view<T> lat_markers(int m0, int count) {
+    const marker_set<T>& L = lat();
+    return {L.x.data() + m0, L.y.data() + m0, L.z.data() + m0, count};
+  }
   step_config cfg_;
   T h_, dt_;
   int nt_;
+  slabs* mp_;  // the MPI ranks (nullptr: one process)
+  fiber_share share_;
   fiber_markers<T> fm_;
+  std::unique_ptr<marker_exchange<T>> mx_;  // under MPI: the points' traffic
+  std::vector<fiber_group<T>> whole_;
 
  public:
   marker_set<T>& mk;  // fm_'s markers

@@ -3,12 +3,14 @@
 // planes (streamed.hpp), with the lattice in memory or in files (solver/store/). Both do the
 // same arithmetic: the state is bitwise the same for any schedule and thread count.
 #pragma once
+#include <malloc.h>
 #include <omp.h>
 
 #include <array>
 #include <memory>
 #include <vector>
 
+#include "solver/dist/fiber_outputs.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/step/phases_step.hpp"
 #include "solver/step/streamed.hpp"
@@ -23,6 +25,13 @@ class ib_solver {
       : cfg_(cfg),
         nt_(cfg.threads > 0 ? cfg.threads : omp_get_max_threads()),
         fib_(cfg_, nt_, init) {
+    for (const group_init& gi : init) {  // the groups' shapes (MPI: for the fibers' outputs)
+      shapes_.emplace_back();
+      shapes_.back().nf = gi.nf, shapes_.back().np = gi.np;
+      points_ += gi.nf * gi.np;
+      f_size_ += 3 * std::size_t((gi.nf + lane_pad - 1) / lane_pad * lane_pad) * gi.np;
+    }
+    if (cfg.coupling == coupling_kind::implicit) f_size_ *= 2;  // and the corrections d
     fib_.set_time(0);  // contractile laws at t = 0 (frame 0, tensions before a step)
     if (cfg.mpi && cfg.mpi->size() > 1) {
       if (cfg.streamed || so.files)
@@ -40,9 +49,15 @@ class ib_solver {
           "/ --central-memory");
     if (cfg.streamed || so.files)
       st_ = std::make_unique<streamed_step<T>>(cfg, nt_, so);
-    else
+    else {
+      const std::size_t before = heap_bytes();
       ph_ = std::make_unique<phases_step<T>>(cfg, nt_);
+      lattice_bytes_ = heap_bytes() - before;
+    }
   }
+  // The bytes the phases step allocated for the lattice (its arrays, spectrum, buffers, plans),
+  // as the heap counts them when it was made (0 for the streamed step).
+  std::size_t lattice_bytes() const { return lattice_bytes_; }
 
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed,
   // -2 if the implicit coupling did not converge.
@@ -75,18 +90,31 @@ class ib_solver {
   bool streamed() const { return bool(st_); }
   // The MPI ranks the lattice is split over (1: one process).
   int ranks() const { return ph_ && ph_->mpi() ? ph_->mpi()->size() : 1; }
-  slabs* mpi() const { return ph_ ? ph_->mpi() : nullptr; }
-  // Under MPI: every plane to every rank, before anything reads the whole lattice (a collective
-  // call: every rank makes it). One process: nothing to do.
-  void sync() {
-    if (ph_) ph_->sync();
+  slabs* mpi() const { return fib_.mpi(); }
+  // fn() with the whole lattice readable (read_plane, each_plane) on rank 0: under MPI the
+  // other ranks serve their planes meanwhile (one plane moves at a time: no rank gathers the
+  // lattice) and skip fn. A collective call: every rank makes it. One process: fn().
+  template <class F>
+  void with_planes(F&& fn) {
+    slabs* w = mpi();
+    if (!w) return fn();
+    gather_fibers(true);
+    if (w->rank() != 0) {
+      const T* f[4] = {ph_->u[0], ph_->u[1], ph_->u[2], ph_->pressure().data()};
+      return w->serve_planes(shape(), f, 4);
+    }
+    serving_ = true;
+    struct done {
+      ib_solver* s;
+      ~done() { s->serving_ = false, s->mpi()->end_serving(); }
+    } d{this};
+    fn();
   }
   plane_store* store() { return st_ ? &st_->store() : nullptr; }
   // The bytes the lattice's arrays and the step's buffers hold in memory.
   std::size_t central_bytes() const {
     if (st_) return st_->central_bytes();
-    return std::size_t(9) * shape().size() * sizeof(T) +
-           std::size_t(shape().n) * shape().n * (shape().n / 2 + 1) * 2 * sizeof(T);
+    return std::size_t(9) * shape().size() * sizeof(T) + ph_->spectrum_bytes();
   }
 
   // The volume flux sum u_normal h^2 through lattice plane `index` of that normal (0, 1, 2: x,
@@ -105,15 +133,17 @@ class ib_solver {
       hi[c] = std::min(g.n - 1, int(std::ceil(window[w + 1] * g.n - 1e-9)) - 1);
       w += 2;
     }
-    sync();
     std::vector<T>& b = flux_plane_;  // kept: a diagnostics row each step allocates nothing
     b.resize(g.sz);
     double s = 0;
-    for (int k = lo[2]; k <= hi[2]; ++k) {
-      read_plane(normal, k, b.data());
-      for (int j = lo[1]; j <= hi[1]; ++j)
-        for (int i = lo[0]; i <= hi[0]; ++i) s += b[size_t(g.sy) * j + i];
-    }
+    with_planes([&] {
+      for (int k = lo[2]; k <= hi[2]; ++k) {
+        read_plane(normal, k, b.data());
+        for (int j = lo[1]; j <= hi[1]; ++j)
+          for (int i = lo[0]; i <= hi[0]; ++i) s += b[size_t(g.sy) * j + i];
+      }
+    });
+    if (slabs* w = mpi()) w->broadcast(s);
     return s * double(h()) * double(h());
   }
   // max |D.u| over the lattice.
@@ -139,15 +169,34 @@ class ib_solver {
     if (st_) st_->want(energy, divergence, pressure);
   }
 
-  // The fiber groups, their positions X^n brought up to date from the markers.
-  const std::vector<fiber_group<T>>& fibers() { return fib_.markers().fibers(); }
+  // The fiber groups, their positions X^n brought up to date from the markers. Under MPI: on
+  // rank 0 every group as the last gather_fibers() left it (with_planes makes one), elsewhere
+  // this rank's own fibers.
+  const std::vector<fiber_group<T>>& fibers() {
+    if (mpi() && mpi()->rank() == 0) return fib_.whole();
+    return fib_.markers().fibers();
+  }
+  // Under MPI: every rank's fibers to rank 0 (X, and with_f the forces f*). Collective.
+  void gather_fibers(bool with_f) {
+    if (mpi()) gather_to_root(fib_, shapes_, with_f);
+  }
 
-  // Plane k of velocity component c (c = 3: the pressure) into out (shape().sz values).
+  // Plane k of velocity component c (c = 3: the pressure) into out (shape().sz values). Under
+  // MPI: a plane this rank owns, or any plane on rank 0 inside with_planes.
   void read_plane(int c, int k, T* out) {
     if (st_) return st_->read_plane(c, k, out);
-    if (!ph_->synced()) throw std::logic_error("read_plane under MPI before sync()");
-    const T* src = c < 3 ? ph_->u[c] + k * shape().sz : ph_->pressure().data() + k * shape().sz;
-    std::copy(src, src + shape().sz, out);
+    const grid_shape& g = shape();
+    if (slabs* w = mpi(); w && w->owner(k) != w->rank()) {
+      if (!serving_) throw std::logic_error("read_plane of another rank's plane");
+      return w->fetch_plane(c, k, out, g.sz);
+    }
+    const T* src = (c < 3 ? ph_->u[c] : ph_->pressure().data()) + g.slot(k);
+    std::copy(src, src + g.sz, out);
+  }
+  // Whether this process holds plane k (always, but for an MPI rank: its own planes).
+  bool holds(int k) const {
+    const slabs* w = mpi();
+    return !w || w->owner(k) == w->rank();
   }
   // fn(k, q) for each plane k of the state in turn, q[c] its velocity components and q[3] its
   // pressure (shape().sz values each, addressed i + sy j).
@@ -182,7 +231,7 @@ class ib_solver {
     for (int c = 0; c < 3; ++c) {
       s.u[c].clear();
       if (!velocity && st_) continue;
-      if (ph_) {  // the arrays as they are (under MPI: this rank's planes are its state)
+      if (ph_) {  // the arrays as they are (under MPI: this rank's slab)
         s.u[c].assign(ph_->u[c], ph_->u[c] + g.size());
         continue;
       }
@@ -198,7 +247,9 @@ class ib_solver {
     if (s.u[0].empty()) {  // the streamed step, at most one step later
       if (st_->steps_done() == s.stamp + 1) st_->undo_step();
       if (st_->steps_done() != s.stamp) throw std::logic_error("restore_state: u^n is gone");
-    } else
+    } else if (ph_)
+      for (int c = 0; c < 3; ++c) std::copy(s.u[c].begin(), s.u[c].end(), ph_->u[c]);
+    else
       for (int c = 0; c < 3; ++c)
         for (int k = 0; k < g.n; ++k) set_plane(c, k, s.u[c].data() + k * g.sz);
     if (st_) st_->store().flush();
@@ -207,19 +258,26 @@ class ib_solver {
     velocity_changed();
   }
   // Plane k of velocity component c from in (shape().sz values); call velocity_changed() after.
+  // Under MPI: a plane this rank owns (others are ignored).
   void set_plane(int c, int k, const T* in) {
     if (st_) return st_->write_plane(c, k, in);
-    std::copy(in, in + shape().sz, ph_->u[c] + k * shape().sz);
+    if (!holds(k)) return;
+    std::copy(in, in + shape().sz, ph_->u[c] + shape().slot(k));
   }
-  // The markers' state alone (a checkpoint's).
-  void save_markers(marker_state<T>& m) const { fib_.markers().save(m); }
+  // The markers' state alone (a checkpoint's: every point; under MPI rank 0's, inside
+  // with_planes, and every rank restores its own points).
+  void save_markers(marker_state<T>& m) { mpi() ? save_whole(fib_, m) : fib_.markers().save(m); }
   void restore_markers(const marker_state<T>& m) {
     if (st_) st_->store().flush();
-    fib_.markers().restore(m);
+    mpi() ? restore_own(fib_, shapes_, m) : fib_.markers().restore(m);
     velocity_changed();
   }
-  size_t marker_f_size() const { return fib_.markers().f_size(); }
-  int points() const { return fib_.markers().points(); }
+  size_t marker_f_size() const { return f_size_; }  // of every point, on every rank
+  // The fiber points this process owns (Newton, the update), and the markers it holds for the
+  // lattice (interpolation and spreading in its planes): under MPI its share; else all.
+  int owned_points() const { return fib_.markers().points(); }
+  int lattice_markers() const { return fib_.lattice_markers(); }
+  int points() const { return points_; }
 
  private:
   void planes(bool energy) {
@@ -236,6 +294,15 @@ class ib_solver {
   std::unique_ptr<streamed_step<T>> st_;
   std::vector<double> sum_, max_;
   std::vector<T> flux_plane_;
+  bool serving_ = false;            // rank 0 inside with_planes
+  std::vector<group_init> shapes_;  // the groups' fibers and points (nf, np)
+  int points_ = 0;                  // every rank's
+  std::size_t f_size_ = 0;
+  std::size_t lattice_bytes_ = 0;
+  static std::size_t heap_bytes() {  // in use: small blocks and mmapped ones (the arrays)
+    const struct mallinfo2 m = mallinfo2();
+    return m.uordblks + m.hblkhd;
+  }
 };
 
 }  // namespace ff

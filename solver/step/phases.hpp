@@ -64,6 +64,9 @@ struct timer {
     total[phase] += std::chrono::duration<double>(now - last).count();
     last = now;
   }
+  void shift(int from, int to, double seconds) {  // seconds of phase `from` were `to`'s
+    total[from] -= seconds, total[to] += seconds;
+  }
 };
 
 class slabs;
@@ -80,7 +83,7 @@ struct step_config {
   int threads = 0;                // OpenMP threads of every phase; 0: omp_get_max_threads()
   bool streamed = false;          // the schedule: phases over the lattice, or streamed passes
   bool zlines_transpose = false;  // MPI: the z-lines by transposes, not the pipeline
-  slabs* mpi = nullptr;  // the MPI ranks' z-slabs (solver/step/slabs.hpp); none: one process
+  slabs* mpi = nullptr;  // the MPI ranks' z-slabs (solver/dist/slabs.hpp); none: one process
   coupling_kind coupling = coupling_kind::paper;
   implicit_config implicit;
   bool convection = true;  // false: the Stokes limit (no u^n . grad u in the sweeps)

@@ -13,9 +13,9 @@
 #include "kernels/fourier_toeplitz.hpp"
 #include "kernels/stencil.hpp"
 #include "kernels/vector_potential.hpp"
+#include "solver/dist/slab_zlines.hpp"
 #include "solver/step/fibers.hpp"
 #include "solver/step/implicit.hpp"
-#include "solver/step/slab_zlines.hpp"
 
 namespace ff {
 
@@ -26,21 +26,31 @@ class phases_step {
       : cfg_(cfg),
         h_(T(1) / cfg.n),
         dt_(T(cfg.dt)),
-        g_(make_shape<T>(cfg.n)),
+        g_(shape_of(cfg)),
         nt_(threads),
         u(g_),
         un_(g_),
         rhs_(g_),
         p_(g_),
-        poisson_(g_, h_, cfg.simd, nt_),
+        poisson_(g_, h_, cfg.simd, nt_, -1, slab_of(cfg).first, slab_of(cfg).second),
         a_(fib_curl(cfg) ? g_ : grid_shape{}),
         mp_(cfg.mpi && cfg.mpi->size() > 1 ? cfg.mpi : nullptr),
         lo_(mp_ ? mp_->k0() : 0),
         hi_(mp_ ? mp_->k1() : g_.n) {
     if (fib_curl(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd);
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
-    if (mp_ && !cfg.zlines_transpose)
-      zl_ = std::make_unique<slab_zlines<T>>(*mp_, g_, cfg.simd, nt_);
+    if (mp_ && cfg.zlines_transpose)
+      throw input_error(
+          "the z-lines by transposes are gone (each rank holds only its slab): use --zlines "
+          "pipeline");
+    if (mp_ && mp_->single_threaded() && nt_ > 1)
+      throw input_error(
+          "MPI gives no thread support here (MPI_THREAD_FUNNELED): run with --threads 1");
+    if (mp_)
+      zl_ = std::make_unique<slab_zlines<T>>(*mp_, g_, cfg.simd, nt_, rhs_.data(), p_.data());
+    // Under MPI the Poisson spectrum (this rank's planes, its rows) lives in u^n's arrays,
+    // which are free from the z-sweep to the end of the projection (which refills them).
+    if (mp_) poisson_.lend(un_[0], un_[1], std::size_t(g_.size()));
     if (cfg.coupling == coupling_kind::implicit)
       im_ = std::make_unique<implicit_coupling<T>>(cfg.implicit, g_, dt_, nt_);
   }
@@ -48,13 +58,14 @@ class phases_step {
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed,
   // -2 if the implicit coupling's Krylov solve did not converge.
   int step(ib_fibers<T>& fib, timer& t) {
-    synced_ = false;
-    fib.markers().sort(h_);  // X^n, plane indices, the sort by plane
-    t.lap(ph_update);
-    interpolate(fib, t);                    // (45): U^n = sum u^n delta_h(x - X^n) h^3
-    fib.predict();                          // X0 = X^n + dt U^n
-    const int its = fib.implicit_forces();  // (44)-(47), (55): f* by Newton
-    t.lap(ph_newton);
+    double c0 = markers_seconds();
+    fib.route();  // X^n by plane, sorted (under MPI: to the plane owners)
+    t.lap(ph_update), t.shift(ph_update, ph_comm, markers_seconds() - c0);
+    interpolate(fib, t);  // (45): U^n = sum u^n delta_h(x - X^n) h^3
+    fib.predict();        // X0 = X^n + dt U^n
+    c0 = markers_seconds();
+    const int its = fib.implicit_forces();  // (44)-(47), (55): f* by Newton (MPI: to the markers)
+    t.lap(ph_newton), t.shift(ph_newton, ph_comm, markers_seconds() - c0);
     if (its < 0) return its;
     if (im_) fib.coupling_point(), t.lap(ph_krylov);  // implicit: and the last correction's
     if (!un_valid_) save_un();  // u^n convects the sweeps (else kept by the last projection)
@@ -107,15 +118,9 @@ class phases_step {
 
   const grid_shape& shape() const { return g_; }
   const scalar_field<T>& pressure() const { return p_; }
-  void velocity_changed() { un_valid_ = a_valid_ = ghosts_ok_ = synced_ = false; }
-  // Every rank's planes of u and p to every rank (before anything reads the whole lattice).
-  void sync() {
-    if (!mp_ || synced_) return;
-    T* f[4] = {u[0], u[1], u[2], p_.data()};
-    mp_->gather_planes(g_, f, 4);
-    synced_ = ghosts_ok_ = true;
-  }
-  bool synced() const { return !mp_ || synced_; }
+  void velocity_changed() { un_valid_ = a_valid_ = ghosts_ok_ = false; }
+  // The pressure's and the Poisson step's bytes besides the arrays of u.
+  std::size_t spectrum_bytes() const { return poisson_.bytes(); }
   slabs* mpi() const { return mp_; }
   const implicit_coupling<T>* coupling() const { return im_.get(); }
   implicit_coupling<T>* coupling() { return im_.get(); }
@@ -127,37 +132,35 @@ class phases_step {
 #pragma omp parallel num_threads(nt_)
     {
       auto [q0, q1] = share(size, omp_get_thread_num(), omp_get_num_threads());
-      q0 += lo_ * g_.sz, q1 += lo_ * g_.sz;
+      q0 += g_.slot(lo_), q1 += g_.slot(lo_);
       for (int s = 0; s < 3; ++s) std::copy(u.c[s].begin() + q0, u.c[s].begin() + q1, un_[s] + q0);
     }
   }
+  double markers_seconds() const { return mp_ ? mp_->seconds[comm_markers] : 0; }
   static bool fib_curl(const step_config& c) { return c.interaction == interaction_kind::divfree; }
+  // Under MPI this rank's planes (and Poisson rows) [k0, k1); one process: {0, -1}.
+  static std::pair<int, int> slab_of(const step_config& c) {
+    if (!c.mpi || c.mpi->size() < 2) return {0, -1};
+    return {c.mpi->k0(), c.mpi->k1()};
+  }
+  // The arrays' shape: the whole lattice, or under MPI this rank's slab with the ghost planes
+  // the kernels read (interpolation: 1 below, 2 above; D.u and G p: 1 each side).
+  static grid_shape shape_of(const step_config& c) {
+    const auto [k0, k1] = slab_of(c);
+    const grid_shape g = make_shape<T>(c.n);
+    return k1 < 0 ? g : slab_shape(g, k0, k1, slabs::ghosts_below, slabs::ghosts_above);
+  }
   // U at the markers: (41), or the divergence-free pair from the potential of u (kept until u
   // changes: the step's (54) serves the next step's (45)).
   void interpolate(ib_fibers<T>& fib, timer& t) {
     if (fib.curl() && !a_valid_) potential(), t.lap(ph_potential);
-    if (mp_) return interpolate_slab(fib, t);
+    if (mp_ && !ghosts_ok_) ghost(1, 2, 3), t.lap(ph_comm);
+    const double c0 = markers_seconds();
     if (fib.curl())
       fib.interpolate_all(view(std::as_const(a_)), mean_);
     else
-      fib.interpolate_all(view(std::as_const(u)));
-    t.lap(ph_interp);
-  }
-  // Each rank the markers of its planes' indices (in whole batches of 64 from the first: a
-  // marker sits where it sits in one process), then every rank's to every rank.
-  void interpolate_slab(ib_fibers<T>& fib, timer& t) {
-    if (!ghosts_ok_) ghost(1, 2, 3), t.lap(ph_comm);
-    const marker_sort& ms = fib.markers().sorted;
-    mcut_.resize(mp_->size() + 1);
-    for (int r = 0; r < mp_->size(); ++r) mcut_[r] = ms.plane_begin(mp_->cut()[r]);
-    mcut_.back() = fib.mk.padded;  // the inert padding markers with the last rank's
-    const int b0 = mcut_[mp_->rank()] / batch_size;
-    const int b1 = (mcut_[mp_->rank() + 1] + batch_size - 1) / batch_size;
-    fib.interpolate_batches(view(std::as_const(u)), b0, b1);
-    t.lap(ph_interp);
-    T* U[3] = {fib.mk.u[0].data(), fib.mk.u[1].data(), fib.mk.u[2].data()};
-    mp_->gather_markers(U, 3, mcut_);
-    t.lap(ph_comm);
+      fib.interpolate_lattice(view(std::as_const(u)));  // under MPI: U to the points' owners
+    t.lap(ph_interp), t.shift(ph_interp, ph_comm, markers_seconds() - c0);
   }
   // Ghost planes of the first nf components of u: below, above.
   void ghost(int below, int above, int nf) {
@@ -166,30 +169,19 @@ class phases_step {
     mp_->ghosts(g_, f, nf, below, above);
     ghosts_ok_ = nf == 3 && below >= 1 && above >= 2;
   }
-  // (50) along z. Under MPI the z-lines cross the slabs: by the pipelined recurrence
-  // (slab_zlines.hpp), or (cfg.zlines_transpose) each rank its rows of every plane, moved there
-  // and back (each line then solved whole by the one-process kernel).
+  // (50) along z. Under MPI the z-lines cross the slabs: the pipelined recurrence
+  // (slab_zlines.hpp), then w's ghost planes for D.u.
   void zsweep(timer& t) {
-    if (mp_ && !cfg_.zlines_transpose) {
-      const adi_coeffs<T> cf = coeffs();
-      T* d[3] = {u[0], u[1], u[2]};
-      zl_->sweep(cf, un_[2], d);
-      t.lap(ph_adi_z);
-    } else {
-      if (mp_) to_rows(true), t.lap(ph_comm);
-      sweep(2, u), t.lap(ph_adi_z);
-      if (mp_) to_rows(false);
-    }
-    if (mp_) ghost(1, 1, 1), t.lap(ph_comm);  // w's, for D.u
+    if (!mp_) return sweep(2, u), t.lap(ph_adi_z);
+    const adi_coeffs<T> cf = coeffs();
+    T* d[3] = {u[0], u[1], u[2]};
+    zl_->sweep(cf, un_[2], d);
+    t.lap(ph_adi_z);
+    ghost(1, 1, 1), t.lap(ph_comm);
   }
   adi_coeffs<T> coeffs() const {
     return {T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)),
             cfg_.convection ? dt_ / (T(2) * h_) : T(0)};
-  }
-  // The z-sweep's layout (true: u and its convection w^n by rows) or back.
-  void to_rows(bool rows) {
-    T* f[4] = {u[0], u[1], u[2], un_[2]};
-    mp_->transpose(g_, f, rows ? 4 : 3, rows, comm_transpose_adi);
   }
   // A = M u (kernels/vector_potential.hpp), and u's mean, per plane then plane by plane.
   void potential() {
@@ -224,12 +216,13 @@ class phases_step {
     const bool c = fib.curl();
     if (c)
       by_planes([&](int, int k0, int k1) {
-        for (int s = 0; s < 3; ++s) std::fill(a_[s] + k0 * g_.sz, a_[s] + k1 * g_.sz, T(0));
+        for (int s = 0; s < 3; ++s)
+          std::fill(a_[s] + g_.slot(k0), a_[s] + g_.slot(k0) + (k1 - k0) * g_.sz, T(0));
       });
 #pragma omp parallel num_threads(nt_)
     {
 #pragma omp single
-      plane_owners(fib.markers().sorted, omp_get_num_threads(), owners_, lo_, hi_);
+      plane_owners(fib.lattice_sort(), omp_get_num_threads(), owners_, lo_, hi_);
       const int t = omp_get_thread_num();
       fib.spread(c ? view(a_) : view(w), scale, owners_[t], owners_[t + 1], 0, g_.n);
     }
@@ -276,11 +269,10 @@ class phases_step {
     t.lap(ph_project);
     by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });  // (53)
     t.lap(ph_fft);
-    spectrum<T>& sp = poisson_.spec();
-    if (mp_) mp_->transpose_spectrum(sp.plane(0), g_.n, sp.nxc, sp.cplane, true), t.lap(ph_comm);
+    if (mp_) mp_->transpose_spectrum(poisson_.spec(), poisson_.rows(), true), t.lap(ph_comm);
     by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });  // each rank its rows
     t.lap(ph_zsolve);
-    if (mp_) mp_->transpose_spectrum(sp.plane(0), g_.n, sp.nxc, sp.cplane, false), t.lap(ph_comm);
+    if (mp_) mp_->transpose_spectrum(poisson_.spec(), poisson_.rows(), false), t.lap(ph_comm);
     by_planes([&](int, int k0, int k1) { poisson_.inverse(q.data(), k0, k1); });
     t.lap(ph_fft);
     const T scale = T(cfg_.dt / cfg_.rho);
@@ -295,7 +287,7 @@ class phases_step {
         else
           ref::grad_correct(q.data(), h_, scale, view(w), k, k + 1);
         for (int c = 0; c < 3 && next; ++c)
-          std::copy(w[c] + k * g_.sz, w[c] + (k + 1) * g_.sz, un_[c] + k * g_.sz);
+          std::copy(w[c] + g_.slot(k), w[c] + g_.slot(k) + g_.sz, un_[c] + g_.slot(k));
       }
     });
     un_valid_ = next;  // the next step's u^n
@@ -314,7 +306,8 @@ class phases_step {
   // at X^n, the sweeps convected by u^n, the projection (q its pressure). Linear in f.
   void response(ib_fibers<T>& fib, vec_field<T>& v, scalar_field<T>& q, timer& t) {
     by_planes([&](int, int k0, int k1) {
-      for (int s = 0; s < 3; ++s) std::fill(v[s] + k0 * g_.sz, v[s] + k1 * g_.sz, T(0));
+      for (int s = 0; s < 3; ++s)
+        std::fill(v[s] + g_.slot(k0), v[s] + g_.slot(k0) + (k1 - k0) * g_.sz, T(0));
     });
     t.lap(ph_krylov);
     spread_forces(fib, v), t.lap(ph_spread);
@@ -345,8 +338,6 @@ class phases_step {
   slabs* mp_;                                      // the MPI slabs (nullptr: one process)
   int lo_, hi_;                                    // this rank's planes (and z-lines' rows)
   bool ghosts_ok_ = false;                         // u's ghost planes are u's
-  bool synced_ = false;                            // every plane is u's and p's (outputs)
-  std::vector<int> mcut_;                          // each rank's markers
   std::unique_ptr<slab_zlines<T>> zl_;             // the pipelined z-lines (MPI)
   std::unique_ptr<implicit_coupling<T>> im_;       // the implicit coupling's solver (or none)
 };

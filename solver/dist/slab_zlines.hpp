@@ -13,21 +13,17 @@
 #include <vector>
 
 #include "kernels/zsweep.hpp"
-#include "solver/step/slabs.hpp"
+#include "solver/dist/slabs.hpp"
 
 namespace ff {
 
 template <class T>
 class slab_zlines {
  public:
-  slab_zlines(slabs& mp, const grid_shape& g, bool simd, int threads)
-      : mp_(mp),
-        g_(g),
-        simd_(simd),
-        nt_(threads),
-        cp_(g.size()),
-        z_(g.size()),
-        buf_(size_t(g.sz) * nbuf) {}
+  // cp, z: two arrays of shape g for the factors of every plane, free during the sweep (the
+  // step lends its divergence and pressure arrays: the projection fills them afterwards).
+  slab_zlines(slabs& mp, const grid_shape& g, bool simd, int threads, T* cp, T* z)
+      : mp_(mp), g_(g), simd_(simd), nt_(threads), cp_(cp), z_(z), buf_(size_t(g.sz) * nbuf) {}
 
   // u (three components) swept along z in place, convected by w = conv (u_z^n).
   void sweep(const adi_coeffs<T>& cf, const T* conv, T* const u[3]) {
@@ -36,6 +32,7 @@ class slab_zlines {
     for (int j = 0; j < g_.n; j += rows) forward(j, std::min(j + rows, g_.n), r, P);
     if (r == 0)
       for (int j = 0; j < g_.n; j += rows) x0(j, std::min(j + rows, g_.n), P);
+    mp_.wait_sends();  // the front sent up holds plane k1 - 1 of u, which back() overwrites
     for (int j = 0; j < g_.n; j += rows) back(j, std::min(j + rows, g_.n), r, P);
     mp_.wait_sends();
   }
@@ -54,8 +51,8 @@ class slab_zlines {
     nbuf = 27
   };
   T* b(int i) { return buf_.data() + size_t(i) * g_.sz; }
-  T* at(aligned_vector<T>& a, int m) { return a.data() + m * g_.sz; }
-  T* ud(int c, int m) { return u_[c] + m * g_.sz; }
+  T* at(T* a, int m) { return a + g_.slot(m); }
+  T* ud(int c, int m) { return u_[c] + g_.slot(m); }
   zplanes<T> plane(int m) { return {{ud(0, m), ud(1, m), ud(2, m)}, at(cp_, m), at(z_, m)}; }
   zplanes<T> buffered(int i) { return {{b(i + 2), b(i + 3), b(i + 4)}, b(i), b(i + 1)}; }
   zsums<T> sums(int i) { return {{b(i), b(i + 1), b(i + 2), b(i + 3), b(i + 4)}}; }
@@ -88,7 +85,7 @@ class slab_zlines {
         for (int m = std::max(k0, 1); m < k1; ++m) {
           const zplanes<T> prev = m - 1 >= k0 ? plane(m - 1) : buffered(front);
           (simd_ ? simd::zsweep_forward<T> : ref::zsweep_forward<T>)(cf_, m, n, g_,
-                                                                     conv_ + m * g_.sz, plane(m),
+                                                                     conv_ + g_.slot(m), plane(m),
                                                                      prev, sums(acc), r1);
         }
       }
@@ -103,8 +100,8 @@ class slab_zlines {
     mp_.recv_rows(P - 1, in, 10, g_.sy, j0, j1, tag(1, j0));
     T* d0[3] = {ud(0, 0), ud(1, 0), ud(2, 0)};
     rows(j0, j1, [&](const zlanes& l) {
-      (simd_ ? simd::zsweep_x0<T> : ref::zsweep_x0<T>)(cf_, g_.n, g_, conv_, d0, buffered(last),
-                                                       sums(last_acc), l);
+      (simd_ ? simd::zsweep_x0<T> : ref::zsweep_x0<T>)(cf_, g_.n, g_, conv_ + g_.slot(0), d0,
+                                                       buffered(last), sums(last_acc), l);
     });
     for (int q = 1; q < P; ++q)
       mp_.send_rows(q, d0, 3, g_.sy, j0, j1, tag(2, j0), comm_pipeline_adi);
@@ -138,13 +135,16 @@ class slab_zlines {
   }
   // Rows a kernel call takes: about 4 KiB of each plane, its sums and front stay in L1.
   int rc() const { return std::max(1, int(4096 / (g_.sy * sizeof(T)))); }
-  int tag(int stage, int j0) const { return (stage * 4096 + j0) * 16; }
+  // A stage's messages between two ranks go and are received in chunk order (MPI does not
+  // overtake), so one tag per stage and plane buffer: below 32767, the least MPI_TAG_UB.
+  static int tag(int stage, int /*j0*/) { return slabs::tag_pipeline + stage * 16; }
 
   slabs& mp_;
   grid_shape g_;
   bool simd_;
   int nt_;
-  aligned_vector<T> cp_, z_, buf_;  // the factors (cp, z) of every plane; plane buffers
+  T *cp_, *z_;             // the factors (cp, z) of every plane
+  aligned_vector<T> buf_;  // plane buffers
   adi_coeffs<T> cf_{};
   const T* conv_ = nullptr;
   T* const* u_ = nullptr;

@@ -1,10 +1,11 @@
-// The z-slab exchanges over MPI (solver/step/slabs.hpp; slabs_none.cpp without MPI):
+// The z-slab exchanges over MPI (solver/dist/slabs.hpp; slabs_none.cpp without MPI):
 // point-to-point messages of whole rows straight between the ranks' lattice arrays (no packing).
-#include "solver/step/slabs.hpp"
+#include "solver/dist/slabs.hpp"
 
 #include <fftw3-mpi.h>
 #include <mpi.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <stdexcept>
@@ -35,33 +36,38 @@ bool under_mpirun() {
   return false;
 }
 
-// A block of `count` runs of `len` bytes, `stride` bytes apart, at byte offset `at`.
+// A block of `count` runs of `len` bytes, `stride` bytes apart, from byte address `at`.
 struct block {
-  std::int64_t at, count, len, stride;
+  char* at;
+  std::int64_t count, len, stride;
 };
 
-// Send block send(r) to and receive block recv(r) from every other rank r, for each array: one
-// message per run (a plane's rows, contiguous), straight from one rank's array into the other's
-// (shared memory copies a large message once; a derived datatype would be packed in pieces).
+// Send block send(r) to and receive block recv(r) from every other rank r: one message per run
+// (a plane's rows, contiguous), straight between the ranks' buffers (shared memory copies a
+// large message once; a derived datatype would be packed in pieces); tags: the run's index.
 template <class S, class R>
-double exchange(char* const* f, int nf, int me, int size, S&& send, R&& recv) {
+double exchange(int me, int size, S&& send, R&& recv) {
   std::vector<MPI_Request>& req = requests();
   req.clear();
   double sent = 0;
-  for (int a = 0; a < nf; ++a)
-    for (int r = 0; r < size; ++r) {
-      if (r == me) continue;
-      const block s = send(r), v = recv(r);
-      for (std::int64_t i = 0; v.len > 0 && i < v.count; ++i)
-        MPI_Irecv(f[a] + v.at + i * v.stride, int(v.len), MPI_BYTE, r, int(a * 4096 + i),
-                  MPI_COMM_WORLD, &req.emplace_back());
-      for (std::int64_t i = 0; s.len > 0 && i < s.count; ++i)
-        MPI_Isend(f[a] + s.at + i * s.stride, int(s.len), MPI_BYTE, r, int(a * 4096 + i),
-                  MPI_COMM_WORLD, &req.emplace_back());
-      if (s.len > 0) sent += double(s.count) * s.len;
-    }
+  for (int r = 0; r < size; ++r) {
+    if (r == me) continue;
+    const block s = send(r), v = recv(r);
+    for (std::int64_t i = 0; v.len > 0 && i < v.count; ++i)
+      MPI_Irecv(v.at + i * v.stride, int(v.len), MPI_BYTE, r, int(i), MPI_COMM_WORLD,
+                &req.emplace_back());
+    for (std::int64_t i = 0; s.len > 0 && i < s.count; ++i)
+      MPI_Isend(s.at + i * s.stride, int(s.len), MPI_BYTE, r, int(i), MPI_COMM_WORLD,
+                &req.emplace_back());
+    if (s.len > 0) sent += double(s.count) * s.len;
+  }
   MPI_Waitall(int(req.size()), req.data(), MPI_STATUSES_IGNORE);
   return sent;
+}
+
+template <class T>
+MPI_Datatype mpi_type() {
+  return sizeof(T) == 8 ? MPI_DOUBLE : MPI_FLOAT;
 }
 
 }  // namespace
@@ -73,6 +79,7 @@ slabs* slabs::world() {
     MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
     std::atexit([] { MPI_Finalize(); });
     static slabs s;
+    s.single_ = provided < MPI_THREAD_FUNNELED;  // only the main thread calls MPI
     MPI_Comm_rank(MPI_COMM_WORLD, &s.rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &s.size_);
     s.cut_.assign(s.size_ + 1, 0);
@@ -90,31 +97,38 @@ void slabs::set_lattice(int n) {
   for (int r = 0; r <= size_; ++r) cut_[r] = r == size_ ? n : share(n, r, size_).first;
 }
 
-template <class T>
-void slabs::transpose(const grid_shape& g, T* const* f, int nf, bool to_rows, int kind) {
-  clocked c{seconds[kind]};
-  const std::int64_t e = sizeof(T), row = g.sy * e, plane = g.sz * e;
-  auto blk = [&](int planes_of, int rows_of) {
-    const int k0 = cut_[planes_of], k1 = cut_[planes_of + 1], j0 = cut_[rows_of],
-              j1 = cut_[rows_of + 1];
-    return block{k0 * plane + j0 * row, k1 - k0, (j1 - j0) * row, plane};
-  };
-  auto mine = [&](int r) { return blk(rank_, r); };    // my planes, r's rows
-  auto theirs = [&](int r) { return blk(r, rank_); };  // r's planes, my rows
-  char* const* a = reinterpret_cast<char* const*>(f);
-  const double s = to_rows ? exchange(a, nf, rank_, size_, mine, theirs)
-                           : exchange(a, nf, rank_, size_, theirs, mine);
-
-  const int planes = to_rows ? k1() - k0() : n_;  // the runs this rank sends
-  bytes[kind] += s, messages[kind] += double(nf) * (to_rows ? planes * (size_ - 1) : n_ - planes);
+int slabs::owner(int k) const {
+  return int(std::upper_bound(cut_.begin(), cut_.end(), k) - cut_.begin()) - 1;
 }
 
 template <class T>
-void slabs::transpose_spectrum(std::complex<T>* c, int n, int nxc, index_t cplane, bool to_rows) {
-  grid_shape g;  // a spectrum plane as rows of nxc complex values
-  g.n = n, g.sy = nxc, g.sz = cplane;
-  std::complex<T>* f[1] = {c};
-  transpose(g, f, 1, to_rows, comm_transpose_poisson);
+void slabs::transpose_spectrum(spectrum<T>& planes, spectrum<T>& rows, bool to_rows) {
+  clocked c{seconds[comm_transpose_poisson]};
+  const std::int64_t e = sizeof(std::complex<T>), row = planes.nxc * e;
+  // My planes' rows of rank r: one run per plane (rows contiguous within a plane).
+  auto mine = [&](int r) {
+    return block{reinterpret_cast<char*>(planes.plane(0)) + cut_[r] * row, k1() - k0(),
+                 (cut_[r + 1] - cut_[r]) * row, planes.cplane * e};
+  };
+  // Rank r's planes of my rows.
+  auto theirs = [&](int r) {
+    return block{reinterpret_cast<char*>(rows.plane(cut_[r])), cut_[r + 1] - cut_[r],
+                 (k1() - k0()) * row, rows.cplane * e};
+  };
+  const index_t len = index_t(k1() - k0()) * planes.nxc;  // my rows of my planes: copied
+  auto own = [&](int k) { return planes.plane(k - k0()) + index_t(k0()) * planes.nxc; };
+  double s = 0;
+  if (to_rows) {
+    for (int k = k0(); k < k1(); ++k) std::copy(own(k), own(k) + len, rows.plane(k));
+    s = exchange(rank_, size_, mine, theirs);
+  } else {
+    s = exchange(rank_, size_, theirs, mine);
+    for (int k = k0(); k < k1(); ++k) std::copy(rows.plane(k), rows.plane(k) + len, own(k));
+  }
+  const int mine_planes = k1() - k0();
+  bytes[comm_transpose_poisson] += s;
+  messages[comm_transpose_poisson] +=
+      to_rows ? double(mine_planes) * (size_ - 1) : double(n_ - mine_planes);
 }
 
 template <class T>
@@ -122,7 +136,7 @@ void slabs::ghosts(const grid_shape& g, T* const* f, int nf, int below, int abov
   clocked c{seconds[comm_ghosts]};
   const std::int64_t plane = g.sz * std::int64_t(sizeof(T));
   const int lo = (rank_ + size_ - 1) % size_, hi = (rank_ + 1) % size_;
-  auto at = [&](int k) { return std::int64_t(wrap(k, n_)) * plane; };
+  auto at = [&](int k) { return std::int64_t(g.slot(wrap(k, n_))) * sizeof(T); };
   std::vector<MPI_Request>& req = requests();
   req.clear();
   double sent = 0;
@@ -146,29 +160,82 @@ void slabs::ghosts(const grid_shape& g, T* const* f, int nf, int below, int abov
 }
 
 template <class T>
-void slabs::gather_planes(const grid_shape& g, T* const* f, int nf) {
-  clocked c{seconds[comm_gather]};
-  std::vector<int> counts(size_), displs(size_);
-  const std::int64_t plane = g.sz * std::int64_t(sizeof(T));
+void slabs::serve_planes(const grid_shape& g, const T* const* f, int nf) {
+  clocked c{seconds[comm_outputs]};
+  for (;;) {
+    int req[2];
+    MPI_Recv(req, 2, MPI_INT, 0, tag_request, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (req[0] < 0) return;
+    if (req[0] >= nf || owner(req[1]) != rank_) std::abort();  // a request for no plane of mine
+    MPI_Send(f[req[0]] + g.slot(req[1]), int(g.sz), mpi_type<T>(), 0, tag_plane, MPI_COMM_WORLD);
+    bytes[comm_outputs] += double(g.sz) * sizeof(T), messages[comm_outputs] += 1;
+  }
+}
+template <class T>
+void slabs::fetch_plane(int c, int k, T* out, index_t count) {
+  clocked t{seconds[comm_outputs]};
+  const int req[2] = {c, k}, from = owner(k);
+  MPI_Send(req, 2, MPI_INT, from, tag_request, MPI_COMM_WORLD);
+  MPI_Recv(out, int(count), mpi_type<T>(), from, tag_plane, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+}
+void slabs::end_serving() {
+  const int req[2] = {-1, -1};
+  for (int r = 1; r < size_; ++r) MPI_Send(req, 2, MPI_INT, r, tag_request, MPI_COMM_WORLD);
+}
+std::vector<double> slabs::all_values(double mine) {
+  std::vector<double> v(size_);
+  MPI_Allgather(&mine, 1, MPI_DOUBLE, v.data(), 1, MPI_DOUBLE, MPI_COMM_WORLD);
+  return v;
+}
+void slabs::broadcast(double& v) { MPI_Bcast(&v, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD); }
+
+void slabs::counts(const std::vector<int>& to, std::vector<int>& from) {
+  clocked c{seconds[comm_markers]};
+  from.resize(size_);
+  MPI_Alltoall(to.data(), 1, MPI_INT, from.data(), 1, MPI_INT, MPI_COMM_WORLD);
+}
+namespace {
+std::vector<int>& displacements(const std::vector<int>& counts, std::vector<int>& d) {
+  d.resize(counts.size());
+  for (size_t r = 0, at = 0; r < counts.size(); at += counts[r], ++r) d[r] = int(at);
+  return d;
+}
+}  // namespace
+template <class V>
+void slabs::alltoallv(const V* send, const std::vector<int>& to, V* recv,
+                      const std::vector<int>& from, int kind) {
+  clocked c{seconds[kind]};
+  static std::vector<int> sd, rd;  // kept: a step allocates nothing
+  displacements(to, sd), displacements(from, rd);
+  MPI_Alltoallv(send, to.data(), sd.data(), mpi_type<V>(), recv, from.data(), rd.data(),
+                mpi_type<V>(), MPI_COMM_WORLD);
   for (int r = 0; r < size_; ++r)
-    counts[r] = int((cut_[r + 1] - cut_[r]) * plane), displs[r] = int(cut_[r] * plane);
-  for (int a = 0; a < nf; ++a)
-    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_BYTE, f[a], counts.data(), displs.data(), MPI_BYTE,
-                   MPI_COMM_WORLD);
-  bytes[comm_gather] += double(nf) * counts[rank_] * (size_ - 1);
-  messages[comm_gather] += double(nf) * (size_ - 1);
+    if (r != rank_ && to[r] > 0) bytes[kind] += double(to[r]) * sizeof(V), messages[kind] += 1;
+}
+template <class V>
+void slabs::gather(const V* send, int count, V* recv, const std::vector<int>& counts) {
+  clocked c{seconds[comm_outputs]};
+  static std::vector<int> d;
+  displacements(counts, d);
+  MPI_Gatherv(send, count, mpi_type<V>(), recv, counts.data(), d.data(), mpi_type<V>(), 0,
+              MPI_COMM_WORLD);
+  if (rank_ != 0) bytes[comm_outputs] += double(count) * sizeof(V), messages[comm_outputs] += 1;
+}
+int slabs::max_over(int v) {
+  int out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return out;
 }
 
 template <class T>
 void slabs::gather_markers(T* const* a, int nf, const std::vector<int>& mcut) {
   clocked c{seconds[comm_markers]};
-  std::vector<int> counts(size_), displs(size_);
-  for (int r = 0; r < size_; ++r)
-    counts[r] = int((mcut[r + 1] - mcut[r]) * sizeof(T)), displs[r] = int(mcut[r] * sizeof(T));
+  std::vector<int> counts(size_), displs(size_);  // in elements: markers fit an int
+  for (int r = 0; r < size_; ++r) counts[r] = mcut[r + 1] - mcut[r], displs[r] = mcut[r];
   for (int i = 0; i < nf; ++i)
-    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_BYTE, a[i], counts.data(), displs.data(), MPI_BYTE,
-                   MPI_COMM_WORLD);
-  bytes[comm_markers] += double(nf) * counts[rank_] * (size_ - 1);
+    MPI_Allgatherv(MPI_IN_PLACE, 0, mpi_type<T>(), a[i], counts.data(), displs.data(),
+                   mpi_type<T>(), MPI_COMM_WORLD);
+  bytes[comm_markers] += double(nf) * counts[rank_] * sizeof(T) * (size_ - 1);
   messages[comm_markers] += double(nf) * (size_ - 1);
 }
 
@@ -216,10 +283,6 @@ void slabs::abort(int status) {
 
 FF_SLABS_INSTANTIATE(float)
 FF_SLABS_INSTANTIATE(double)
-template void slabs::transpose<std::complex<float>>(const grid_shape&, std::complex<float>* const*,
-                                                    int, bool, int);
-template void slabs::transpose<std::complex<double>>(const grid_shape&,
-                                                     std::complex<double>* const*, int, bool, int);
 
 // FFTW-MPI's 3D yardstick, double and float.
 template <class T>

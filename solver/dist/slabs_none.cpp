@@ -1,21 +1,37 @@
 // One process (no MPI in the build, or the library and the Python module): no ranks, nothing
-// to exchange. The program built with MPI links solver/step/slabs.cpp in its place.
+// to exchange. The program built with MPI links solver/dist/slabs.cpp in its place.
+#include <algorithm>
 #include <complex>
 
-#include "solver/step/slabs.hpp"
+#include "solver/dist/slabs.hpp"
 
 namespace ff {
 
 slabs* slabs::world() { return nullptr; }
 void slabs::set_lattice(int n) { n_ = n; }
+int slabs::owner(int) const { return 0; }
 template <class T>
-void slabs::transpose(const grid_shape&, T* const*, int, bool, int) {}
-template <class T>
-void slabs::transpose_spectrum(std::complex<T>*, int, int, index_t, bool) {}
+void slabs::transpose_spectrum(spectrum<T>&, spectrum<T>&, bool) {}
 template <class T>
 void slabs::ghosts(const grid_shape&, T* const*, int, int, int) {}
 template <class T>
-void slabs::gather_planes(const grid_shape&, T* const*, int) {}
+void slabs::serve_planes(const grid_shape&, const T* const*, int) {}
+template <class T>
+void slabs::fetch_plane(int, int, T*, index_t) {}
+void slabs::end_serving() {}
+std::vector<double> slabs::all_values(double mine) { return {mine}; }
+void slabs::broadcast(double&) {}
+void slabs::counts(const std::vector<int>& to, std::vector<int>& from) { from = to; }
+template <class V>
+void slabs::alltoallv(const V* send, const std::vector<int>& to, V* recv, const std::vector<int>&,
+                      int) {
+  std::copy(send, send + to[0], recv);
+}
+template <class V>
+void slabs::gather(const V* send, int count, V* recv, const std::vector<int>&) {
+  std::copy(send, send + count, recv);
+}
+int slabs::max_over(int v) { return v; }
 template <class T>
 void slabs::gather_markers(T* const*, int, const std::vector<int>&) {}
 template <class T>

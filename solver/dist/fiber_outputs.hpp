@@ -1,0 +1,107 @@
+// The fibers' outputs over MPI ranks: every rank owns some fibers of some groups (fiber_share);
+// rank 0 gathers their positions (and forces) into the whole groups for what it writes (frames,
+// the diagnostics' volumes, the checksum, checkpoints), and a checkpoint's markers, which hold
+// every point, restore each rank's own. The checkpoint format is the one process's.
+#pragma once
+#include <numeric>
+#include <vector>
+
+#include "solver/step/fibers.hpp"
+
+namespace ff {
+
+namespace dist_detail {
+inline int padded(int nf) { return (nf + lane_pad - 1) / lane_pad * lane_pad; }
+}  // namespace dist_detail
+
+// Rank 0's whole groups up to date: X (and with_f, f*) of every rank's fibers, a component at a
+// time (rank 0 holds one more component of the points, not all). Collective.
+template <class T>
+void gather_to_root(ib_fibers<T>& fib, const std::vector<group_init>& init, bool with_f) {
+  slabs& mp = *fib.mpi();
+  const auto& mine = fib.markers().fibers();  // X brought up to date
+  const fiber_share& sh = fib.shares();
+  std::vector<int> counts(mp.size());
+  std::vector<T> out, all;
+  for (int c = 0; c < (with_f ? 6 : 3); ++c) {
+    const bool f = c >= 3;  // f*, with its padding lanes
+    const auto pick = [&](auto& fg) -> auto& {
+      auto& b = f ? fg.f : fg.X;
+      return c % 3 == 0 ? b.x : c % 3 == 1 ? b.y : b.z;
+    };
+    out.clear();
+    for (const auto& fg : mine)
+      for (int k = 0; k < fg.X.np; ++k)
+        for (int l = 0; l < (f ? fg.f.ld : fg.X.nf); ++l)
+          out.push_back(pick(fg)[size_t(k) * fg.X.ld + l]);
+    for (int r = 0; r < mp.size(); ++r) {
+      counts[r] = 0;
+      for (const auto& p : sh.of[r])
+        counts[r] += init[p.group].np * (f ? dist_detail::padded(p.l1 - p.l0) : p.l1 - p.l0);
+    }
+    all.resize(mp.rank() == 0 ? size_t(std::accumulate(counts.begin(), counts.end(), 0L)) : 0);
+    mp.gather(out.data(), int(out.size()), all.data(), counts);
+    if (mp.rank() != 0) continue;
+    size_t at = 0;
+    for (int r = 0; r < mp.size(); ++r)
+      for (const auto& p : sh.of[r]) {
+        fiber_group<T>& w = fib.whole()[p.group];
+        const int nl = f ? dist_detail::padded(p.l1 - p.l0) : p.l1 - p.l0;
+        for (int k = 0; k < w.X.np; ++k)
+          for (int l = 0; l < nl; ++l, ++at)
+            if (p.l0 + l < w.X.ld) pick(w)[size_t(k) * w.X.ld + p.l0 + l] = all[at];
+      }
+  }
+  if (mp.rank() == 0)
+    for (auto& w : fib.whole()) w.X.fill_padding();
+}
+
+// Rank 0: the markers of a checkpoint from the whole groups (in point order), as one process
+// saves them.
+template <class T>
+void save_whole(ib_fibers<T>& fib, marker_state<T>& s) {
+  s.x.clear(), s.y.clear(), s.z.clear(), s.point.clear(), s.f.clear();
+  for (const auto& w : fib.whole()) {
+    for (int k = 0; k < w.X.np; ++k)
+      for (int l = 0; l < w.X.nf; ++l) {
+        const size_t q = size_t(k) * w.X.ld + l;
+        s.x.push_back(w.X.x[q]), s.y.push_back(w.X.y[q]), s.z.push_back(w.X.z[q]);
+      }
+    for (const auto* a : {&w.f.x, &w.f.y, &w.f.z}) s.f.insert(s.f.end(), a->begin(), a->end());
+  }
+  s.point.resize(s.x.size());
+  for (size_t p = 0; p < s.point.size(); ++p) s.point[p] = int(p);
+}
+
+// Every rank: its own points and f* from a checkpoint's markers (every point, any order).
+template <class T>
+void restore_own(ib_fibers<T>& fib, const std::vector<group_init>& init, const marker_state<T>& s) {
+  std::vector<int> slot(s.point.size());  // the marker of each point
+  for (size_t m = 0; m < s.point.size(); ++m) slot[s.point[m]] = int(m);
+  std::vector<size_t> offset(init.size()), foffset(init.size());  // points, f* values
+  for (size_t g = 1; g < init.size(); ++g)
+    offset[g] = offset[g - 1] + size_t(init[g - 1].nf) * init[g - 1].np,
+    foffset[g] = foffset[g - 1] + 3 * size_t(dist_detail::padded(init[g - 1].nf)) * init[g - 1].np;
+  marker_state<T> own;
+  for (const auto& p : fib.shares().of[fib.mpi()->rank()]) {
+    const group_init& gi = init[p.group];
+    for (int k = 0; k < gi.np; ++k)
+      for (int l = p.l0; l < p.l1; ++l) {
+        const int m = slot[offset[p.group] + size_t(k) * gi.nf + l];
+        own.x.push_back(s.x[m]), own.y.push_back(s.y[m]), own.z.push_back(s.z[m]);
+      }
+    const int LD = dist_detail::padded(gi.nf), ld = dist_detail::padded(p.l1 - p.l0);
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < gi.np; ++k)
+        for (int l = 0; l < ld; ++l)
+          own.f.push_back(
+              p.l0 + l < LD
+                  ? s.f[foffset[p.group] + size_t(c) * LD * gi.np + size_t(k) * LD + p.l0 + l]
+                  : T(0));
+  }
+  own.point.resize(own.x.size());
+  for (size_t q = 0; q < own.point.size(); ++q) own.point[q] = int(q);
+  fib.markers().restore(own);
+}
+
+}  // namespace ff

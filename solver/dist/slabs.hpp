@@ -1,0 +1,147 @@
+// The lattice over MPI ranks as z-slabs: rank r owns planes [cut[r], cut[r + 1]) (and, for the
+// Poisson z-systems, rows [cut[r], cut[r + 1]) of every plane: the same cut). Each rank holds
+// only its planes and their ghosts (grid_shape's slab) and its spectrum rows; these calls move
+// the parts the next kernel needs, each element exactly as it is (no sum changes its order): the
+// state is bitwise that of one process. Without MPI (or under one rank) world() is nullptr.
+#pragma once
+#include <array>
+#include <complex>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "kernels/poisson.hpp"
+#include "layout/grid.hpp"
+
+namespace ff {
+
+// What the exchanges move, for the bytes-per-phase figures.
+enum comm_kind {
+  comm_transpose_poisson,
+  comm_ghosts,
+  comm_markers,
+  comm_outputs,
+  comm_pipeline_adi,
+  comm_kinds
+};
+inline const char* comm_name(int kind) {
+  static const char* names[] = {"transpose_poisson", "ghost_planes", "markers", "outputs",
+                                "pipeline_adi_z"};
+  return names[kind];
+}
+
+class slabs {
+ public:
+  // The ranks of MPI_COMM_WORLD when started by mpirun with MPI built in (MPI_Init_thread on
+  // first call, MPI_Finalize at exit); nullptr otherwise.
+  static slabs* world();
+  // Set up for an n^3 lattice. Throws input_error if some rank would get fewer than
+  // min_planes() planes (every rank throws, the same message).
+  void set_lattice(int n);
+  // The ghost planes a slab holds: interpolation's stencils reach one plane below a rank's
+  // planes and two above (D.u and G p one each side).
+  static constexpr int ghosts_below = 1, ghosts_above = 2;
+  static int min_planes() { return ghosts_above; }  // a neighbour sends that many of its own
+  // Tags: the pipeline's stages (slab_zlines.hpp), the served planes; all below 32767.
+  static constexpr int tag_pipeline = 20000, tag_request = 30000, tag_plane = 30001;
+  int owner(int k) const;  // the rank that owns plane k
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  int k0() const { return cut_[rank_]; }
+  int k1() const { return cut_[rank_ + 1]; }
+  const std::vector<int>& cut() const { return cut_; }
+
+  // The spectrum of this rank's planes (planes, every row) into its rows of every plane (rows,
+  // spectrum<T>::ky0 = k0()), or back: each rank's block of each plane to its rows' owner.
+  template <class T>
+  void transpose_spectrum(spectrum<T>& planes, spectrum<T>& rows, bool to_rows);
+  // Ghost planes of nf arrays of slab shape g: [k0 - below, k0) from the rank below, [k1, k1 +
+  // above) from the one above.
+  template <class T>
+  void ghosts(const grid_shape& g, T* const* f, int nf, int below, int above);
+  // Outputs without a gather: rank 0 fetches plane k of array c from its owner (fetch_plane,
+  // one plane in memory at a time) while every other rank serves its planes of the nf arrays
+  // (serve_planes returns when rank 0 calls end_serving). A collective phase.
+  template <class T>
+  void serve_planes(const grid_shape& g, const T* const* f, int nf);
+  template <class T>
+  void fetch_plane(int c, int k, T* out, index_t count);
+  void end_serving();
+  // One value of each rank, in rank order, to every rank.
+  std::vector<double> all_values(double mine);
+  // Rank 0's value to every rank.
+  void broadcast(double& v);
+  // Markers [mcut[r], mcut[r + 1]) of each rank to every rank, nf arrays.
+  template <class T>
+  void gather_markers(T* const* a, int nf, const std::vector<int>& mcut);
+  // The fibers' traffic (solver/dist/marker_exchange.hpp): to[r] values to each rank r, and
+  // the counts every rank sends here into from (alltoall); then the values, send's runs to
+  // each rank in rank order and recv's from each (alltoallv), counted under `kind`.
+  void counts(const std::vector<int>& to, std::vector<int>& from);
+  template <class V>
+  void alltoallv(const V* send, const std::vector<int>& to, V* recv, const std::vector<int>& from,
+                 int kind);
+  // count values of every rank to rank 0, in rank order (counts: every rank's count).
+  template <class V>
+  void gather(const V* send, int count, V* recv, const std::vector<int>& counts);
+  int max_over(int v);  // the largest of every rank's v
+  // The MPI thread level is below MPI_THREAD_FUNNELED (OpenMP threads then must be 1).
+  bool single_threaded() const { return single_; }
+  // Per-plane values (n of them, each rank its planes') to every rank.
+  void gather_plane_values(std::vector<double>& v);
+  // Rows [j0, j1) of np planes (row stride sy) to rank `to`, without waiting (wait_sends()
+  // before the planes change), or from rank `from`, waiting; tags tag .. tag + np - 1.
+  template <class T>
+  void send_rows(int to, T* const* planes, int np, index_t sy, int j0, int j1, int tag, int kind);
+  template <class T>
+  void recv_rows(int from, T* const* planes, int np, index_t sy, int j0, int j1, int tag);
+  void wait_sends();
+  // Whether any rank says so (the same answer on every rank).
+  bool any(bool mine);
+  // Under mpirun with more than one rank: end every rank with this status (MPI_Abort).
+  static void abort(int status);
+
+  std::array<double, comm_kinds> bytes{};  // sent by this rank, since the last reset
+  std::array<double, comm_kinds> messages{};
+  std::array<double, comm_kinds> seconds{};  // spent in each kind's calls (waits included)
+
+ private:
+  int rank_ = 0, size_ = 1, n_ = 0;
+  bool single_ = false;
+  std::vector<int> cut_{0, 0};
+};
+
+// The instances slabs.cpp (MPI) and slabs_none.cpp (one process) both define.
+#define FF_SLABS_INSTANTIATE(T)                                                        \
+  template void slabs::transpose_spectrum<T>(spectrum<T>&, spectrum<T>&, bool);        \
+  template void slabs::ghosts<T>(const grid_shape&, T* const*, int, int, int);         \
+  template void slabs::serve_planes<T>(const grid_shape&, const T* const*, int);       \
+  template void slabs::fetch_plane<T>(int, int, T*, index_t);                          \
+  template void slabs::gather_markers<T>(T* const*, int, const std::vector<int>&);     \
+  template void slabs::send_rows<T>(int, T* const*, int, index_t, int, int, int, int); \
+  template void slabs::recv_rows<T>(int, T* const*, int, index_t, int, int, int);      \
+  template void slabs::alltoallv<T>(const T*, const std::vector<int>&, T*,             \
+                                    const std::vector<int>&, int);                     \
+  template void slabs::gather<T>(const T*, int, T*, const std::vector<int>&);
+
+// Whether this process writes the outputs and prints (rank 0, or no MPI).
+bool io_root();
+
+// FFTW-MPI's in-place 3D r2c + c2r of an n^3 lattice over all ranks (transposed out and in, as a
+// spectral solver uses them; FFTW_MEASURE plans), `threads` per rank: bench-step's yardstick
+// under MPI. T is float or double.
+template <class T>
+class mpi_fft3d {
+ public:
+  mpi_fft3d(int n, int threads);
+  ~mpi_fft3d();
+  mpi_fft3d(const mpi_fft3d&) = delete;
+  mpi_fft3d& operator=(const mpi_fft3d&) = delete;
+  double seconds();  // one forward and inverse transform (collective)
+
+ private:
+  struct impl;
+  impl* p_ = nullptr;
+};
+
+}  // namespace ff
