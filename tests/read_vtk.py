@@ -21,10 +21,19 @@ def read(reader, path):
     return r.GetOutput()
 
 
+def frame(fr, stem, step, ext):
+    """DIR/STEM_STEP.EXT, or its parallel form .pEXT (pieces of MPI ranks): VTK's readers."""
+    path = os.path.join(fr, "%s_%06d.%s" % (stem, step, ext))
+    if os.path.exists(path):
+        return read(vtk.vtkXMLImageDataReader if ext == "vti" else vtk.vtkXMLPolyDataReader, path)
+    path = os.path.join(fr, "%s_%06d.p%s" % (stem, step, ext))
+    return read(vtk.vtkXMLPImageDataReader if ext == "vti" else vtk.vtkXMLPPolyDataReader, path)
+
+
 def main():
     run, step, k, t0 = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
     fr = os.path.join(run, "frames")
-    im = read(vtk.vtkXMLImageDataReader, os.path.join(fr, "frame_%06d.vti" % step))
+    im = frame(fr, "frame", step, "vti")
     u = np.load(os.path.join(run, "velocity.npy"))  # (3, n, n, n) [c][z][y][x]
     n = u.shape[1]
     assert im.GetDimensions() == (n, n, n), im.GetDimensions()
@@ -40,7 +49,7 @@ def main():
     with open(os.path.join(fr, "index.json")) as f:
         groups = json.load(f)["groups"]
     for s in (0, step):
-        poly = read(vtk.vtkXMLPolyDataReader, os.path.join(fr, "fibers_%06d.vtp" % s))
+        poly = frame(fr, "fibers", s, "vtp")
         pts = vtk_to_numpy(poly.GetPoints().GetData())
         ref = np.load(os.path.join(fr, "fibers_%06d.npy" % s))  # group by group, k nf + l
         mine, start = [], 0

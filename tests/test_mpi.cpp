@@ -62,20 +62,33 @@ TEST(Mpi, AFibersSceneAcrossTheSlabsIsBitwiseTheSame) {
   same_for_any_ranks("pump_float", pump + " --steps 8 --precision float", 2);
 }
 
+// The NumPy frames, diagnostics.csv and velocity.npy byte for byte; ParaView's frames as the
+// parallel formats (.pvti, .pvtp: a piece per rank, the one process's values: next test).
 TEST(Mpi, FramesAndDiagnosticsAreTheOneProcessFilesByteForByte) {
   const fs::path d = scratch("mpi_frames");
-  const std::string a = torus + " --set grid=32 --steps 4 --frames 2 --planes 2 --quiet --out ";
+  const std::string a =
+      torus + " --set grid=32 --steps 4 --frames 2 --planes 2 --save-velocity --quiet --out ";
   ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
   ASSERT_EQ(mpi_run(3, a + (d / "three").string(), d).status, 0);
-  int files = 0;
+  int files = 0, pieces = 0;
   for (const auto& e : fs::directory_iterator(d / "one" / "frames")) {
-    const fs::path twin = d / "three" / "frames" / e.path().filename();
+    const std::string ext = e.path().extension().string();
+    fs::path twin = d / "three" / "frames" / e.path().filename();
+    if (ext == ".vti" || ext == ".vtp") {  // its parallel form, and 3 pieces of it
+      twin.replace_extension(".p" + ext.substr(1));
+      for (int r = 0; r < 3; ++r)
+        pieces += fs::exists(d / "three" / "frames" /
+                             (e.path().stem().string() + "_p" + std::to_string(r) + ext));
+    }
     ASSERT_TRUE(fs::exists(twin)) << twin;
-    EXPECT_EQ(bytes(e.path()), bytes(twin)) << e.path().filename();
+    if (ext != ".vti" && ext != ".vtp" && ext != ".pvd")
+      EXPECT_EQ(bytes(e.path()), bytes(twin)) << e.path().filename();
     ++files;
   }
   EXPECT_GE(files, 6);
+  EXPECT_EQ(pieces, 3 * 3 * 2);  // frames 0, 2, 4: a lattice and a fibers piece per rank
   EXPECT_EQ(bytes(d / "one" / "diagnostics.csv"), bytes(d / "three" / "diagnostics.csv"));
+  EXPECT_EQ(bytes(d / "one" / "velocity.npy"), bytes(d / "three" / "velocity.npy"));
 }
 
 // The VTK reader test (tests/test_vtk.cpp) on frames written by 3 ranks.

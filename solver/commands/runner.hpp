@@ -158,10 +158,17 @@ struct runner {
     const fs::path fdir = out / "frames";
     const bool planes = planes_due(n), vtk_due = this->vtk_due(n);
     if (!planes && !vtk_due) return;
+    const bool pieces = vtk_due && s.mpi();  // under MPI each rank writes its piece
+    if (pieces) {
+      if (root()) make_directory(fdir);
+      s.mpi()->any(false);  // the directory is there for every rank
+      write_vtk_pieces(fdir, n, n * cfg.dt, s, vtk);
+    }
+    if (!planes && pieces) return;
     s.with_planes([&] {
       make_directory(fdir);
       if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);
-      if (vtk_due) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
+      if (vtk_due && !pieces) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
     });
   }
 

@@ -2,6 +2,7 @@
 #include "solver/output/vtk.hpp"
 
 #include <cstdint>
+#include <cstdio>
 #include <sstream>
 
 #include "solver/output/atomic_file.hpp"
@@ -27,6 +28,16 @@ void write_vtk_file(const std::filesystem::path& file, const std::string& type,
   }
   o.put(std::string("\n</AppendedData>\n</VTKFile>\n"));
   o.commit();
+}
+
+std::string whole_extent(int n) {
+  const std::string e = "0 " + std::to_string(n - 1);
+  return e + " " + e + " " + e;
+}
+std::string spacing(int n) {
+  char h[40];
+  std::snprintf(h, sizeof h, "%.17g", 1.0 / n);
+  return std::string(h) + " " + h + " " + h;
 }
 
 void finish_pvd(const std::filesystem::path& dir, const nlohmann::json& index) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/output/atomic_file.hpp"
 #include "solver/step/ib.hpp"
 
 namespace ff {
@@ -27,20 +28,27 @@ void write_vtk_file(const std::filesystem::path& file, const std::string& type,
 // The .pvd of every frame written so far (`index` as write_vtk_frame keeps it).
 void finish_pvd(const std::filesystem::path& dir, const nlohmann::json& index);
 
+// "0 n-1 0 n-1 0 n-1", and the spacing h h h.
+std::string whole_extent(int n);
+std::string spacing(int n);
+
 template <class T>
 constexpr const char* vtk_type() {
   return sizeof(T) == 8 ? "Float64" : "Float32";
 }
 
-template <class T>
-void write_vti(const std::filesystem::path& file, ib_solver<T>& s) {
-  const grid_shape& g = s.shape();
+// Nodes z0 <= k <= z1 of the lattice of shape g from planes(fn), which calls fn(k, q) for
+// each plane k in turn (q[c]: velocity component c, q[3] the pressure, addressed i + sy j).
+template <class T, class Planes>
+void write_vti_planes(const std::filesystem::path& file, const grid_shape& g, int z0, int z1,
+                      Planes&& planes) {
   const int n = g.n;
-  std::vector<T> vel(size_t(3) * n * n * n), p(size_t(n) * n * n);
-  s.each_plane([&](int k, const T* const* u) {
+  const size_t m = size_t(n) * n * (z1 - z0 + 1);
+  std::vector<T> vel(3 * m), p(m);
+  planes([&](int k, const T* const* u) {
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
-        const size_t q = i + size_t(n) * (j + size_t(n) * k);
+        const size_t q = i + size_t(n) * (j + size_t(n) * (k - z0));
         for (int c = 0; c < 3; ++c) vel[3 * q + c] = u[c][i + g.sy * j];
         p[q] = u[3][i + g.sy * j];
       }
@@ -48,14 +56,11 @@ void write_vti(const std::filesystem::path& file, ib_solver<T>& s) {
   vtk_appended a;
   const std::size_t ov = a.add(vel.data(), vel.size() * sizeof(T));
   const std::size_t op = a.add(p.data(), p.size() * sizeof(T));
-  const std::string ext =
-      "0 " + std::to_string(n - 1) + " 0 " + std::to_string(n - 1) + " 0 " + std::to_string(n - 1);
-  char h[40];
-  std::snprintf(h, sizeof h, "%.17g", 1.0 / n);
-  const std::string sp = std::string(h) + " " + h + " " + h;
+  const std::string piece = "0 " + std::to_string(n - 1) + " 0 " + std::to_string(n - 1) + " " +
+                            std::to_string(z0) + " " + std::to_string(z1);
   write_vtk_file(file, "ImageData",
-                 "<ImageData WholeExtent=\"" + ext + "\" Origin=\"0 0 0\" Spacing=\"" + sp +
-                     "\">\n<Piece Extent=\"" + ext +
+                 "<ImageData WholeExtent=\"" + whole_extent(n) + "\" Origin=\"0 0 0\" Spacing=\"" +
+                     spacing(n) + "\">\n<Piece Extent=\"" + piece +
                      "\">\n<PointData Vectors=\"velocity\" Scalars=\"pressure\">\n"
                      "<DataArray type=\"" +
                      vtk_type<T>() +
@@ -64,6 +69,11 @@ void write_vti(const std::filesystem::path& file, ib_solver<T>& s) {
                      "\" Name=\"pressure\" format=\"appended\" offset=\"" + std::to_string(op) +
                      "\"/>\n</PointData>\n</Piece>\n</ImageData>\n",
                  a);
+}
+
+template <class T>
+void write_vti(const std::filesystem::path& file, ib_solver<T>& s) {
+  write_vti_planes<T>(file, s.shape(), 0, s.shape().n - 1, [&](auto&& fn) { s.each_plane(fn); });
 }
 
 // The tension at point k of fiber l: the mean of sigma over its two links (35) (an open fiber's
@@ -86,10 +96,10 @@ T point_tension(const fiber_group<T>& fg, int l, int k) {
 // tension: the mean of sigma over the point's two links (35); force: f* of (44)-(47);
 // activation: a(t) of its fiber (0 for passive fibers).
 template <class T>
-void write_vtp(const std::filesystem::path& file, ib_solver<T>& s) {
+void write_vtp(const std::filesystem::path& file, const std::vector<fiber_group<T>>& groups) {
   std::vector<T> xyz, force, tension, activation;
   std::vector<std::int64_t> conn, offs;
-  for (const auto& fg : s.fibers()) {
+  for (const auto& fg : groups) {
     const auto& X = fg.X;
     for (int l = 0; l < X.nf; ++l) {
       const std::int64_t base = std::int64_t(xyz.size() / 3);
@@ -140,8 +150,72 @@ void write_vtk_frame(const std::filesystem::path& dir, int step, double t, ib_so
   const std::string vti = std::string("frame_") + tag + ".vti",
                     vtp = std::string("fibers_") + tag + ".vtp";
   write_vti(dir / vti, s);
-  write_vtp(dir / vtp, s);
+  write_vtp(dir / vtp, s.fibers());
   index.push_back({{"step", step}, {"t", t}, {"vti", vti}, {"vtp", vtp}});
+  finish_pvd(dir, index);
+}
+
+// Under MPI, every rank (a collective call): DIR/frame_<step>_p<rank>.vti, its planes k0 .. k1
+// (the next rank's first plane too: pieces share their boundary nodes) and
+// DIR/fibers_<step>_p<rank>.vtp, its own fibers; then rank 0 writes DIR/frame_<step>.pvti and
+// DIR/fibers_<step>.pvtp naming them (ParaView's parallel formats) into `index` and frames.pvd.
+// No rank holds more of a frame than its own part.
+template <class T>
+void write_vtk_pieces(const std::filesystem::path& dir, int step, double t, ib_solver<T>& s,
+                      nlohmann::json& index) {
+  slabs& w = *s.mpi();
+  const grid_shape& g = s.shape();
+  char tag[16];
+  std::snprintf(tag, sizeof tag, "%06d", step);
+  const auto name = [&](const char* stem, int r, const char* ext) {
+    return std::string(stem) + tag + "_p" + std::to_string(r) + ext;
+  };
+  s.refresh_ghosts();
+  const int z1 = w.rank() + 1 < w.size() ? w.k1() : g.n - 1;
+  try {
+    write_vti_planes<T>(dir / name("frame_", w.rank(), ".vti"), g, w.k0(), z1, [&](auto&& fn) {
+      std::vector<T> b(4 * g.sz);
+      const T* q[4] = {b.data(), b.data() + g.sz, b.data() + 2 * g.sz, b.data() + 3 * g.sz};
+      for (int k = w.k0(); k <= z1; ++k) {
+        for (int c = 0; c < 4; ++c) s.read_local_plane(c, k, b.data() + c * g.sz);
+        fn(k, q);
+      }
+    });
+    if (s.owns_fibers(w.rank())) write_vtp(dir / name("fibers_", w.rank(), ".vtp"), s.own_fibers());
+  } catch (const output_error& e) {  // this rank's piece: it says so once and ends every rank
+    if (w.rank() == 0) throw;
+    std::fprintf(stderr, "fiberflow: error: %s\n", one_line(e.what()).c_str());
+    slabs::abort(4);
+  }
+  w.any(false);  // every piece is in place before rank 0 names them
+  if (w.rank() != 0) return;
+  const std::string vt = vtk_type<T>(), pvti = std::string("frame_") + tag + ".pvti",
+                    pvtp = std::string("fibers_") + tag + ".pvtp";
+  const std::string head = "<?xml version=\"1.0\"?>\n<VTKFile type=\"";
+  const std::string tail =
+      "\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+  std::string im =
+      head + "PImageData" + tail + "<PImageData WholeExtent=\"" + whole_extent(g.n) +
+      "\" GhostLevel=\"0\" Origin=\"0 0 0\" Spacing=\"" + spacing(g.n) +
+      "\">\n<PPointData Vectors=\"velocity\" Scalars=\"pressure\">\n<PDataArray type=\"" + vt +
+      "\" Name=\"velocity\" NumberOfComponents=\"3\"/>\n<PDataArray type=\"" + vt +
+      "\" Name=\"pressure\"/>\n</PPointData>\n";
+  std::string pd = head + "PPolyData" + tail + "<PPolyData GhostLevel=\"0\">\n" +
+                   "<PPointData Scalars=\"tension\" Vectors=\"force\">\n<PDataArray type=\"" + vt +
+                   "\" Name=\"tension\"/>\n<PDataArray type=\"" + vt +
+                   "\" Name=\"force\" NumberOfComponents=\"3\"/>\n<PDataArray type=\"" + vt +
+                   "\" Name=\"activation\"/>\n</PPointData>\n<PPoints>\n<PDataArray type=\"" + vt +
+                   "\" NumberOfComponents=\"3\"/>\n</PPoints>\n";
+  for (int r = 0; r < w.size(); ++r) {
+    const int a = w.cut()[r], b = r + 1 < w.size() ? w.cut()[r + 1] : g.n - 1;
+    im += "<Piece Extent=\"0 " + std::to_string(g.n - 1) + " 0 " + std::to_string(g.n - 1) + " " +
+          std::to_string(a) + " " + std::to_string(b) + "\" Source=\"" + name("frame_", r, ".vti") +
+          "\"/>\n";
+    if (s.owns_fibers(r)) pd += "<Piece Source=\"" + name("fibers_", r, ".vtp") + "\"/>\n";
+  }
+  write_atomically(dir / pvti, im + "</PImageData>\n</VTKFile>\n");
+  write_atomically(dir / pvtp, pd + "</PPolyData>\n</VTKFile>\n");
+  index.push_back({{"step", step}, {"t", t}, {"vti", pvti}, {"vtp", pvtp}});
   finish_pvd(dir, index);
 }
 

@@ -193,6 +193,19 @@ class ib_solver {
     const T* src = (c < 3 ? ph_->u[c] : ph_->pressure().data()) + g.slot(k);
     std::copy(src, src + g.sz, out);
   }
+  // Plane k (c = 3: the pressure) of this process's arrays: under MPI its own planes and the
+  // ghost planes (1 below, 2 above; current after refresh_ghosts()).
+  void read_local_plane(int c, int k, T* out) {
+    if (!ph_) return read_plane(c, k, out);
+    const T* src = (c < 3 ? ph_->u[c] : ph_->pressure().data()) + shape().slot(k);
+    std::copy(src, src + shape().sz, out);
+  }
+  void refresh_ghosts() {
+    if (ph_) ph_->refresh_ghosts();
+  }
+  // The fibers this process owns (all in one process), and whether rank r owns any.
+  const std::vector<fiber_group<T>>& own_fibers() { return fib_.markers().fibers(); }
+  bool owns_fibers(int r) const { return !mpi() || !fib_.shares().of[r].empty(); }
   // Whether this process holds plane k (always, but for an MPI rank: its own planes).
   bool holds(int k) const {
     const slabs* w = mpi();

@@ -122,6 +122,10 @@ class phases_step {
   // The pressure's and the Poisson step's bytes besides the arrays of u.
   std::size_t spectrum_bytes() const { return poisson_.bytes(); }
   slabs* mpi() const { return mp_; }
+  // Under MPI: u's ghost planes current (a collective call; p's are, after a projection).
+  void refresh_ghosts() {
+    if (mp_ && !ghosts_ok_) ghost(1, 2, 3);
+  }
   const implicit_coupling<T>* coupling() const { return im_.get(); }
   implicit_coupling<T>* coupling() { return im_.get(); }
 
