@@ -77,6 +77,7 @@ add_library(ffcore STATIC
   solver/commands/stability.cpp
   solver/commands/tradeoff.cpp
   solver/commands/trial.cpp
+  solver/dist/shared_file.cpp
   solver/dist/slabs_none.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
 target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

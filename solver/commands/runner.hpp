@@ -126,7 +126,10 @@ struct runner {
     char name[40];
     std::snprintf(name, sizeof name, "checkpoint_%d.ck", step);
     checkpoints.push_back((out / name).string());
-    s.with_planes([&] { write_checkpoint<T>(out / name, header(step), s); });
+    if (s.mpi())  // every rank writes its planes
+      write_checkpoint_ranks<T>(out / name, header(step), s);
+    else
+      write_checkpoint<T>(out / name, header(step), s);
     if (!root()) return checkpoints.back();
     std::vector<fs::path> all;
     std::error_code ec;

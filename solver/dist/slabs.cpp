@@ -221,6 +221,14 @@ void slabs::gather(const V* send, int count, V* recv, const std::vector<int>& co
               MPI_COMM_WORLD);
   if (rank_ != 0) bytes[comm_outputs] += double(count) * sizeof(V), messages[comm_outputs] += 1;
 }
+void slabs::send_word(std::uint64_t v, int to) {
+  MPI_Send(&v, 1, MPI_UINT64_T, to, tag_word, MPI_COMM_WORLD);
+}
+std::uint64_t slabs::recv_word(int from) {
+  std::uint64_t v = 0;
+  MPI_Recv(&v, 1, MPI_UINT64_T, from, tag_word, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return v;
+}
 int slabs::max_over(int v) {
   int out = v;
   MPI_Allreduce(&v, &out, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);

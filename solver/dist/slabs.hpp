@@ -43,7 +43,8 @@ class slabs {
   static constexpr int ghosts_below = 1, ghosts_above = 2;
   static int min_planes() { return ghosts_above; }  // a neighbour sends that many of its own
   // Tags: the pipeline's stages (slab_zlines.hpp), the served planes; all below 32767.
-  static constexpr int tag_pipeline = 20000, tag_request = 30000, tag_plane = 30001;
+  static constexpr int tag_pipeline = 20000, tag_request = 30000, tag_plane = 30001,
+                       tag_word = 30002;
   int owner(int k) const;  // the rank that owns plane k
   int rank() const { return rank_; }
   int size() const { return size_; }
@@ -85,6 +86,9 @@ class slabs {
   template <class V>
   void gather(const V* send, int count, V* recv, const std::vector<int>& counts);
   int max_over(int v);  // the largest of every rank's v
+  // A running checksum handed from rank to rank (a file's parts hashed in the file's order).
+  void send_word(std::uint64_t v, int to);
+  std::uint64_t recv_word(int from);
   // The MPI thread level is below MPI_THREAD_FUNNELED (OpenMP threads then must be 1).
   bool single_threaded() const { return single_; }
   // Per-plane values (n of them, each rank its planes') to every rank.

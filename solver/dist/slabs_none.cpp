@@ -32,6 +32,8 @@ void slabs::gather(const V* send, int count, V* recv, const std::vector<int>&) {
   std::copy(send, send + count, recv);
 }
 int slabs::max_over(int v) { return v; }
+void slabs::send_word(std::uint64_t, int) {}
+std::uint64_t slabs::recv_word(int) { return 0; }
 template <class T>
 void slabs::gather_markers(T* const*, int, const std::vector<int>&) {}
 template <class T>

@@ -87,6 +87,15 @@ void checkpoint_writer::close() {
   f_.commit();
 }
 
+std::string checkpoint_lead(const nlohmann::json& header) {
+  const std::string h = header.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  const std::uint32_t v = checkpoint_version;
+  const std::uint64_t len = h.size();
+  std::string out(magic, 8);
+  out.append(reinterpret_cast<const char*>(&v), 4).append(reinterpret_cast<const char*>(&len), 8);
+  return out + h;
+}
+
 std::string checkpoint_bytes(const nlohmann::json& header, const std::string& payload) {
   const std::string h = header.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   std::string out(magic, 8);

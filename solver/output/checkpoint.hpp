@@ -14,7 +14,9 @@
 #include <vector>
 
 #include "solver/commands/run.hpp"
+#include "solver/dist/shared_file.hpp"
 #include "solver/output/atomic_file.hpp"
+#include "solver/output/summary.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/step/ib.hpp"
 #include "solver/store/plane_store.hpp"
@@ -37,6 +39,8 @@ class checkpoint_writer {
   std::uint64_t sum_;
 };
 
+// The bytes before a checkpoint's payload: magic, version, the header's length and the header.
+std::string checkpoint_lead(const nlohmann::json& header);
 // The bytes of a checkpoint around its header and payload (magic, version, checksum).
 std::string checkpoint_bytes(const nlohmann::json& header, const std::string& payload);
 // Checks magic, version, length and checksum; returns the header, the payload into `payload`.
@@ -107,6 +111,55 @@ void write_checkpoint(const std::filesystem::path& file, nlohmann::json header, 
   auto put = [&](const auto& a) { w.put(a.data(), a.size() * sizeof(a[0])); };
   put(m.x), put(m.y), put(m.z), put(m.point), put(m.f);
   w.close();
+}
+
+// The same file under MPI (a collective call): every rank writes its planes of u at their
+// offsets (pwrite), rank 0 the header and the markers (every rank's fibers, gathered); then the
+// checksum runs through the ranks in the file's order, a plane in memory at a time.
+template <class T>
+void write_checkpoint_ranks(const std::filesystem::path& file, nlohmann::json header,
+                            ib_solver<T>& s) {
+  slabs& w = *s.mpi();
+  const grid_shape& g = s.shape();
+  s.gather_fibers(true);
+  marker_state<T> m;
+  if (w.rank() == 0) s.save_markers(m);
+  header["format_version"] = checkpoint_version;
+  header["precision"] = sizeof(T) == 8 ? "double" : "float";
+  header["lattice_size"] = std::size_t(g.sz) * g.n;
+  header["points"] = std::size_t(s.points());
+  header["f_size"] = s.marker_f_size();
+  const std::string lead = checkpoint_lead(header);  // rank 0's (its diagnostics are the run's)
+  double len = double(lead.size());
+  w.broadcast(len);
+  const std::uint64_t pb = std::uint64_t(g.sz) * sizeof(T), L = std::uint64_t(len);
+  const std::uint64_t markers = L + 3 * std::uint64_t(g.n) * pb;
+  const auto at = [&](int c, int k) { return L + (std::uint64_t(c) * g.n + k) * pb; };
+  shared_file f(w, file);
+  std::vector<T> plane(g.sz);
+  for (int c = 0; c < 3; ++c)  // the planes, in parallel
+    for (int k = w.k0(); k < w.k1(); ++k)
+      s.read_local_plane(c, k, plane.data()), f.write(plane.data(), pb, at(c, k));
+  checksum sum;
+  if (w.rank() == 0) f.write(lead.data(), lead.size(), 0), sum.add(lead.data(), lead.size());
+  const int r = w.rank(), P = w.size();
+  for (int c = 0; c < 3; ++c) {  // the checksum, in the file's order: rank after rank
+    if (r != 0 || c != 0) sum.h = w.recv_word((r + P - 1) % P);
+    for (int k = w.k0(); k < w.k1(); ++k)
+      s.read_local_plane(c, k, plane.data()), sum.add(plane.data(), pb);
+    w.send_word(sum.h, (r + 1) % P);
+  }
+  if (r == 0) {
+    sum.h = w.recv_word(P - 1);
+    std::uint64_t to = markers;
+    const auto put = [&](const auto& a) {
+      const std::size_t b = a.size() * sizeof(a[0]);
+      f.write(a.data(), b, to), sum.add(a.data(), b), to += b;
+    };
+    put(m.x), put(m.y), put(m.z), put(m.point), put(m.f);
+    f.write(&sum.h, 8, to);
+  }
+  f.commit();
 }
 
 // The state of a checkpoint into the solver it is for, checked against it (sizes, precision).
