@@ -188,6 +188,12 @@ TEST(Mpi, RefusalsAndOutputErrorsEndEveryRankInOneLine) {
   const result out = mpi_run(2, torus + " --set grid=16 --steps 2 --quiet --out /proc/ff_no", d);
   EXPECT_EQ(out.status, 4);  // an output error: every rank ends, one line
   EXPECT_EQ(std::count(out.err.begin(), out.err.end(), '\n'), 1) << out.err;
+  const result zt =  // the z-lines by transposes are gone: a rank has no whole z-lines
+      mpi_run(2, "--grid 16 --steps 1 --zlines transpose --out " + (d / "z.json").string(), d, 120,
+              "bench-step");
+  EXPECT_EQ(zt.status, 2);
+  EXPECT_NE(zt.err.find("--zlines transpose is gone"), std::string::npos) << zt.err;
+  EXPECT_EQ(std::count(zt.err.begin(), zt.err.end(), '\n'), 1) << zt.err;
   const result study = mpi_run(2, torus + " --out " + (d / "s").string(), d, 120, "converge");
   EXPECT_EQ(study.status, 2);
   EXPECT_EQ(std::count(study.err.begin(), study.err.end(), '\n'), 1) << study.err;
