@@ -229,7 +229,8 @@ std::uint64_t slabs::recv_word(int from) {
   MPI_Recv(&v, 1, MPI_UINT64_T, from, tag_word, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   return v;
 }
-int slabs::max_over(int v) {
+int slabs::max_over(int v) {  // a wait for the slowest rank: the markers' exchange's time
+  clocked c{seconds[comm_markers]};
   int out = v;
   MPI_Allreduce(&v, &out, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   return out;
