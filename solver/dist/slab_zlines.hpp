@@ -30,9 +30,9 @@ class slab_zlines {
     cf_ = cf, conv_ = conv, u_ = u;
     const int r = mp_.rank(), P = mp_.size(), rows = chunk_rows();
     for (int j = 0; j < g_.n; j += rows) forward(j, std::min(j + rows, g_.n), r, P);
-    if (r == 0)
-      for (int j = 0; j < g_.n; j += rows) x0(j, std::min(j + rows, g_.n), P);
     mp_.wait_sends();  // the front sent up holds plane k1 - 1 of u, which back() overwrites
+    if (r == 0)  // (x_0's sends hold plane 0, which back() leaves as it is: no wait for them)
+      for (int j = 0; j < g_.n; j += rows) x0(j, std::min(j + rows, g_.n), P);
     for (int j = 0; j < g_.n; j += rows) back(j, std::min(j + rows, g_.n), r, P);
     mp_.wait_sends();
   }
