@@ -143,7 +143,7 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
         omp_set_num_threads(threads);
         step_config cfg = scene_config(sc, true, streamed_schedule(sched));
         cfg.threads = threads;
-        if (ranks) cfg.mpi = w, cfg.zlines_transpose = zl == "transpose";
+        if (ranks) cfg.mpi = w;
         auto& s = *tt.solver.emplace_back(std::make_unique<ib_solver<T>>(cfg, init));
         s.want(false, false, false);  // nothing measured or kept beyond the step itself
         for (int i = 0; i < o.warmup; ++i)

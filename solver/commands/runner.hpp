@@ -351,13 +351,12 @@ struct runner {
         {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};
     if (!o.chosen.empty()) j["tolerance_choice"] = o.chosen;
     j["wall_seconds"] = std::accumulate(times.begin(), times.end(), 0.0);
-    const std::vector<double> rss =
-        s.mpi() ? s.mpi()->all_values(peak_rss_mb()) : std::vector<double>{peak_rss_mb()};
-    j["peak_rss_mb"] = max_of(rss);  // the largest rank's
-    j["peak_rss_mb_per_rank"] = rss;
-    const auto per_rank = [&](double v) {
+    const auto per_rank = [&](double v) {  // every rank's (a collective call under MPI)
       return s.mpi() ? s.mpi()->all_values(v) : std::vector<double>{v};
     };
+    const std::vector<double> rss = per_rank(peak_rss_mb());
+    j["peak_rss_mb"] = max_of(rss);  // the largest rank's
+    j["peak_rss_mb_per_rank"] = rss;
     // allocated for the lattice (not a resident size); the fiber points each rank owns and
     // the markers it holds for its planes at the end
     j["lattice_bytes_per_rank"] = per_rank(double(s.lattice_bytes()));

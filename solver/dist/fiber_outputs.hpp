@@ -21,8 +21,9 @@ void gather_to_root(ib_fibers<T>& fib, const std::vector<group_init>& init, bool
   slabs& mp = *fib.mpi();
   const auto& mine = fib.markers().fibers();  // X brought up to date
   const fiber_share& sh = fib.shares();
-  std::vector<int> counts(mp.size());
-  std::vector<T> out, all;
+  static std::vector<int> counts;  // kept: the torus's diagnostics gather every step
+  static std::vector<T> out, all;
+  counts.resize(mp.size());
   for (int c = 0; c < (with_f ? 6 : 3); ++c) {
     const bool f = c >= 3;  // f*, with its padding lanes
     const auto pick = [&](auto& fg) -> auto& {

@@ -6,8 +6,6 @@
 // markers arrive in fiber-major order and its stable sort by cell gives the one process's order
 // restricted to them: every node sums its terms in the same order, for any P.
 #pragma once
-#include <omp.h>
-
 #include <algorithm>
 #include <vector>
 
@@ -19,7 +17,7 @@ namespace ff {
 template <class T>
 class marker_exchange {
  public:
-  marker_exchange(slabs& mp, int n, int threads) : mp_(mp), n_(n), nt_(threads) {
+  marker_exchange(slabs& mp, int n) : mp_(mp), n_(n) {
     sorted.resize(0, n, 1);
     dest_.assign(std::size_t(5) * n, 0);  // per plane index: its owner, then every rank it goes to
     for (int K = 0; K < n; ++K) {
@@ -50,16 +48,15 @@ class marker_exchange {
     start(to_, tstart_), start(ret_, rstart_);
     send_.resize(std::size_t(3) * tstart_.back()), list_.resize(tstart_.back());
     rlist_.resize(rstart_.back());
-    std::vector<int> at(tstart_.begin(), tstart_.end() - 1),
-        rat(rstart_.begin(), rstart_.end() - 1);
+    at_.assign(tstart_.begin(), tstart_.end() - 1), rat_.assign(rstart_.begin(), rstart_.end() - 1);
     for (int q = 0; q < np; ++q) {
       const int p = order[q], K = kq_[q], *d = &dest_[5 * K];
       for (int e = 0; e < nd_[K]; ++e) {
-        const int i = at[d[1 + e]]++;
+        const int i = at_[d[1 + e]]++;
         list_[i] = p;
         send_[3 * i] = fm.mk.x[p], send_[3 * i + 1] = fm.mk.y[p], send_[3 * i + 2] = fm.mk.z[p];
       }
-      rlist_[rat[d[0]]++] = p;
+      rlist_[rat_[d[0]]++] = p;
     }
     mp_.counts(to_, from_);
     start(from_, fstart_);
@@ -137,7 +134,7 @@ class marker_exchange {
   }
 
   slabs& mp_;
-  int n_, nt_;
+  int n_;
   std::vector<int> dest_, nd_;             // per plane index: owner, ranks (dest_[5K + 1 ..])
   std::vector<int> kq_;                    // each owned point's plane index (fiber-major)
   std::vector<int> to_, tstart_, list_;    // points routed to each rank, and which
@@ -145,7 +142,7 @@ class marker_exchange {
   std::vector<int> from_, fstart_, back_;  // markers from each rank; U sent back to each
   std::vector<int> to_marker_, plane_;     // each arrival's marker and plane index
   std::vector<T> send_, recv_;
-  std::vector<int> s3_, r3_;
+  std::vector<int> s3_, r3_, at_, rat_;  // counts in values; the next place for each rank
 };
 
 }  // namespace ff

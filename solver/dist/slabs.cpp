@@ -229,23 +229,9 @@ std::uint64_t slabs::recv_word(int from) {
   MPI_Recv(&v, 1, MPI_UINT64_T, from, tag_word, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   return v;
 }
-int slabs::max_over(int v) {  // a wait for the slowest rank: the markers' exchange's time
+void slabs::max_over(int* v, int count) {  // a wait for the slowest rank: the markers' time
   clocked c{seconds[comm_markers]};
-  int out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  return out;
-}
-
-template <class T>
-void slabs::gather_markers(T* const* a, int nf, const std::vector<int>& mcut) {
-  clocked c{seconds[comm_markers]};
-  std::vector<int> counts(size_), displs(size_);  // in elements: markers fit an int
-  for (int r = 0; r < size_; ++r) counts[r] = mcut[r + 1] - mcut[r], displs[r] = mcut[r];
-  for (int i = 0; i < nf; ++i)
-    MPI_Allgatherv(MPI_IN_PLACE, 0, mpi_type<T>(), a[i], counts.data(), displs.data(),
-                   mpi_type<T>(), MPI_COMM_WORLD);
-  bytes[comm_markers] += double(nf) * counts[rank_] * sizeof(T) * (size_ - 1);
-  messages[comm_markers] += double(nf) * (size_ - 1);
+  MPI_Allreduce(MPI_IN_PLACE, v, count, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
 }
 
 void slabs::gather_plane_values(std::vector<double>& v) {

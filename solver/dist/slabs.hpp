@@ -72,9 +72,6 @@ class slabs {
   std::vector<double> all_values(double mine);
   // Rank 0's value to every rank.
   void broadcast(double& v);
-  // Markers [mcut[r], mcut[r + 1]) of each rank to every rank, nf arrays.
-  template <class T>
-  void gather_markers(T* const* a, int nf, const std::vector<int>& mcut);
   // The fibers' traffic (solver/dist/marker_exchange.hpp): to[r] values to each rank r, and
   // the counts every rank sends here into from (alltoall); then the values, send's runs to
   // each rank in rank order and recv's from each (alltoallv), counted under `kind`.
@@ -85,7 +82,7 @@ class slabs {
   // count values of every rank to rank 0, in rank order (counts: every rank's count).
   template <class V>
   void gather(const V* send, int count, V* recv, const std::vector<int>& counts);
-  int max_over(int v);  // the largest of every rank's v
+  void max_over(int* v, int count);  // each v[i]: the largest of every rank's
   // A running checksum handed from rank to rank (a file's parts hashed in the file's order).
   void send_word(std::uint64_t v, int to);
   std::uint64_t recv_word(int from);
@@ -121,7 +118,6 @@ class slabs {
   template void slabs::ghosts<T>(const grid_shape&, T* const*, int, int, int);         \
   template void slabs::serve_planes<T>(const grid_shape&, const T* const*, int);       \
   template void slabs::fetch_plane<T>(int, int, T*, index_t);                          \
-  template void slabs::gather_markers<T>(T* const*, int, const std::vector<int>&);     \
   template void slabs::send_rows<T>(int, T* const*, int, index_t, int, int, int, int); \
   template void slabs::recv_rows<T>(int, T* const*, int, index_t, int, int, int);      \
   template void slabs::alltoallv<T>(const T*, const std::vector<int>&, T*,             \

@@ -31,11 +31,9 @@ template <class V>
 void slabs::gather(const V* send, int count, V* recv, const std::vector<int>&) {
   std::copy(send, send + count, recv);
 }
-int slabs::max_over(int v) { return v; }
+void slabs::max_over(int*, int) {}
 void slabs::send_word(std::uint64_t, int) {}
 std::uint64_t slabs::recv_word(int) { return 0; }
-template <class T>
-void slabs::gather_markers(T* const*, int, const std::vector<int>&) {}
 template <class T>
 void slabs::send_rows(int, T* const*, int, index_t, int, int, int, int) {}
 template <class T>

@@ -34,7 +34,7 @@ class ib_fibers {
     for (size_t g = 0; g < fm_.groups.size(); ++g)
       for (int l = 0; l < fm_.groups[g].X.nf; l += lanes(cfg)) items_.push_back({int(g), l});
     if (cfg.coupling == coupling_kind::implicit) fm_.keep_corrections();
-    if (mp_) mx_ = std::make_unique<marker_exchange<T>>(*mp_, cfg.n, nt_);
+    if (mp_) mx_ = std::make_unique<marker_exchange<T>>(*mp_, cfg.n);
     if (mp_ && mp_->rank() == 0)  // the whole groups, for the outputs (gather_to_root)
       for (const group_init& gi : init) {
         whole_.push_back(fiber_markers<T>::group_of(gi));
@@ -147,7 +147,11 @@ class ib_fibers {
                                                    fg.f.view(), l, fg.work[t]);
       worst = std::max(worst, it), failed = std::max(failed, int(it < 0));
     }
-    if (mp_) failed = mp_->max_over(failed), worst = mp_->max_over(worst);  // every rank's
+    if (mp_) {  // every rank's, in one reduction
+      int v[2] = {failed, worst};
+      mp_->max_over(v, 2);
+      failed = v[0], worst = v[1];
+    }
     if (failed) return -1;
     fm_.for_markers([&](fiber_group<T>& fg, index_t q, int m) {
       const T w = fg.dq * fg.ds;

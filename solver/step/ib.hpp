@@ -29,7 +29,7 @@ class ib_solver {
       shapes_.emplace_back();
       shapes_.back().nf = gi.nf, shapes_.back().np = gi.np;
       points_ += gi.nf * gi.np;
-      f_size_ += 3 * std::size_t((gi.nf + lane_pad - 1) / lane_pad * lane_pad) * gi.np;
+      f_size_ += 3 * std::size_t(dist_detail::padded(gi.nf)) * gi.np;  // f*, lanes padded
     }
     if (cfg.coupling == coupling_kind::implicit) f_size_ *= 2;  // and the corrections d
     fib_.set_time(0);  // contractile laws at t = 0 (frame 0, tensions before a step)

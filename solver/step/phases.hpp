@@ -78,12 +78,11 @@ struct step_config {
   interaction_kind interaction = interaction_kind::paper;
   double newton_tol = 0;  // in units of h; 0: by precision (1e-10 double, 1e-4 float)
   int newton_max_iter = 30;
-  int newton_fixed_point = 3;     // see newton_params::fixed_point
-  bool simd = true;               // kernels: simd:: (vectorized) or ref:: (the scalar reference)
-  int threads = 0;                // OpenMP threads of every phase; 0: omp_get_max_threads()
-  bool streamed = false;          // the schedule: phases over the lattice, or streamed passes
-  bool zlines_transpose = false;  // MPI: the z-lines by transposes, not the pipeline
-  slabs* mpi = nullptr;  // the MPI ranks' z-slabs (solver/dist/slabs.hpp); none: one process
+  int newton_fixed_point = 3;  // see newton_params::fixed_point
+  bool simd = true;            // kernels: simd:: (vectorized) or ref:: (the scalar reference)
+  int threads = 0;             // OpenMP threads of every phase; 0: omp_get_max_threads()
+  bool streamed = false;       // the schedule: phases over the lattice, or streamed passes
+  slabs* mpi = nullptr;        // the MPI ranks' z-slabs (solver/dist/slabs.hpp); none: one process
   coupling_kind coupling = coupling_kind::paper;
   implicit_config implicit;
   bool convection = true;  // false: the Stokes limit (no u^n . grad u in the sweeps)

@@ -39,10 +39,6 @@ class phases_step {
         hi_(mp_ ? mp_->k1() : g_.n) {
     if (fib_curl(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd);
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
-    if (mp_ && cfg.zlines_transpose)
-      throw input_error(
-          "the z-lines by transposes are gone (each rank holds only its slab): use --zlines "
-          "pipeline");
     if (mp_ && mp_->single_threaded() && nt_ > 1)
       throw input_error(
           "MPI gives no thread support here (MPI_THREAD_FUNNELED): run with --threads 1");
