@@ -103,6 +103,7 @@ void restore_own(ib_fibers<T>& fib, const std::vector<group_init>& init, const m
   own.point.resize(own.x.size());
   for (size_t q = 0; q < own.point.size(); ++q) own.point[q] = int(q);
   fib.markers().restore(own);
+  fib.markers().fiber_major();
 }
 
 }  // namespace ff

@@ -31,15 +31,14 @@ class marker_exchange {
     }
   }
 
-  // The owners' X^n (fm's markers, in point order) to the plane owners, sorted there by cell.
+  // The owners' X^n (fm's markers, in fiber-major order: fiber_major()) to the plane owners,
+  // sorted there by cell.
   void route(fiber_markers<T>& fm, T h) {
-    const int P = mp_.size();
-    const std::vector<int>& order = fm.order_of();
-    const int np = int(order.size());
+    const int P = mp_.size(), np = fm.points();
     kq_.resize(np);
     to_.assign(P, 0), ret_.assign(P, 0);
     for (int q = 0; q < np; ++q) {  // each point's plane index and ranks
-      const int K = ref::plane_index(fm.mk.z[order[q]], h, n_);
+      const int K = ref::plane_index(fm.mk.z[q], h, n_);
       kq_[q] = K;
       const int* d = &dest_[5 * K];
       for (int e = 0; e < nd_[K]; ++e) ++to_[d[1 + e]];
@@ -50,13 +49,13 @@ class marker_exchange {
     rlist_.resize(rstart_.back());
     at_.assign(tstart_.begin(), tstart_.end() - 1), rat_.assign(rstart_.begin(), rstart_.end() - 1);
     for (int q = 0; q < np; ++q) {
-      const int p = order[q], K = kq_[q], *d = &dest_[5 * K];
+      const int K = kq_[q], *d = &dest_[5 * K];
       for (int e = 0; e < nd_[K]; ++e) {
         const int i = at_[d[1 + e]]++;
-        list_[i] = p;
-        send_[3 * i] = fm.mk.x[p], send_[3 * i + 1] = fm.mk.y[p], send_[3 * i + 2] = fm.mk.z[p];
+        list_[i] = q;
+        send_[3 * i] = fm.mk.x[q], send_[3 * i + 1] = fm.mk.y[q], send_[3 * i + 2] = fm.mk.z[q];
       }
-      rlist_[rat_[d[0]]++] = p;
+      rlist_[rat_[d[0]]++] = q;
     }
     mp_.counts(to_, from_);
     start(from_, fstart_);
@@ -136,9 +135,9 @@ class marker_exchange {
   slabs& mp_;
   int n_;
   std::vector<int> dest_, nd_;             // per plane index: owner, ranks (dest_[5K + 1 ..])
-  std::vector<int> kq_;                    // each owned point's plane index (fiber-major)
-  std::vector<int> to_, tstart_, list_;    // points routed to each rank, and which
-  std::vector<int> ret_, rstart_, rlist_;  // points whose U each rank returns, and which
+  std::vector<int> kq_;                    // each owned marker's plane index
+  std::vector<int> to_, tstart_, list_;    // markers routed to each rank, and which
+  std::vector<int> ret_, rstart_, rlist_;  // markers whose U each rank returns, and which
   std::vector<int> from_, fstart_, back_;  // markers from each rank; U sent back to each
   std::vector<int> to_marker_, plane_;     // each arrival's marker and plane index
   std::vector<T> send_, recv_;

@@ -77,18 +77,19 @@ class fiber_markers {
     return groups;
   }
 
-  // fn(group, its element q, the point's marker m) for every fiber point, in
-  // parallel over the rows (point k of every fiber) of the groups.
+  // fn(group, its element q, the point's marker m) for every fiber point, in parallel over
+  // blocks of rows (points k .. k + 7 of every fiber) of the groups, fiber by fiber within a
+  // block: the group's rows and fiber-major markers (MPI ranks) are both read in cache lines.
   template <class F>
   void for_points(F&& fn) {
     const int nr = int(rows_.size());
 #pragma omp parallel for schedule(static) num_threads(nt_)
     for (int r = 0; r < nr; ++r) {
       fiber_group<T>& fg = groups[rows_[r].group];
-      const int k = rows_[r].k, nf = fg.X.nf, p0 = fg.offset + k * nf;
-      const index_t q0 = index_t(k) * fg.X.ld;
-      const int* slot = pslot_.data() + p0;
-      for (int l = 0; l < nf; ++l) fn(fg, q0 + l, slot[l]);
+      const int k0 = rows_[r].k, k1 = std::min(k0 + row_block, fg.X.np), nf = fg.X.nf;
+      for (int l = 0; l < nf; ++l)
+        for (int k = k0; k < k1; ++k)
+          fn(fg, index_t(k) * fg.X.ld + l, pslot_[fg.offset + k * nf + l]);
     }
   }
   // fn(group, element q, marker m) in marker order: each thread writes its own stretch of the
@@ -167,11 +168,22 @@ class fiber_markers {
   }
 
   int points() const { return points_; }
-  // Frees what sort() needs (the markers then stay in point order: MPI ranks' owned points).
+  // Frees what sort() needs: an MPI rank's owned points, whose markers stay in fiber-major order.
   void drop_sort() {
     for (auto* a : {&x2_, &y2_, &z2_, &u2_}) aligned_vector<T>().swap(*a);
     for (auto* a : {&plane2_, &from_, &mpoint2_}) std::vector<int>().swap(*a);
     sorted = marker_sort();
+    fiber_major();
+  }
+  // Marker q becomes point order_of()[q] (X^n moves with it): the markers are read and written
+  // in the order they are routed in (marker_exchange), contiguously.
+  void fiber_major() {
+    for (auto* a : {&mk.x, &mk.y, &mk.z}) {
+      const aligned_vector<T> old(a->begin(), a->begin() + points_);
+      for (int q = 0; q < points_; ++q) (*a)[q] = old[pslot_[order_[q]]];
+    }
+    for (int q = 0; q < points_; ++q) mpoint_[q] = order_[q], pslot_[order_[q]] = q;
+    stale_ = true;
   }
 
   // The state round-trips bit for bit (no allocation once s has been filled).
@@ -220,7 +232,7 @@ class fiber_markers {
     for (int l = 0; l < gi.nf; ++l)
       for (int k = 0; k < gi.np; ++k) order_.push_back(points_ + k * gi.nf + l);
     points_ += gi.nf * gi.np;
-    for (int k = 0; k < gi.np; ++k) rows_.push_back({int(groups.size()), k});
+    for (int k = 0; k < gi.np; k += row_block) rows_.push_back({int(groups.size()), k});
     if (simd)  // only the workspaces of the kernels in use
       fg.swork.resize(nt_);
     else
@@ -270,8 +282,9 @@ class fiber_markers {
       fg.period.clear();  // fixed anchors: nothing to move each step
   }
   struct row {
-    int group, k;  // point k of every fiber of a group
+    int group, k;  // points k .. k + row_block - 1 of every fiber of a group
   };
+  static constexpr int row_block = 8;  // a cache line of doubles
   int n_, nt_, points_ = 0;
   aligned_vector<T> x2_, y2_, z2_, u2_;  // the markers' positions (a velocity) while re-sorted
   std::vector<int> mpoint_, mpoint2_;    // the fiber point of each marker (and while re-sorted)

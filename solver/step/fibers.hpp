@@ -153,10 +153,11 @@ class ib_fibers {
       failed = v[0], worst = v[1];
     }
     if (failed) return -1;
-    fm_.for_markers([&](fiber_group<T>& fg, index_t q, int m) {
+    const auto weighted = [&](fiber_group<T>& fg, index_t q, int m) {
       const T w = fg.dq * fg.ds;
       mk.f[0][m] = w * fg.f.x[q], mk.f[1][m] = w * fg.f.y[q], mk.f[2][m] = w * fg.f.z[q];
-    });
+    };  // MPI: the markers are fiber-major (drop_sort), read by blocks of rows; else sorted
+    mx_ ? fm_.for_points(weighted) : fm_.for_markers(weighted);
     if (mx_) mx_->send_forces(fm_);
     return worst;
   }
