@@ -43,11 +43,12 @@ struct fftw_api;
     }                                                                                          \
     /* In-place complex 1D transforms of n values at stride `stride`, `count` of them one */   \
     /* element apart (the z-columns of a spectrum row); any alignment. */                      \
-    static plan plan_columns(int n, int count, int stride, std::complex<T>* a, int sign) {     \
+    static plan plan_columns(int n, int count, int stride, std::complex<T>* a, int sign,       \
+                             unsigned flags) {                                                 \
       auto* c = reinterpret_cast<cpx*>(a);                                                     \
       int dims[1] = {n};                                                                       \
       return P##_plan_many_dft(1, dims, count, c, dims, stride, 1, c, dims, stride, 1, sign,   \
-                               FFTW_ESTIMATE | FFTW_UNALIGNED);                                \
+                               flags | FFTW_UNALIGNED);                                        \
     }                                                                                          \
     static void dft(plan p, std::complex<T>* a) {                                              \
       P##_execute_dft(p, reinterpret_cast<cpx*>(a), reinterpret_cast<cpx*>(a));                \
@@ -106,6 +107,16 @@ typename fftw_api<T>::plan plane_plan(int n, int sy, T* r, std::complex<T>* c, b
                ? api::plan_plane(n, sy, r, c, forward, FFTW_MEASURE | FFTW_WISDOM_ONLY)
                : nullptr;
   return p ? p : api::plan_plane(n, sy, r, c, forward, FFTW_ESTIMATE);
+}
+// The z-column plans of the vector potential (a spectrum row's columns), the same way: shipped
+// FFTW_MEASURE wisdom (1.5x faster than FFTW_ESTIMATE's at 64^3), else FFTW_ESTIMATE.
+template <class T>
+typename fftw_api<T>::plan column_plan(int n, int count, int stride, std::complex<T>* a, int sign) {
+  using api = fftw_api<T>;
+  auto p = shipped_wisdom<T>()
+               ? api::plan_columns(n, count, stride, a, sign, FFTW_MEASURE | FFTW_WISDOM_ONLY)
+               : nullptr;
+  return p ? p : api::plan_columns(n, count, stride, a, sign, FFTW_ESTIMATE);
 }
 
 }  // namespace ff

@@ -97,8 +97,8 @@ class vector_potential {
     fwd_ = plane_plan(g.n, int(g.sy), plane.data(), sp_[0].plane(0), true);
     inv_ = plane_plan(g.n, int(g.sy), plane.data(), sp_[0].plane(0), false);
     const int cp = int(sp_[0].cplane);
-    zf_ = api::plan_columns(g.n, nxc_, cp, sp_[0].plane(0), FFTW_FORWARD);
-    zb_ = api::plan_columns(g.n, nxc_, cp, sp_[0].plane(0), FFTW_BACKWARD);
+    zf_ = column_plan<T>(g.n, nxc_, cp, sp_[0].plane(0), FFTW_FORWARD);
+    zb_ = column_plan<T>(g.n, nxc_, cp, sp_[0].plane(0), FFTW_BACKWARD);
   }
   ~vector_potential() {
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
@@ -114,6 +114,8 @@ class vector_potential {
       for (int k = k0; k < k1; ++k)
         api::r2c(fwd_, const_cast<T*>(in.c[c] + g_.slot(k)), sp_[c].plane(k));
   }
+  // After forward(): the sum of component c over plane k's nodes, its (0, 0) coefficient.
+  T plane_sum(int c, int k) { return sp_[c].plane(k)[0].real(); }
   void columns(int ky0, int ky1) {
     for (int ky = ky0; ky < ky1; ++ky) {
       const index_t q = index_t(ky) * nxc_;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 #include "cli_util.hpp"
 #include "solver/api/simulation.hpp"
@@ -51,14 +52,22 @@ struct ring_solver {
 // The system (I - dt J A S W K) d = b of a step, assembled column by column from its products
 // and solved by LU in long double, against the restarted GMRES's d (restart 4 < 48 unknowns: the
 // folds and restarts are exercised), at the first step (u^n = 0) and the third (convected).
-// Without a preconditioner, and with the linear one (right: the same d).
-class ImplicitDense : public ::testing::TestWithParam<const char*> {};
-INSTANTIATE_TEST_SUITE_P(Preconditioner, ImplicitDense, ::testing::Values("0", "0.25"));
+// Without a preconditioner, and with the linear one (right: the same d); with the paper's
+// interaction and with the divergence-free pair.
+class ImplicitDense : public ::testing::TestWithParam<std::tuple<const char*, const char*>> {};
+INSTANTIATE_TEST_SUITE_P(PreconditionerInteraction, ImplicitDense,
+                         ::testing::Combine(::testing::Values("0", "0.25"),
+                                            ::testing::Values("paper", "divfree")),
+                         [](const auto& i) {
+                           return std::string(std::get<0>(i.param)[1] ? "Linear" : "None") + "_" +
+                                  std::get<1>(i.param);
+                         });
 TEST_P(ImplicitDense, KrylovSolveMatchesDenseSolve) {
-  ring_solver r(
-      ring_scene(16, 16, 0.2, 1000, 1e6, "implicit", true),
-      {"dt=0.003", "implicit.tol=1e-13", "implicit.rtol=1e-13", "implicit.max_iter=400",
-       "implicit.restart=4", "implicit.guess=false", std::string("implicit.beta=") + GetParam()});
+  const auto [beta, interaction] = GetParam();
+  ring_solver r(ring_scene(16, 16, 0.2, 1000, 1e6, "implicit", true),
+                {"dt=0.003", "implicit.tol=1e-13", "implicit.rtol=1e-13", "implicit.max_iter=400",
+                 "implicit.restart=4", "implicit.guess=false", std::string("implicit.beta=") + beta,
+                 std::string("interaction=") + interaction});
   ff::implicit_coupling<double>* im = r.s->coupling();
   ASSERT_NE(im, nullptr);
   std::vector<ff::test::ld> b;
@@ -99,11 +108,11 @@ TEST_P(ImplicitDense, KrylovSolveMatchesDenseSolve) {
 // The energy theorem needs N symmetric positive semidefinite: spreading and interpolation
 // adjoint at the same X^n, the ADI factors symmetric and commuting with the orthogonal
 // projection, hence no convection. Returns max |N - N^T| / max |N|; min x.Nx/|x|^2 into *psd.
-double fluid_map_asymmetry(bool convection, double* psd) {
+double fluid_map_asymmetry(bool convection, double* psd, const char* interaction = "paper") {
   const int np = 12;
   const double k = 1000, kappa = 1e7, dt = 0.003;
   ring_solver r(ring_scene(16, np, 0.2, k, kappa, "implicit", convection),
-                {"dt=0.003", "implicit.guess=false"});
+                {"dt=0.003", "implicit.guess=false", std::string("interaction=") + interaction});
   r.s->step();  // u^n != 0 from the second step on: convection acts
   const int n = 3 * np;
   ff::test::dense M(n);
@@ -159,6 +168,15 @@ TEST(Implicit, StokesFluidMapIsSymmetricPositiveConvectionIsNot) {
   EXPECT_LT(fluid_map_asymmetry(false, &psd), 1e-9);
   EXPECT_GT(psd, -1e-9);
   EXPECT_GT(fluid_map_asymmetry(true, &psd), 1e-6);  // convection: the theorem's premise fails
+}
+// The same with the divergence-free pair: its spreading (M and the curl's transpose) and its
+// interpolation (the curl of the interpolated potential M u, plus the mean) are adjoint too, so
+// its products keep the energy theorem; a product that spread with one pair and interpolated
+// with the other would not be symmetric.
+TEST(Implicit, StokesFluidMapOfTheDivergenceFreePairIsSymmetricPositive) {
+  double psd;
+  EXPECT_LT(fluid_map_asymmetry(false, &psd, "divfree"), 1e-9);
+  EXPECT_GT(psd, -1e-9);
 }
 
 // Total energy (kinetic + the linear links' k dq |dX|^2 / (2 ds) + the tethers' kappa dq ds |X -
@@ -311,7 +329,6 @@ TEST(Implicit, BadInputIsRefused) {
                                std::string("--set coupling=implicit --set implicit.tol=1.5"),
                                std::string("--set coupling=implicit --set implicit.rtol=1.5"),
                                std::string("--set coupling=implicit --schedule streamed"),
-                               std::string("--set coupling=implicit --set interaction=divfree"),
                                std::string("--set coupling=implicit --set implicit.restart=0")}) {
     const result r = run(torus + a + " --out " + (d / "o").string(), d);
     EXPECT_EQ(r.status, 2) << a;

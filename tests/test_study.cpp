@@ -44,6 +44,18 @@ TEST(Study, QuickTradeoffHasEveryKeyAndATrueParetoFront) {
   }
   EXPECT_EQ(precisions, (std::set<std::string>{"double", "float"}));
   EXPECT_EQ(interactions, (std::set<std::string>{"paper", "divfree"}));
+  // The divergence-free pair with the implicit coupling runs at 4x the paper's dt (it was
+  // refused), and its error at 32^3 is below its own at 16^3.
+  const auto pair = [&](int n) -> const nlohmann::json* {
+    for (const auto& x : runs)
+      if (x["interaction"] == "divfree" && x["coupling"] == "implicit" && x["grid"] == n &&
+          x["dt_factor"] == 4.0)
+        return &x;
+    return nullptr;
+  };
+  ASSERT_TRUE(pair(16) && pair(32));
+  ASSERT_EQ((*pair(32))["status"], "ok") << pair(32)->dump();
+  EXPECT_LT((*pair(32))["error_L2"].get<double>(), (*pair(16))["error_L2"].get<double>());
   // The error falls with the grid: 32^3 against the 64^3 reference is better than 16^3.
   auto err = [&](int n) {
     for (const auto& x : runs)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Error against cost from `fiberflow tradeoff`: DIR/tradeoff.json -> DIR/tradeoff.png, and the
 chambers' volume loss against cost -> DIR/tradeoff_volume.png (a torus scene).
-Log axes; marker by kernel (or the divergence-free interaction) and dt scaling, colour by
+Log axes; marker by kernel (or the method: divergence-free, implicit, both) and dt scaling, colour by
 precision, size by grid; the Pareto front (no run both cheaper and more accurate) joined by a line.
 
 usage: tools/plot_tradeoff.py DIR
@@ -25,7 +25,8 @@ def main():
     ok = [r for r in runs if r["status"] == "ok" and r["error_L2"] is not None]
     fig, ax = plt.subplots(figsize=(8, 6))
     markers = {("cosine", "h^2"): "o", ("peskin4", "h^2"): "s", ("cosine", "h"): "^",
-               ("peskin4", "h"): "D", ("divfree", "h^2"): "*", ("divfree", "h"): "P"}
+               ("peskin4", "h"): "D", ("divfree", "h^2"): "*", ("divfree", "h"): "P",
+               ("implicit", "h^2"): "v", ("divfree+implicit", "h^2"): "X"}
     colours = {"double": "tab:blue", "float": "tab:orange"}
     seen = set()
     for r in ok:
@@ -57,7 +58,12 @@ def main():
 
 
 def kind(r):
-    return "divfree" if r.get("interaction", "paper") == "divfree" else r["kernel"]
+    """The kernel, or the method: divfree (the divergence-free pair), implicit (the implicit
+    coupling with the paper's interaction), divfree+implicit (both)."""
+    i = r.get("interaction", "paper")
+    if r.get("coupling", "paper") == "implicit":
+        return "divfree+implicit" if i == "divfree" else "implicit"
+    return "divfree" if i == "divfree" else r["kernel"]
 
 
 def volume_chart(runs, d):
@@ -65,12 +71,15 @@ def volume_chart(runs, d):
     if not ok:
         return
     fig, ax = plt.subplots(figsize=(8, 6))
-    colours = {"paper": "tab:red", "divfree": "tab:green"}
+    colours = {"paper": "tab:red", "divfree": "tab:green", "paper+implicit": "tab:orange",
+               "divfree+implicit": "tab:purple"}
     seen = set()
     for r in ok:
         i = r.get("interaction", "paper")
+        if r.get("coupling", "paper") == "implicit":
+            i += "+implicit"
         key = (i, r["precision"])
-        label = "%s interaction, %s" % key if key not in seen else None
+        label = "%s, %s" % key if key not in seen else None
         seen.add(key)
         ax.scatter(r["seconds"], max(r["volume_loss"], 1e-9), s=12 + r["grid"] / 2,
                    marker="o" if r["precision"] == "double" else "^",

@@ -78,14 +78,20 @@ std::vector<config> configurations(bool quick) {
 }
 
 // The implicit coupling (docs/implicit.md) at 1 to 16 times the paper's dt (up to the advective
-// CFL number ~0.3 at 128^3).
+// CFL number ~0.3 at 128^3), with the paper's interaction and with the divergence-free pair
+// (docs/volume.md: no leak and the long step at once).
 std::vector<config> implicit_configurations(bool quick) {
   const std::vector<int> grids =
       quick ? std::vector<int>{16, 32} : std::vector<int>{32, 64, 96, 128};
+  const std::vector<double> factors =
+      quick ? std::vector<double>{1, 4} : std::vector<double>{1, 4, 16};
   std::vector<config> c;
   for (int n : grids)
-    for (double f : quick ? std::vector<double>{1, 4} : std::vector<double>{1, 4, 16})
+    for (double f : factors)
       c.push_back({n, "double", "h^2", "cosine", 1.0, "paper", "implicit", f});
+  for (int n : quick ? grids : std::vector<int>{64, 96, 128})
+    for (double f : factors)
+      c.push_back({n, "double", "h^2", "bspline3", 1.0, "divfree", "implicit", f});
   return c;
 }
 

@@ -104,8 +104,6 @@ step_config scene_config(const scene& sc, bool simd, bool streamed) {
     throw input_error(
         "coupling = \"implicit\" runs with the phases schedule only (its Krylov products keep "
         "whole-lattice fields): drop --schedule streamed / --store files");
-  if (sc.coupling != coupling_kind::paper && sc.interaction != interaction_kind::paper)
-    throw input_error("coupling = \"implicit\" takes interaction = \"paper\"");
   cfg.simd = simd;
   return cfg;
 }

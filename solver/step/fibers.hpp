@@ -161,12 +161,13 @@ class ib_fibers {
     if (mx_) mx_->send_forces(fm_);
     return worst;
   }
-  // (48)-(49), spreading by plane owners: planes [p0, p1), rows [j0, j1) of F += scale F*.
-  void spread(const vec_view<T>& F, T scale, int p0, int p1, int j0, int j1) {
+  // (48)-(49), spreading by plane owners: planes [p0, p1), rows [j0, j1) of F += scale F*
+  // (paper: by delta_h even with the divergence-free pair, whose own spreading is g).
+  void spread(const vec_view<T>& F, T scale, int p0, int p1, int j0, int j1, bool paper = false) {
     marker_set<T>& L = lat();
     const T* f[3] = {L.f[0].data(), L.f[1].data(), L.f[2].data()};
     spread_planes(cfg_.simd, cfg_.kernel, lat_markers(0, L.count), f, lattice_sort(), p0, p1, j0,
-                  j1, h_, scale, F, curl());
+                  j1, h_, scale, F, curl() && !paper);
   }
   // The markers of occurrence K of a plane index (scatter.hpp) into planes [lo, hi), rows
   // [j0, j1): one piece of a streamed pass.

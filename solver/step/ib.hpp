@@ -100,7 +100,7 @@ class ib_solver {
     if (!w) return fn();
     gather_fibers(true);
     if (w->rank() != 0) {
-      const T* f[4] = {ph_->u[0], ph_->u[1], ph_->u[2], ph_->pressure().data()};
+      const T* f[4] = {ph_->u[0], ph_->u[1], ph_->u[2], ph_->physical_pressure(fib_).data()};
       return w->serve_planes(shape(), f, 4);
     }
     serving_ = true;
@@ -190,14 +190,14 @@ class ib_solver {
       if (!serving_) throw std::logic_error("read_plane of another rank's plane");
       return w->fetch_plane(c, k, out, g.sz);
     }
-    const T* src = (c < 3 ? ph_->u[c] : ph_->pressure().data()) + g.slot(k);
+    const T* src = (c < 3 ? ph_->u[c] : ph_->physical_pressure(fib_).data()) + g.slot(k);
     std::copy(src, src + g.sz, out);
   }
   // Plane k (c = 3: the pressure) of this process's arrays: under MPI its own planes and the
   // ghost planes (1 below, 2 above; current after refresh_ghosts()).
   void read_local_plane(int c, int k, T* out) {
     if (!ph_) return read_plane(c, k, out);
-    const T* src = (c < 3 ? ph_->u[c] : ph_->pressure().data()) + shape().slot(k);
+    const T* src = (c < 3 ? ph_->u[c] : ph_->physical_pressure(fib_).data()) + shape().slot(k);
     std::copy(src, src + shape().sz, out);
   }
   void refresh_ghosts() {
@@ -227,7 +227,8 @@ class ib_solver {
   // velocity_changed() after setting it.
   vec_view<T> velocity() { return ph_ ? view(ph_->u) : st_->velocity(); }
   // The pressure's array in place (the phases schedule keeps it; nullptr for the streamed one).
-  const T* pressure() const { return ph_ ? ph_->pressure().data() : nullptr; }
+  // (The fluid's: with the divergence-free pair, phases_step::physical_pressure.)
+  const T* pressure() { return ph_ ? ph_->physical_pressure(fib_).data() : nullptr; }
   void velocity_changed() { ph_ ? ph_->velocity_changed() : st_->velocity_changed(); }
 
   // The whole state between steps (u^n and the markers'), saved and restored bit for bit.

@@ -36,7 +36,8 @@ class implicit_coupling {
   // After the paper's step (u = u_0 and p = p_0 the fluid with F* + the guess's force, the
   // markers' U = J u_0): u, p and the markers' U with the force at the solution, and un = u
   // (mk.f back to F* + the guess's: nothing later reads it). respond(v, q):
-  // v, q = the fluid's response to the markers' forces mk.f. Returns the Krylov iterations, -1
+  // v, q = the fluid's response to the markers' forces mk.f, and the markers' U = J v (the
+  // step's interaction: (41), or the divergence-free pair). Returns the Krylov iterations, -1
   // if they did not reach tol within max_iter (or a residual is not finite).
   template <class Respond>
   int solve(ib_fibers<T>& fib, vec_field<T>& u, scalar_field<T>& p, vec_field<T>& un,
@@ -143,9 +144,7 @@ class implicit_coupling {
     fib.coupling_jacobian(cptrs(z).data(), f);
     t.lap(ph_krylov);
     if (int(v_.size()) == k) v_.emplace_back(g_), q_.emplace_back(g_);  // kept once made
-    respond(v_[k], q_[k]);
-    fib.interpolate_all(view(std::as_const(v_[k])));
-    t.lap(ph_interp);
+    respond(v_[k], q_[k]);  // and the markers' U = J v_k
     const index_t n = n_;
     if (out) {
       out->resize(3 * n);

@@ -73,13 +73,52 @@ class phases_step {
     project(t, u, p_, !im_);  // (51)-(53)
     interpolate(fib, t);      // (54): U = interp(u^{n+1}, X^n)
     if (im_) {                // U, u^{n+1}, p with F at X^{n+1} (implicit.hpp)
-      const auto respond = [&](vec_field<T>& v, scalar_field<T>& q) { response(fib, v, q, t); };
+      const auto respond = [&](vec_field<T>& v, scalar_field<T>& q) {
+        response(fib, v, q, t), interpolate_response(fib, v, t);
+      };
       if (im_->solve(fib, u, p_, un_, respond, t) < 0) return -2;
-      un_valid_ = true;  // the solve left un_ = u
+      un_valid_ = true;                             // the solve left un_ = u
+      if (im_->iterations() > 0) a_valid_ = false;  // u changed (and a_ held the products')
     }
-    fib.markers().advance(dt_);  // X^{n+1} = X^n + dt U
+    if (fib.curl()) keep_xn(fib);  // for the fluid's pressure (physical_pressure)
+    fib.markers().advance(dt_);    // X^{n+1} = X^n + dt U
     t.lap(ph_update);
+    p_physical_ = !fib.curl();
     return its;
+  }
+
+  // The fluid's pressure. The divergence-free pair's lattice force M g is divergence-free, so
+  // the solve's p holds none of the fibers' load. That part is phi, L phi = D.(S f): S the
+  // paper's spreading (delta_h) of the step's forces at X^n, L = D.G the projection's operator,
+  // phi the potential of the gradient part of S f that the pair leaves out. The fluid's pressure
+  // is p + phi, made once a step when an output first reads it (the state is untouched).
+  const scalar_field<T>& physical_pressure(ib_fibers<T>& fib) {
+    if (p_physical_) return p_;
+    marker_set<T>& mk = fib.mk;  // one process: the lattice's markers
+    for (int c = 0; c < 3; ++c) total_f_[c].assign(mk.f[c].begin(), mk.f[c].end());
+    if (im_) {  // the force at the solution: F* + the guess's + dq ds K(Z0) d
+      const std::vector<T>& d = im_->correction();
+      const std::size_t n = d.size() / 3;
+      std::vector<T> wkd(d.size());
+      const T* z[3] = {d.data(), d.data() + n, d.data() + 2 * n};
+      T* out[3] = {wkd.data(), wkd.data() + n, wkd.data() + 2 * n};
+      fib.coupling_jacobian(z, out);
+      for (int c = 0; c < 3; ++c)
+        for (std::size_t m = 0; m < n; ++m) total_f_[c][m] += out[c][m];
+    }
+    swap_xf(mk);  // X^n and the force in the markers, X^{n+1} and mk.f kept aside
+    spread_by_owners(fib, a_, T(1), true);
+    swap_xf(mk);
+    a_valid_ = false;
+    divergence(T(1), a_);  // rhs_ = D.(S f), then phi into rhs_
+    by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });
+    by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });
+    by_planes([&](int, int k0, int k1) { poisson_.inverse(rhs_.data(), k0, k1); });
+    by_planes([&](int, int k0, int k1) {
+      for (index_t q = g_.slot(k0); q < g_.slot(k0) + (k1 - k0) * g_.sz; ++q) p_.v[q] += rhs_.v[q];
+    });
+    p_physical_ = true;
+    return p_;
   }
 
   // Per plane k: the sum and max of value(q) >= 0 over its nodes (in node order); each rank
@@ -126,6 +165,15 @@ class phases_step {
   implicit_coupling<T>* coupling() { return im_.get(); }
 
  private:
+  void keep_xn(ib_fibers<T>& fib) {  // X^n of the lattice's markers, before the update
+    const marker_set<T>& mk = fib.mk;
+    xn_[0].assign(mk.x.begin(), mk.x.end()), xn_[1].assign(mk.y.begin(), mk.y.end());
+    xn_[2].assign(mk.z.begin(), mk.z.end());
+  }
+  void swap_xf(marker_set<T>& mk) {  // the markers' X and f <-> X^n and the total force
+    std::swap(mk.x, xn_[0]), std::swap(mk.y, xn_[1]), std::swap(mk.z, xn_[2]);
+    for (int c = 0; c < 3; ++c) std::swap(mk.f[c], total_f_[c]);
+  }
   // u^n, the sweeps' convection coefficients, before the forces are added.
   void save_un() {
     const index_t size = (hi_ - lo_) * g_.sz;
@@ -183,50 +231,66 @@ class phases_step {
     return {T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)),
             cfg_.convection ? dt_ / (T(2) * h_) : T(0)};
   }
-  // A = M u (kernels/vector_potential.hpp), and u's mean, per plane then plane by plane.
-  void potential() {
-    std::vector<std::array<double, 3>>& sums = plane_sums_;
-    sums.resize(g_.n);
-    by_planes([&](int, int k0, int k1) {
-      for (int k = k0; k < k1; ++k)
-        for (int c = 0; c < 3; ++c) {
-          double sm = 0;
-          for (int j = 0; j < g_.n; ++j)
-            for (int i = 0; i < g_.n; ++i) sm += u.c[c][g_.at(i, j, k)];
-          sums[k][c] = sm;
-        }
-    });
-    for (int c = 0; c < 3; ++c) {
-      double sm = 0;
-      for (int k = 0; k < g_.n; ++k) sm += sums[k][c];
-      mean_[c] = T(sm / (double(g_.n) * g_.n * g_.n));
+  // A = M u (kernels/vector_potential.hpp), and u's mean.
+  void potential() { potential_of(view(std::as_const(u)), mean_), a_valid_ = true; }
+  // a_ = M v, and v's mean from the planes' sums (their transforms' (0, 0) coefficients) in
+  // plane order.
+  void potential_of(const vec_view<const T>& v, T mean[3]) { apply_m(v, view(a_), mean); }
+  // The implicit coupling's products: the markers' U = J v from a response v, by the step's
+  // interaction (divfree: from v's potential, in a_, which then holds no longer u's).
+  void interpolate_response(ib_fibers<T>& fib, const vec_field<T>& v, timer& t) {
+    if (fib.curl()) {
+      T mean[3];
+      potential_of(view(v), mean), a_valid_ = false, t.lap(ph_potential);
+      fib.interpolate_all(view(std::as_const(a_)), mean);
+    } else {
+      fib.interpolate_all(view(v));
     }
-    apply_m(view(std::as_const(u)), view(a_));
-    a_valid_ = true;
+    t.lap(ph_interp);
   }
-  void apply_m(const vec_view<const T>& in, const vec_view<T>& out) {  // out = M in
+  // out = M in (and mean: in's mean)
+  void apply_m(const vec_view<const T>& in, const vec_view<T>& out, T* mean = nullptr) {
     by_planes([&](int, int k0, int k1) { vp_->forward(in, k0, k1); });
+    for (int c = 0; mean && c < 3; ++c) {
+      double sm = 0;
+      for (int k = 0; k < g_.n; ++k) sm += vp_->plane_sum(c, k);
+      mean[c] = T(sm / (double(g_.n) * g_.n * g_.n));
+    }
     by_planes([&](int, int k0, int k1) { vp_->columns(k0, k1); });
     by_planes([&](int, int k0, int k1) { vp_->inverse(out, k0, k1); });
   }
-  // Each thread spreads into its planes, cut where the markers that reach them balance. The
-  // divergence-free pair spreads g into a_, then u += dt/rho (M g + sum f).
-  void spread_forces(ib_fibers<T>& fib, vec_field<T>& w) {
-    const T scale = T(cfg_.dt / cfg_.rho);
-    const bool c = fib.curl();
-    if (c)
-      by_planes([&](int, int k0, int k1) {
-        for (int s = 0; s < 3; ++s)
-          std::fill(a_[s] + g_.slot(k0), a_[s] + g_.slot(k0) + (k1 - k0) * g_.sz, T(0));
-      });
+  // The markers' forces times scale into `into`, zeroed first: each thread its planes, cut
+  // where the markers that reach them balance (paper: by delta_h even with the divergence-free
+  // pair, whose own spreading is g).
+  void spread_by_owners(ib_fibers<T>& fib, vec_field<T>& into, T scale, bool paper = false) {
+    by_planes([&](int, int k0, int k1) {
+      for (int s = 0; s < 3; ++s)
+        std::fill(into[s] + g_.slot(k0), into[s] + g_.slot(k0) + (k1 - k0) * g_.sz, T(0));
+    });
 #pragma omp parallel num_threads(nt_)
     {
 #pragma omp single
       plane_owners(fib.lattice_sort(), omp_get_num_threads(), owners_, lo_, hi_);
       const int t = omp_get_thread_num();
-      fib.spread(c ? view(a_) : view(w), scale, owners_[t], owners_[t + 1], 0, g_.n);
+      fib.spread(view(into), scale, owners_[t], owners_[t + 1], 0, g_.n, paper);
     }
-    if (!c) return;
+  }
+  // (48)-(49): w += dt/rho F*. The divergence-free pair spreads g into a_, then w += dt/rho
+  // (M g + sum f).
+  void spread_forces(ib_fibers<T>& fib, vec_field<T>& w) {
+    const T scale = T(cfg_.dt / cfg_.rho);
+    const bool c = fib.curl();
+    if (!c) {
+#pragma omp parallel num_threads(nt_)
+      {
+#pragma omp single
+        plane_owners(fib.lattice_sort(), omp_get_num_threads(), owners_, lo_, hi_);
+        const int t = omp_get_thread_num();
+        fib.spread(view(w), scale, owners_[t], owners_[t + 1], 0, g_.n);
+      }
+      return;
+    }
+    spread_by_owners(fib, a_, scale);
     a_valid_ = false;
     apply_m(view(std::as_const(a_)), view(a_));
     T fs[3];
@@ -236,7 +300,7 @@ class phases_step {
         for (int k = k0; k < k1; ++k)
           for (int j = 0; j < g_.n; ++j)
             for (index_t q = g_.at(0, j, k); q < g_.at(g_.n, j, k); ++q)
-              u[s][q] += a_[s][q] + scale * fs[s];
+              w[s][q] += a_[s][q] + scale * fs[s];
     });
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
@@ -330,9 +394,10 @@ class phases_step {
   vec_field<T> a_;  // the vector potential, or spreading's g (divfree)
   std::unique_ptr<vector_potential<T>> vp_;
   T mean_[3] = {0, 0, 0};                          // u's mean, with a_
-  std::vector<std::array<double, 3>> plane_sums_;  // its per-plane sums
   bool un_valid_ = false;                          // un_ holds u (saved by the last projection)
   bool a_valid_ = false;                           // a_ holds u's potential
+  bool p_physical_ = true;                         // p_ is the fluid's (physical_pressure)
+  std::array<aligned_vector<T>, 3> xn_, total_f_;  // divfree: X^n and the force, for it
   std::vector<int> owners_;                        // the spreading threads' planes
   std::vector<aligned_vector<T>> line_;            // ADI scratch, one per thread
   slabs* mp_;                                      // the MPI slabs (nullptr: one process)
