@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <string>
 
@@ -64,6 +65,7 @@ TEST_P(LaplaceLaw, PressureJumpAcrossATubeIsTensionOverRadius) {
                                        {"dt=0.0001"}, {});
   s.step(1);
   const double jump = pressure_jump(s, 0.1, 0.4);
+  std::printf("%s: jump / (k / r) = %.4f\n", GetParam(), jump / (k / r));
   EXPECT_NEAR(jump / (k / r), 1.0, 0.05) << "jump " << jump << ", k/r " << k / r;
 }
 
