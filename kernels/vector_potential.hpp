@@ -88,17 +88,22 @@ template <class T>
 class vector_potential {
  public:
   using api = fftw_api<T>;
-  // simd: the symbol by simd::potential_symbol, else ref::.
-  explicit vector_potential(const grid_shape& g, bool simd = false)
-      : g_(g), nxc_(g.n / 2 + 1), simd_(simd) {
-    for (auto& s : sp_) s = spectrum<T>(g.n);
+  // simd: the symbol by simd::potential_symbol, else ref::; threads: the callers of columns().
+  // An MPI slab [k0, k1) (k1 >= 0): the spectra of its planes, and its rows [k0, k1) of every
+  // plane, which the caller fills and empties by transposes (rows()).
+  explicit vector_potential(const grid_shape& g, bool simd = false, int threads = 1, int k0 = 0,
+                            int k1 = -1)
+      : g_(g), nxc_(g.n / 2 + 1), simd_(simd), kb_(k1 < 0 ? 0 : k0), col_(threads) {
+    for (auto& s : sp_) s = k1 < 0 ? spectrum<T>(g.n) : spectrum<T>(g.n, k1 - k0);
+    if (k1 >= 0)
+      for (auto& r : rows_) r = spectrum<T>(g.n, -1, k0, k1 - k0);
+    for (auto& c : col_) c.assign(std::size_t(3) * g.n * nxc_, std::complex<T>(0));
     aligned_vector<T> plane(g.sz);
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
     fwd_ = plane_plan(g.n, int(g.sy), plane.data(), sp_[0].plane(0), true);
     inv_ = plane_plan(g.n, int(g.sy), plane.data(), sp_[0].plane(0), false);
-    const int cp = int(sp_[0].cplane);
-    zf_ = column_plan<T>(g.n, nxc_, cp, sp_[0].plane(0), FFTW_FORWARD);
-    zb_ = column_plan<T>(g.n, nxc_, cp, sp_[0].plane(0), FFTW_BACKWARD);
+    zf_ = column_plan<T>(g.n, nxc_, nxc_, col_[0].data(), FFTW_FORWARD);
+    zb_ = column_plan<T>(g.n, nxc_, nxc_, col_[0].data(), FFTW_BACKWARD);
   }
   ~vector_potential() {
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
@@ -112,31 +117,55 @@ class vector_potential {
   void forward(const vec_view<const T>& in, int k0, int k1) {
     for (int c = 0; c < 3; ++c)
       for (int k = k0; k < k1; ++k)
-        api::r2c(fwd_, const_cast<T*>(in.c[c] + g_.slot(k)), sp_[c].plane(k));
+        api::r2c(fwd_, const_cast<T*>(in.c[c] + g_.slot(k)), sp_[c].plane(k - kb_));
   }
   // After forward(): the sum of component c over plane k's nodes, its (0, 0) coefficient.
-  T plane_sum(int c, int k) { return sp_[c].plane(k)[0].real(); }
-  void columns(int ky0, int ky1) {
+  T plane_sum(int c, int k) { return sp_[c].plane(k - kb_)[0].real(); }
+  // Component c's spectrum of the planes, and (MPI) of the rows.
+  spectrum<T>& planes(int c) { return sp_[c]; }
+  spectrum<T>& rows(int c) { return rows_[c]; }
+  // Rows [ky0, ky1) on thread t: row ky of every plane, a component at a time, into a
+  // contiguous block (kz, kx), its z-transforms, the symbol, back, and out again. The block's
+  // plan is the same whatever holds the rows (a whole spectrum or an MPI rank's rows), and a
+  // row's three blocks stay in L2.
+  void columns(int ky0, int ky1, int t = 0) {
+    std::complex<T>* col = col_[t].data();
+    const int n = g_.n;
+    spectrum<T>* src = rows_[0].n ? rows_ : sp_;  // (MPI: the rows, from row rows_.ky0)
     for (int ky = ky0; ky < ky1; ++ky) {
-      const index_t q = index_t(ky) * nxc_;
-      for (auto& s : sp_) api::dft(zf_, s.plane(0) + q);
-      for (int kz = 0; kz < g_.n; ++kz) {
-        std::complex<T>* b[3] = {sp_[0].plane(kz) + q, sp_[1].plane(kz) + q, sp_[2].plane(kz) + q};
-        simd_ ? simd::potential_symbol(ky, kz, g_.n, b) : ref::potential_symbol(ky, kz, g_.n, b);
+      const index_t q = index_t(ky - src[0].ky0) * nxc_;
+      for (int c = 0; c < 3; ++c) {
+        std::complex<T>* b = col + std::size_t(c) * n * nxc_;
+        for (int kz = 0; kz < n; ++kz)
+          std::copy(src[c].plane(kz) + q, src[c].plane(kz) + q + nxc_, b + std::size_t(kz) * nxc_);
+        api::dft(zf_, b);
       }
-      for (auto& s : sp_) api::dft(zb_, s.plane(0) + q);
+      for (int kz = 0; kz < n; ++kz) {
+        std::complex<T>* b[3] = {col + std::size_t(kz) * nxc_, col + std::size_t(n + kz) * nxc_,
+                                 col + std::size_t(2 * n + kz) * nxc_};
+        simd_ ? simd::potential_symbol(ky, kz, n, b) : ref::potential_symbol(ky, kz, n, b);
+      }
+      for (int c = 0; c < 3; ++c) {
+        std::complex<T>* b = col + std::size_t(c) * n * nxc_;
+        api::dft(zb_, b);
+        for (int kz = 0; kz < n; ++kz)
+          std::copy(b + std::size_t(kz) * nxc_, b + std::size_t(kz + 1) * nxc_,
+                    src[c].plane(kz) + q);
+      }
     }
   }
   void inverse(const vec_view<T>& out, int k0, int k1) {
     for (int c = 0; c < 3; ++c)
-      for (int k = k0; k < k1; ++k) api::c2r(inv_, sp_[c].plane(k), out.c[c] + g_.slot(k));
+      for (int k = k0; k < k1; ++k) api::c2r(inv_, sp_[c].plane(k - kb_), out.c[c] + g_.slot(k));
   }
 
  private:
   grid_shape g_;
   int nxc_;
   bool simd_;
-  spectrum<T> sp_[3];
+  int kb_;  // the first plane held (MPI)
+  spectrum<T> sp_[3], rows_[3];
+  std::vector<aligned_vector<std::complex<T>>> col_;  // per thread: a row's three blocks
   typename api::plan fwd_, inv_, zf_, zb_;
 };
 

@@ -62,6 +62,29 @@ TEST(Mpi, AFibersSceneAcrossTheSlabsIsBitwiseTheSame) {
   same_for_any_ranks("pump_float", pump + " --steps 8 --precision float", 2);
 }
 
+// The divergence-free pair on slabs: M by plane transforms and transposes, the mean and the
+// force sum in plane order, so the same bits for any P (at 32^3 the B-spline needs a dt below
+// the paper's). Its pressure (the solve's p plus the load's potential, made at each step's end
+// under MPI): the NumPy planes of Fig. 3, pressure included, byte for byte on 3 ranks.
+TEST(Mpi, TheDivergenceFreePairIsBitwiseTheSameWithItsPressure) {
+  const std::string tight = std::string(FF_SOURCE_DIR) + "/scenes/torus_tight.toml --set grid=32 " +
+                            "--set dt=0.0005 --steps 6";
+  same_for_any_ranks("divfree", tight, 1);
+  same_for_any_ranks("divfree_float", tight + " --precision float", 2);
+  const fs::path d = scratch("mpi_divfree_planes");
+  const std::string a = tight + " --planes 3 --quiet --out ";
+  ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
+  ASSERT_EQ(mpi_run(3, a + (d / "three").string(), d).status, 0);
+  int planes = 0;
+  for (const auto& e : fs::directory_iterator(d / "one" / "frames"))
+    if (e.path().extension() == ".npy") {
+      EXPECT_EQ(bytes(e.path()), bytes(d / "three" / "frames" / e.path().filename()))
+          << e.path().filename();
+      ++planes;
+    }
+  EXPECT_GE(planes, 3);
+}
+
 // The NumPy frames, diagnostics.csv and velocity.npy byte for byte; ParaView's frames as the
 // parallel formats (.pvti, .pvtp: a piece per rank, the one process's values: next test).
 TEST(Mpi, FramesAndDiagnosticsAreTheOneProcessFilesByteForByte) {
@@ -175,7 +198,6 @@ TEST(Mpi, RefusalsAndOutputErrorsEndEveryRankInOneLine) {
   const std::pair<int, std::string> cases[] = {
       {9, torus + " --set grid=16 --steps 2"},
       {2, torus + " --set grid=16 --steps 2 --schedule streamed"},
-      {2, torus + " --set grid=16 --steps 2 --set interaction=divfree"},
       {2, torus + " --set grid=16 --steps 2 --set coupling=implicit"}};
   for (const auto& [np, args] : cases) {
     const result r = mpi_run(np, args + " --quiet --out " + (d / "o").string(), d, 120);

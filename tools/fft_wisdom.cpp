@@ -23,7 +23,7 @@ std::string wisdom_of(const int* grids, int count, bool fresh) {
     for (bool fwd : {true, false}) {
       auto p = api::plan_plane(g.n, int(g.sy), plane.data(), sp.plane(0), fwd, FFTW_MEASURE);
       api::destroy(p);
-      p = api::plan_columns(g.n, g.n / 2 + 1, int(sp.cplane), sp.plane(0),
+      p = api::plan_columns(g.n, g.n / 2 + 1, g.n / 2 + 1, sp.plane(0),
                             fwd ? FFTW_FORWARD : FFTW_BACKWARD, FFTW_MEASURE);
       api::destroy(p);
     }

@@ -48,12 +48,14 @@ class ib_fibers {
   // owners' X^n to the plane owners, whose markers these are).
   void route() { mx_ ? mx_->route(fm_, h_) : fm_.sort(h_); }
   const marker_sort& lattice_sort() const { return mx_ ? mx_->sorted : fm_.sorted; }
+  marker_set<T>& lattice() { return lat(); }  // the markers the lattice sees (sorted)
   int lattice_markers() const { return mx_ ? mx_->mk.count : fm_.points(); }
   // U at the markers of this rank's planes (all, in one process) from u (its slab and ghosts),
   // and under MPI to the points' owners.
-  void interpolate_lattice(const vec_view<const T>& u) {
-    if (!mx_) return interpolate_all(u);
-    interpolate_range(u, mx_->first, mx_->last);
+  // (mean: the divergence-free pair's, u its potential.)
+  void interpolate_lattice(const vec_view<const T>& u, const T* mean = nullptr) {
+    if (!mx_) return interpolate_all(u, mean);
+    interpolate_range(u, mx_->first, mx_->last, mean);
     mx_->return_u(fm_);
   }
 
@@ -66,7 +68,7 @@ class ib_fibers {
     T* U[3] = {L.u[0].data() + m0, L.u[1].data() + m0, L.u[2].data() + m0};
     for (T* c : U) std::fill(c, c + count, T(0));
     if (curl()) {
-      const point_view<T> X = fm_.markers(m0, count);
+      const point_view<T> X = lat_markers(m0, count);
       cfg_.simd ? simd::curl_interp(u, h_, X, U) : ref::curl_interp(u, h_, X, U);
       for (int s = 0; s < 3; ++s)
         for (int m = 0; m < count; ++m) U[s][m] += mean[s];
@@ -88,22 +90,16 @@ class ib_fibers {
   }
   // The markers m0 <= m < m1, shared by the threads in batches of 64 from m0 (each marker's U
   // is its own: the same bits in any batch).
-  void interpolate_range(const vec_view<const T>& u, int m0, int m1) {
+  void interpolate_range(const vec_view<const T>& u, int m0, int m1, const T* mean = nullptr) {
 #pragma omp parallel num_threads(nt_)
     {
       const int nb = (m1 - m0 + batch_size - 1) / batch_size;
       const auto [c0, c1] = share(nb, omp_get_thread_num(), omp_get_num_threads());
       const int a = m0 + c0 * batch_size, e = std::min(m1, m0 + c1 * batch_size);
-      if (a < e) interpolate(u, a, e - a);
+      if (a < e) interpolate(u, a, e - a, mean);
     }
   }
   bool curl() const { return cfg_.interaction == interaction_kind::divfree; }
-  // sum_k f_k dq ds over the markers, in marker order.
-  void force_sum(T out[3]) const {
-    out[0] = out[1] = out[2] = T(0);
-    for (int m = 0; m < fm_.points(); ++m)
-      for (int s = 0; s < 3; ++s) out[s] += mk.f[s][m];
-  }
   // The laws and anchors at time t (the step's t^{n+1}: Newton evaluates them there).
   void set_time(double t) {
     for (auto* gs : {&fm_.groups, &whole_})

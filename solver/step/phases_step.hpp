@@ -37,7 +37,9 @@ class phases_step {
         mp_(cfg.mpi && cfg.mpi->size() > 1 ? cfg.mpi : nullptr),
         lo_(mp_ ? mp_->k0() : 0),
         hi_(mp_ ? mp_->k1() : g_.n) {
-    if (fib_curl(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd);
+    if (fib_curl(cfg))
+      vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd, nt_, slab_of(cfg).first,
+                                                  slab_of(cfg).second);
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
     if (mp_ && mp_->single_threaded() && nt_ > 1)
       throw input_error(
@@ -80,10 +82,11 @@ class phases_step {
       un_valid_ = true;                             // the solve left un_ = u
       if (im_->iterations() > 0) a_valid_ = false;  // u changed (and a_ held the products')
     }
-    if (fib.curl()) keep_xn(fib);  // for the fluid's pressure (physical_pressure)
-    fib.markers().advance(dt_);    // X^{n+1} = X^n + dt U
+    if (fib.curl() && !mp_) keep_xn(fib);  // for the fluid's pressure (physical_pressure)
+    fib.markers().advance(dt_);            // X^{n+1} = X^n + dt U (MPI: the owners')
     t.lap(ph_update);
     p_physical_ = !fib.curl();
+    if (mp_ && fib.curl()) physical_pressure(fib);  // collective: made now, not on a read
     return its;
   }
 
@@ -91,10 +94,11 @@ class phases_step {
   // the solve's p holds none of the fibers' load. That part is phi, L phi = D.(S f): S the
   // paper's spreading (delta_h) of the step's forces at X^n, L = D.G the projection's operator,
   // phi the potential of the gradient part of S f that the pair leaves out. The fluid's pressure
-  // is p + phi, made once a step when an output first reads it (the state is untouched).
+  // is p + phi, made once a step when an output first reads it (the state is untouched;
+  // under MPI at the end of the step, the markers of a rank's planes still at X^n).
   const scalar_field<T>& physical_pressure(ib_fibers<T>& fib) {
     if (p_physical_) return p_;
-    marker_set<T>& mk = fib.mk;  // one process: the lattice's markers
+    marker_set<T>& mk = fib.lattice();
     for (int c = 0; c < 3; ++c) total_f_[c].assign(mk.f[c].begin(), mk.f[c].end());
     if (im_) {  // the force at the solution: F* + the guess's + dq ds K(Z0) d
       const std::vector<T>& d = im_->correction();
@@ -110,13 +114,17 @@ class phases_step {
     spread_by_owners(fib, a_, T(1), true);
     swap_xf(mk);
     a_valid_ = false;
+    if (mp_) a_ghosts(1, 1);
     divergence(T(1), a_);  // rhs_ = D.(S f), then phi into rhs_
-    by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });
-    by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });
-    by_planes([&](int, int k0, int k1) { poisson_.inverse(rhs_.data(), k0, k1); });
+    solve_poisson(rhs_.data(), nullptr);
+    if (mp_) un_valid_ = false;  // the spectrum lives in u^n's arrays (the next step copies u)
     by_planes([&](int, int k0, int k1) {
       for (index_t q = g_.slot(k0); q < g_.slot(k0) + (k1 - k0) * g_.sz; ++q) p_.v[q] += rhs_.v[q];
     });
+    if (mp_) {  // p's ghost planes, as the projection leaves them (the frames' pieces read them)
+      T* pf[1] = {p_.data()};
+      mp_->ghosts(g_, pf, 1, 1, 1);
+    }
     p_physical_ = true;
     return p_;
   }
@@ -171,7 +179,7 @@ class phases_step {
     xn_[2].assign(mk.z.begin(), mk.z.end());
   }
   void swap_xf(marker_set<T>& mk) {  // the markers' X and f <-> X^n and the total force
-    std::swap(mk.x, xn_[0]), std::swap(mk.y, xn_[1]), std::swap(mk.z, xn_[2]);
+    if (!mp_) std::swap(mk.x, xn_[0]), std::swap(mk.y, xn_[1]), std::swap(mk.z, xn_[2]);
     for (int c = 0; c < 3; ++c) std::swap(mk.f[c], total_f_[c]);
   }
   // u^n, the sweeps' convection coefficients, before the forces are added.
@@ -202,10 +210,10 @@ class phases_step {
   // changes: the step's (54) serves the next step's (45)).
   void interpolate(ib_fibers<T>& fib, timer& t) {
     if (fib.curl() && !a_valid_) potential(), t.lap(ph_potential);
-    if (mp_ && !ghosts_ok_) ghost(1, 2, 3), t.lap(ph_comm);
+    if (mp_ && !ghosts_ok_ && !fib.curl()) ghost(1, 2, 3), t.lap(ph_comm);
     const double c0 = markers_seconds();
     if (fib.curl())
-      fib.interpolate_all(view(std::as_const(a_)), mean_);
+      fib.interpolate_lattice(view(std::as_const(a_)), mean_);  // a_'s ghosts: potential_of
     else
       fib.interpolate_lattice(view(std::as_const(u)));  // under MPI: U to the points' owners
     t.lap(ph_interp), t.shift(ph_interp, ph_comm, markers_seconds() - c0);
@@ -235,7 +243,14 @@ class phases_step {
   void potential() { potential_of(view(std::as_const(u)), mean_), a_valid_ = true; }
   // a_ = M v, and v's mean from the planes' sums (their transforms' (0, 0) coefficients) in
   // plane order.
-  void potential_of(const vec_view<const T>& v, T mean[3]) { apply_m(v, view(a_), mean); }
+  void potential_of(const vec_view<const T>& v, T mean[3]) {
+    apply_m(v, view(a_), mean);
+    if (mp_) a_ghosts(1, 2);  // for the interpolation
+  }
+  void a_ghosts(int below, int above) {
+    T* f[3] = {a_[0], a_[1], a_[2]};
+    mp_->ghosts(g_, f, 3, below, above);
+  }
   // The implicit coupling's products: the markers' U = J v from a response v, by the step's
   // interaction (divfree: from v's potential, in a_, which then holds no longer u's).
   void interpolate_response(ib_fibers<T>& fib, const vec_field<T>& v, timer& t) {
@@ -251,12 +266,17 @@ class phases_step {
   // out = M in (and mean: in's mean)
   void apply_m(const vec_view<const T>& in, const vec_view<T>& out, T* mean = nullptr) {
     by_planes([&](int, int k0, int k1) { vp_->forward(in, k0, k1); });
-    for (int c = 0; mean && c < 3; ++c) {
+    for (int c = 0; mp_ && c < 3; ++c) mp_->transpose_spectrum(vp_->planes(c), vp_->rows(c), true);
+    for (int c = 0; mean && c < 3; ++c) {  // the planes' sums, in plane order
+      plane_values_.assign(g_.n, 0.0);
+      for (int k = lo_; k < hi_; ++k) plane_values_[k] = vp_->plane_sum(c, k);
+      if (mp_) mp_->gather_plane_values(plane_values_);
       double sm = 0;
-      for (int k = 0; k < g_.n; ++k) sm += vp_->plane_sum(c, k);
+      for (int k = 0; k < g_.n; ++k) sm += plane_values_[k];
       mean[c] = T(sm / (double(g_.n) * g_.n * g_.n));
     }
-    by_planes([&](int, int k0, int k1) { vp_->columns(k0, k1); });
+    by_planes([&](int t, int k0, int k1) { vp_->columns(k0, k1, t); });  // (MPI: its rows)
+    for (int c = 0; mp_ && c < 3; ++c) mp_->transpose_spectrum(vp_->planes(c), vp_->rows(c), false);
     by_planes([&](int, int k0, int k1) { vp_->inverse(out, k0, k1); });
   }
   // The markers' forces times scale into `into`, zeroed first: each thread its planes, cut
@@ -294,7 +314,7 @@ class phases_step {
     a_valid_ = false;
     apply_m(view(std::as_const(a_)), view(a_));
     T fs[3];
-    fib.force_sum(fs);
+    force_sum(fib, fs);
     by_planes([&](int, int k0, int k1) {  // the nodes only: the rows' padding stays as it is
       for (int s = 0; s < 3; ++s)
         for (int k = k0; k < k1; ++k)
@@ -331,14 +351,7 @@ class phases_step {
   void project(timer& t, vec_field<T>& w, scalar_field<T>& q, bool next) {
     divergence(T(cfg_.rho / cfg_.dt), w);
     t.lap(ph_project);
-    by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });  // (53)
-    t.lap(ph_fft);
-    if (mp_) mp_->transpose_spectrum(poisson_.spec(), poisson_.rows(), true), t.lap(ph_comm);
-    by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });  // each rank its rows
-    t.lap(ph_zsolve);
-    if (mp_) mp_->transpose_spectrum(poisson_.spec(), poisson_.rows(), false), t.lap(ph_comm);
-    by_planes([&](int, int k0, int k1) { poisson_.inverse(q.data(), k0, k1); });
-    t.lap(ph_fft);
+    solve_poisson(q.data(), &t);  // (53)
     const T scale = T(cfg_.dt / cfg_.rho);
     if (mp_) {
       T* pf[1] = {q.data()};
@@ -357,6 +370,38 @@ class phases_step {
     un_valid_ = next;  // the next step's u^n
     ghosts_ok_ = false;
     t.lap(ph_project);
+  }
+  // L out = rhs_ (the Fourier-Toeplitz solve; under MPI with its transposes), timed if t.
+  void solve_poisson(T* out, timer* t) {
+    const auto lap = [&](int ph) {
+      if (t) t->lap(ph);
+    };
+    by_planes([&](int, int k0, int k1) { poisson_.forward(rhs_.data(), k0, k1); });
+    lap(ph_fft);
+    if (mp_) mp_->transpose_spectrum(poisson_.spec(), poisson_.rows(), true), lap(ph_comm);
+    by_planes([&](int th, int k0, int k1) { poisson_.zsolve(k0, k1, th); });  // each rank its rows
+    lap(ph_zsolve);
+    if (mp_) mp_->transpose_spectrum(poisson_.spec(), poisson_.rows(), false), lap(ph_comm);
+    by_planes([&](int, int k0, int k1) { poisson_.inverse(out, k0, k1); });
+    lap(ph_fft);
+  }
+  // sum f dq ds over the markers: per plane index of this rank's planes in marker order, then
+  // the planes in order (the same bits for any P).
+  void force_sum(ib_fibers<T>& fib, T out[3]) {
+    const marker_set<T>& mk = fib.lattice();
+    const marker_sort& so = fib.lattice_sort();
+    for (int c = 0; c < 3; ++c) {
+      plane_values_.assign(g_.n, 0.0);
+      for (int k = lo_; k < hi_; ++k) {
+        T s = 0;
+        for (int m = so.plane_begin(k); m < so.plane_end(k); ++m) s += mk.f[c][m];
+        plane_values_[k] = double(s);
+      }
+      if (mp_) mp_->gather_plane_values(plane_values_);
+      T s = 0;
+      for (int k = 0; k < g_.n; ++k) s += T(plane_values_[k]);
+      out[c] = s;
+    }
   }
   void divergence(T scale, const vec_field<T>& w) {  // rhs = scale D.w
     by_planes([&](int, int k0, int k1) {
@@ -398,6 +443,7 @@ class phases_step {
   bool a_valid_ = false;                           // a_ holds u's potential
   bool p_physical_ = true;                         // p_ is the fluid's (physical_pressure)
   std::array<aligned_vector<T>, 3> xn_, total_f_;  // divfree: X^n and the force, for it
+  std::vector<double> plane_values_;               // a value per plane (sums, in plane order)
   std::vector<int> owners_;                        // the spreading threads' planes
   std::vector<aligned_vector<T>> line_;            // ADI scratch, one per thread
   slabs* mp_;                                      // the MPI slabs (nullptr: one process)
