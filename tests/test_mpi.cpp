@@ -85,6 +85,37 @@ TEST(Mpi, TheDivergenceFreePairIsBitwiseTheSameWithItsPressure) {
   EXPECT_GE(planes, 3);
 }
 
+// The implicit coupling on slabs: its Krylov vectors at the plane owners' markers, its inner
+// products per plane index in plane order, the fibers' products (K z, the preconditioner, the
+// guess) at the points' owners. At 8x the paper's dt (several products a step, the guess carried),
+// double and float; and with the divergence-free pair. A checkpoint of 2 ranks (with the
+// guess's corrections) restarts on 3 and on 1 to the uninterrupted state.
+TEST(Mpi, TheImplicitCouplingAndThePairAreBitwiseTheSame) {
+  const std::string imp =
+      std::string(FF_SOURCE_DIR) + "/scenes/torus_implicit.toml --set grid=32 --set dt=0.001953125";
+  same_for_any_ranks("implicit", imp + " --steps 6", 1);
+  same_for_any_ranks("implicit_float", imp + " --steps 6 --precision float", 2);
+  same_for_any_ranks("pair",
+                     std::string(FF_SOURCE_DIR) +
+                         "/scenes/torus_tight_implicit.toml --set grid=32 --set dt=0.001 "
+                         "--steps 4",
+                     1);
+  const fs::path d = scratch("mpi_implicit_restart");
+  const std::string q = " --threads 1 --quiet --out ";
+  ASSERT_EQ(mpi_run(0, imp + " --steps 4" + q + (d / "whole").string(), d).status, 0);
+  ASSERT_EQ(mpi_run(2, imp + " --steps 2 --checkpoint-every 2" + q + (d / "ck").string(), d).status,
+            0);
+  for (int np : {3, 0}) {
+    const fs::path out = d / ("re" + std::to_string(np));
+    const result r = mpi_run(
+        np,
+        "--restart " + (d / "ck" / "checkpoint_2.ck").string() + " --steps 2" + q + out.string(),
+        d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(checksum(out), checksum(d / "whole")) << np << " ranks after the restart";
+  }
+}
+
 // The NumPy frames, diagnostics.csv and velocity.npy byte for byte; ParaView's frames as the
 // parallel formats (.pvti, .pvtp: a piece per rank, the one process's values: next test).
 TEST(Mpi, FramesAndDiagnosticsAreTheOneProcessFilesByteForByte) {
@@ -198,7 +229,7 @@ TEST(Mpi, RefusalsAndOutputErrorsEndEveryRankInOneLine) {
   const std::pair<int, std::string> cases[] = {
       {9, torus + " --set grid=16 --steps 2"},
       {2, torus + " --set grid=16 --steps 2 --schedule streamed"},
-      {2, torus + " --set grid=16 --steps 2 --set coupling=implicit"}};
+      {2, torus + " --set grid=16 --steps 2 --set coupling=implicit --schedule streamed"}};
   for (const auto& [np, args] : cases) {
     const result r = mpi_run(np, args + " --quiet --out " + (d / "o").string(), d, 120);
     EXPECT_EQ(r.status, 2) << args;

@@ -14,8 +14,9 @@ namespace dist_detail {
 inline int padded(int nf) { return (nf + lane_pad - 1) / lane_pad * lane_pad; }
 }  // namespace dist_detail
 
-// Rank 0's whole groups up to date: X (and with_f, f*) of every rank's fibers, a component at a
-// time (rank 0 holds one more component of the points, not all). Collective.
+// Rank 0's whole groups up to date: X (and with_f, f* and the implicit coupling's corrections d)
+// of every rank's fibers, a component at a time (rank 0 holds one more component of the points,
+// not all). Collective.
 template <class T>
 void gather_to_root(ib_fibers<T>& fib, const std::vector<group_init>& init, bool with_f) {
   slabs& mp = *fib.mpi();
@@ -24,10 +25,10 @@ void gather_to_root(ib_fibers<T>& fib, const std::vector<group_init>& init, bool
   static std::vector<int> counts;  // kept: the torus's diagnostics gather every step
   static std::vector<T> out, all;
   counts.resize(mp.size());
-  for (int c = 0; c < (with_f ? 6 : 3); ++c) {
-    const bool f = c >= 3;  // f*, with its padding lanes
+  for (int c = 0; c < (with_f ? (fib.corrections() ? 9 : 6) : 3); ++c) {
+    const bool f = c >= 3;  // f* (and d), with its padding lanes
     const auto pick = [&](auto& fg) -> auto& {
-      auto& b = f ? fg.f : fg.X;
+      auto& b = c >= 6 ? fg.d : f ? fg.f : fg.X;
       return c % 3 == 0 ? b.x : c % 3 == 1 ? b.y : b.z;
     };
     out.clear();
@@ -68,21 +69,23 @@ void save_whole(ib_fibers<T>& fib, marker_state<T>& s) {
         const size_t q = size_t(k) * w.X.ld + l;
         s.x.push_back(w.X.x[q]), s.y.push_back(w.X.y[q]), s.z.push_back(w.X.z[q]);
       }
-    for (const auto* a : {&w.f.x, &w.f.y, &w.f.z}) s.f.insert(s.f.end(), a->begin(), a->end());
+    for (const auto* a : {&w.f.x, &w.f.y, &w.f.z, &w.d.x, &w.d.y, &w.d.z})  // (d: implicit)
+      s.f.insert(s.f.end(), a->begin(), a->end());
   }
   s.point.resize(s.x.size());
   for (size_t p = 0; p < s.point.size(); ++p) s.point[p] = int(p);
 }
 
-// Every rank: its own points and f* from a checkpoint's markers (every point, any order).
+// Every rank: its own points and f* (and d) from a checkpoint's markers (every point, any order).
 template <class T>
 void restore_own(ib_fibers<T>& fib, const std::vector<group_init>& init, const marker_state<T>& s) {
   std::vector<int> slot(s.point.size());  // the marker of each point
   for (size_t m = 0; m < s.point.size(); ++m) slot[s.point[m]] = int(m);
+  const int nb = fib.corrections() ? 6 : 3;  // f* (and d) of a group, a block of LD np each
   std::vector<size_t> offset(init.size()), foffset(init.size());  // points, f* values
   for (size_t g = 1; g < init.size(); ++g)
     offset[g] = offset[g - 1] + size_t(init[g - 1].nf) * init[g - 1].np,
-    foffset[g] = foffset[g - 1] + 3 * size_t(dist_detail::padded(init[g - 1].nf)) * init[g - 1].np;
+    foffset[g] = foffset[g - 1] + nb * size_t(dist_detail::padded(init[g - 1].nf)) * init[g - 1].np;
   marker_state<T> own;
   for (const auto& p : fib.shares().of[fib.mpi()->rank()]) {
     const group_init& gi = init[p.group];
@@ -92,7 +95,7 @@ void restore_own(ib_fibers<T>& fib, const std::vector<group_init>& init, const m
         own.x.push_back(s.x[m]), own.y.push_back(s.y[m]), own.z.push_back(s.z[m]);
       }
     const int LD = dist_detail::padded(gi.nf), ld = dist_detail::padded(p.l1 - p.l0);
-    for (int c = 0; c < 3; ++c)
+    for (int c = 0; c < nb; ++c)
       for (int k = 0; k < gi.np; ++k)
         for (int l = 0; l < ld; ++l)
           own.f.push_back(

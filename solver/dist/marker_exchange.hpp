@@ -67,6 +67,19 @@ class marker_exchange {
 
   // U of the markers interpolated here to their owners (fm's mk.u, point order).
   void return_u(fiber_markers<T>& fm) {
+    const T* v[3] = {mk.u[0].data() + first, mk.u[1].data() + first, mk.u[2].data() + first};
+    T* out[3] = {fm.mk.u[0].data(), fm.mk.u[1].data(), fm.mk.u[2].data()};
+    to_owners(v, out);
+  }
+  // The owners' forces (fm's mk.f) to the markers they routed.
+  void send_forces(fiber_markers<T>& fm) {
+    const T* w[3] = {fm.mk.f[0].data(), fm.mk.f[1].data(), fm.mk.f[2].data()};
+    T* out[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
+    to_markers(w, out);
+  }
+  // Values of the markers interpolated here, v[c][m - first] (first <= m < last), to their
+  // points' owners: out[c][q], q the owner's marker (the way U goes back). Collective.
+  void to_owners(const T* const v[3], T* const out[3]) {
     const int P = mp_.size();
     back_.assign(P, 0);
     send_.clear();
@@ -75,23 +88,23 @@ class marker_exchange {
         const int m = to_marker_[i];
         if (m < first || m >= last) continue;
         ++back_[r];
-        for (int c = 0; c < 3; ++c) send_.push_back(mk.u[c][m]);
+        for (int c = 0; c < 3; ++c) send_.push_back(v[c][m - first]);
       }
     recv_.resize(std::size_t(3) * rstart_.back());
     move(back_, ret_);
     for (std::size_t i = 0; i < rlist_.size(); ++i)
-      for (int c = 0; c < 3; ++c) fm.mk.u[c][rlist_[i]] = recv_[3 * i + c];
+      for (int c = 0; c < 3; ++c) out[c][rlist_[i]] = recv_[3 * i + c];
   }
-
-  // The owners' forces (fm's mk.f) to the markers they routed.
-  void send_forces(fiber_markers<T>& fm) {
+  // The owners' values w[c][q] to every marker here of their points: out[c][m], m < mk.count
+  // (the way f* goes). Collective.
+  void to_markers(const T* const w[3], T* const out[3]) {
     send_.resize(std::size_t(3) * list_.size());
     for (std::size_t i = 0; i < list_.size(); ++i)
-      for (int c = 0; c < 3; ++c) send_[3 * i + c] = fm.mk.f[c][list_[i]];
+      for (int c = 0; c < 3; ++c) send_[3 * i + c] = w[c][list_[i]];
     recv_.resize(std::size_t(3) * fstart_.back());
     move(to_, from_);
     for (int i = 0; i < fstart_.back(); ++i)
-      for (int c = 0; c < 3; ++c) mk.f[c][to_marker_[i]] = recv_[3 * i + c];
+      for (int c = 0; c < 3; ++c) out[c][to_marker_[i]] = recv_[3 * i + c];
   }
 
   marker_set<T> mk;         // this rank's markers: plane index in [k0 - 2, k1 + 1], sorted by cell

@@ -25,19 +25,27 @@ class slab_zlines {
   slab_zlines(slabs& mp, const grid_shape& g, bool simd, int threads, T* cp, T* z)
       : mp_(mp), g_(g), simd_(simd), nt_(threads), cp_(cp), z_(z), buf_(size_t(g.sz) * nbuf) {}
 
-  // u (three components) swept along z in place, convected by w = conv (u_z^n).
-  void sweep(const adi_coeffs<T>& cf, const T* conv, T* const u[3]) {
+  // u (three components) swept along z in place, convected by w = conv (u_z^n); cp, z: other
+  // arrays for the factors, this once (the constructor's hold a value the caller keeps).
+  void sweep(const adi_coeffs<T>& cf, const T* conv, T* const u[3], T* cp = nullptr,
+             T* z = nullptr) {
+    T* const keep[2] = {cp_, z_};
+    if (cp) cp_ = cp, z_ = z;
+    sweep_with(cf, conv, u);
+    cp_ = keep[0], z_ = keep[1];
+  }
+
+ private:
+  void sweep_with(const adi_coeffs<T>& cf, const T* conv, T* const u[3]) {
     cf_ = cf, conv_ = conv, u_ = u;
     const int r = mp_.rank(), P = mp_.size(), rows = chunk_rows();
     for (int j = 0; j < g_.n; j += rows) forward(j, std::min(j + rows, g_.n), r, P);
     mp_.wait_sends();  // the front sent up holds plane k1 - 1 of u, which back() overwrites
-    if (r == 0)  // (x_0's sends hold plane 0, which back() leaves as it is: no wait for them)
+    if (r == 0)        // (x_0's sends hold plane 0, which back() leaves as it is: no wait for them)
       for (int j = 0; j < g_.n; j += rows) x0(j, std::min(j + rows, g_.n), P);
     for (int j = 0; j < g_.n; j += rows) back(j, std::min(j + rows, g_.n), r, P);
     mp_.wait_sends();
   }
-
- private:
   // Plane buffers: the front from below (cp, z, d0-2), the sums (P, z_1, y_1 of 3), the last
   // plane's front and sums (rank 0), y (3), z from above, x_0 (3).
   enum {

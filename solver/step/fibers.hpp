@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -38,11 +39,13 @@ class ib_fibers {
     if (mp_ && mp_->rank() == 0)  // the whole groups, for the outputs (gather_to_root)
       for (const group_init& gi : init) {
         whole_.push_back(fiber_markers<T>::group_of(gi));
-        whole_.back().X0 = {};  // positions and forces only
+        whole_.back().X0 = {};  // positions and forces only (and the corrections d)
+        if (corrections()) whole_.back().d = fiber_block<T>(gi.nf, gi.np);
       }
     if (mp_) fm_.drop_sort();  // the plane owners sort the markers
   }
   static int lanes(const step_config& c) { return c.simd ? simd::width<T> : 1; }  // Newton's items
+  bool corrections() const { return cfg_.coupling == coupling_kind::implicit; }   // groups' d
 
   // The markers the lattice sees: X^n by plane, sorted (one process: all; under MPI the
   // owners' X^n to the plane owners, whose markers these are).
@@ -52,11 +55,12 @@ class ib_fibers {
   int lattice_markers() const { return mx_ ? mx_->mk.count : fm_.points(); }
   // U at the markers of this rank's planes (all, in one process) from u (its slab and ghosts),
   // and under MPI to the points' owners.
-  // (mean: the divergence-free pair's, u its potential.)
-  void interpolate_lattice(const vec_view<const T>& u, const T* mean = nullptr) {
+  // (mean: the divergence-free pair's, u its potential; send = false: U stays with the lattice's
+  // markers, as the implicit coupling's products want it.)
+  void interpolate_lattice(const vec_view<const T>& u, const T* mean = nullptr, bool send = true) {
     if (!mx_) return interpolate_all(u, mean);
     interpolate_range(u, mx_->first, mx_->last, mean);
-    mx_->return_u(fm_);
+    if (send) mx_->return_u(fm_);
   }
 
   // (45)/(54): U = sum u delta_h(x - X) h^3 of the markers m0 <= m < m0 + count into mk.u (each
@@ -202,30 +206,45 @@ class ib_fibers {
       const T w = fg.dq * fg.ds;
       mk.f[0][m] += w * o.x[q], mk.f[1][m] += w * o.y[q], mk.f[2][m] += w * o.z[q];
     });
+    if (mx_) mx_->send_forces(fm_);  // (Newton's f* went already)
   }
-  // Z0 + d, where the guess has the force, into z (marker order).
+  // The coupling's vectors (x, y, z of the markers in turn): this rank's interpolated markers,
+  // coupling_size() lattice markers from coupling_first() (one process: every marker).
+  int coupling_first() const { return mx_ ? mx_->first : 0; }
+  int coupling_size() const { return mx_ ? mx_->last - mx_->first : fm_.points(); }
+  // Z0 + d, where the guess has the force, into z.
   void coupling_guess_point(T* const z[3]) {
+    const std::array<T*, 3> o = mx_ ? owned() : std::array<T*, 3>{z[0], z[1], z[2]};
     fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
       const fiber_block<T>& z0 = lin_[&fg - fm_.groups.data()].z0;
-      z[0][m] = z0.x[q] + fg.d.x[q], z[1][m] = z0.y[q] + fg.d.y[q], z[2][m] = z0.z[q] + fg.d.z[q];
+      o[0][m] = z0.x[q] + fg.d.x[q], o[1][m] = z0.y[q] + fg.d.y[q], o[2][m] = z0.z[q] + fg.d.z[q];
     });
+    if (mx_) owned_to_here(z);
   }
-  // The step's correction d (marker order), added to the guess: the next step's guess.
+  // The step's correction d, added to the guess: the next step's guess.
   void coupling_keep(const T* const dd[3]) {
+    const T* const* d = mx_ ? to_owned(dd) : dd;
     fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
-      fg.d.x[q] += dd[0][m], fg.d.y[q] += dd[1][m], fg.d.z[q] += dd[2][m];
+      fg.d.x[q] += d[0][m], fg.d.y[q] += d[1][m], fg.d.z[q] += d[2][m];
     });
     for (auto& fg : fm_.groups) fg.d.fill_padding();
   }
-  // out = the markers' force change dq ds K(Z0) z (their mk.f for a spreading).
+  // out = the markers' force change dq ds K(Z0) z (their mk.f for a spreading: under MPI every
+  // lattice marker's, ghosts' copies included).
   void coupling_jacobian(const T* const z[3], T* const out[3]) {
-    to_groups(z, &lin::in);
+    to_groups(mx_ ? to_owned(z) : z, &lin::in);
     over_items([&](fiber_group<T>& fg, int g, int l, int) { jacobian(fg, g, lin_[g].in, l); });
-    from_groups(&lin::out, out, true);
+    if (!mx_) return from_groups(&lin::out, out, true);
+    from_groups(&lin::out, owned().data(), true);
+    mx_->to_markers(cowned().data(), out);
+  }
+  // After the solve: U to the owners, and every marker's force back to F* + the guess's.
+  void coupling_done() {
+    if (mx_) mx_->return_u(fm_), mx_->send_forces(fm_);
   }
   // z = (I - lam_p K(Z0))^-1 r, lam_p from beta_p as (46) (the preconditioner).
   void coupling_precondition(const T* const r[3], T* const z[3], double beta_p) {
-    to_groups(r, &lin::in);
+    to_groups(mx_ ? to_owned(r) : r, &lin::in);
     over_items([&](fiber_group<T>& fg, int g, int l, int t) {
       newton_params<T> p = params(fg);
       p.lam = T(lam_of(fg, beta_p));
@@ -235,10 +254,32 @@ class ib_fibers {
           : ref::coupling_precondition(fg.law, fg.ds, p, lin_[g].z0.cview(), lin_[g].in.cview(),
                                        lin_[g].out.view(), l, fg.work[t]);
     });
-    from_groups(&lin::out, z, false);
+    if (!mx_) return from_groups(&lin::out, z, false);
+    from_groups(&lin::out, owned().data(), false);
+    owned_to_here(z);
   }
 
  private:
+  std::array<aligned_vector<T>, 3> own_, lat_;  // MPI: a coupling vector at the owners, markers
+  std::array<T*, 3> owned() {
+    for (auto& a : own_) a.resize(fm_.points());
+    return {own_[0].data(), own_[1].data(), own_[2].data()};
+  }
+  std::array<const T*, 3> cowned() const {
+    return {own_[0].data(), own_[1].data(), own_[2].data()};
+  }
+  const T* const* to_owned(const T* const v[3]) {  // this rank's markers' v to the owners'
+    mx_->to_owners(v, owned().data());
+    own_ptr_ = cowned();
+    return own_ptr_.data();
+  }
+  std::array<const T*, 3> own_ptr_{};
+  void owned_to_here(T* const out[3]) {  // own_ to this rank's interpolated markers
+    for (auto& a : lat_) a.resize(lat().count);
+    T* l[3] = {lat_[0].data(), lat_[1].data(), lat_[2].data()};
+    mx_->to_markers(cowned().data(), l);
+    for (int c = 0; c < 3; ++c) std::copy(l[c] + mx_->first, l[c] + mx_->last, out[c]);
+  }
   struct lin {
     fiber_block<T> z0, in, out;  // the linearization point, a vector's and a result's
   };

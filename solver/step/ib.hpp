@@ -38,8 +38,6 @@ class ib_solver {
         throw input_error(
             "the streamed schedule (and --central-memory) runs in one process: "
             "run it without mpirun, or drop --schedule streamed");
-      if (cfg.coupling == coupling_kind::implicit)
-        throw input_error("coupling = \"implicit\" runs in one process: run it without mpirun");
     }
     if (cfg.coupling == coupling_kind::implicit && (cfg.streamed || so.files))
       throw input_error(

@@ -42,18 +42,20 @@ class implicit_coupling {
   template <class Respond>
   int solve(ib_fibers<T>& fib, vec_field<T>& u, scalar_field<T>& p, vec_field<T>& un,
             Respond&& respond, timer& t) {
-    marker_set<T>& mk = fib.mk;
-    n_ = fib.markers().points();
+    marker_set<T>& mk = fib.lattice();  // its markers from o (MPI: this rank's planes')
+    const index_t o = fib.coupling_first();
+    n_ = fib.coupling_size();
+    planes(fib);
     resize();
     fib.coupling_guess_point(ptrs(z0_).data());
     const index_t n = n_;
 #pragma omp parallel for schedule(static) num_threads(nt_)
     for (index_t m = 0; m < n; ++m)
       for (int c = 0; c < 3; ++c) {  // U_0, F, and r = X(Z0 + d) - (Z0 + d)
-        const index_t i = c * n + m;
-        const T x = c == 0 ? mk.x[m] : c == 1 ? mk.y[m] : mk.z[m];
-        U_[i] = mk.u[c][m], f_[i] = mk.f[c][m], d_[i] = 0;
-        r_[i] = x + dt_ * mk.u[c][m] - z0_[i];
+        const index_t i = c * n + m, q = o + m;
+        const T x = c == 0 ? mk.x[q] : c == 1 ? mk.y[q] : mk.z[q];
+        U_[i] = mk.u[c][q], f_[i] = mk.f[c][q], d_[i] = 0;
+        r_[i] = x + dt_ * mk.u[c][q] - z0_[i];
       }
     its_ = 0, folded_ = false;
     if (probe) {  // the system for a test: b and A z (each a product, into scratch)
@@ -64,7 +66,7 @@ class implicit_coupling {
       probe(r_, apply);
     }
     const double b = norm(r_);
-    const double stop = std::min(c_.tol * std::sqrt(3.0 * n_) / g_.n, c_.rtol * b);
+    const double stop = std::min(c_.tol * std::sqrt(3.0 * all_) / g_.n, c_.rtol * b);
     int status = 0;
     for (double rn = b;;) {
       if (!std::isfinite(rn) || (rn > stop && its_ >= c_.max_iter)) status = -1;
@@ -74,7 +76,8 @@ class implicit_coupling {
     if (!folded_) copy_un(u, un);
 #pragma omp parallel for schedule(static) num_threads(nt_)
     for (index_t m = 0; m < n; ++m)
-      for (int c = 0; c < 3; ++c) mk.u[c][m] = U_[c * n + m], mk.f[c][m] = f_[c * n + m];
+      for (int c = 0; c < 3; ++c) mk.u[c][o + m] = U_[c * n + m], mk.f[c][o + m] = f_[c * n + m];
+    fib.coupling_done();
     if (status == 0 && c_.guess) fib.coupling_keep(cptrs(d_).data());
     t.lap(ph_krylov);
     return status < 0 ? -1 : its_;
@@ -136,7 +139,8 @@ class implicit_coupling {
   template <class Respond>
   void product(ib_fibers<T>& fib, int k, Respond&& respond, timer& t,
                const std::vector<T>* given = nullptr, std::vector<T>* out = nullptr) {
-    marker_set<T>& mk = fib.mk;
+    marker_set<T>& mk = fib.lattice();
+    const index_t o = fib.coupling_first();
     if (c_.beta > 0 && !given)
       fib.coupling_precondition(cptrs(V_[k]).data(), ptrs(Z_[k]).data(), c_.beta);
     const std::vector<T>& z = given ? *given : direction(k);
@@ -149,15 +153,15 @@ class implicit_coupling {
     if (out) {
       out->resize(3 * n);
       for (index_t m = 0; m < n; ++m)
-        for (int c = 0; c < 3; ++c) (*out)[c * n + m] = z[c * n + m] - dt_ * mk.u[c][m];
+        for (int c = 0; c < 3; ++c) (*out)[c * n + m] = z[c * n + m] - dt_ * mk.u[c][o + m];
       return;
     }
 #pragma omp parallel for schedule(static) num_threads(nt_)
     for (index_t m = 0; m < n; ++m)
       for (int c = 0; c < 3; ++c) {
         const index_t i = c * n + m;
-        W_[k][i] = mk.u[c][m];
-        AV_[k][i] = V_[k + 1][i] = z[i] - dt_ * mk.u[c][m];
+        W_[k][i] = mk.u[c][o + m];
+        AV_[k][i] = V_[k + 1][i] = z[i] - dt_ * mk.u[c][o + m];
       }
   }
   // u += sum y_j v_j, p += sum y_j q_j, and (the last cycle) un = u: the products' sweeps are
@@ -211,19 +215,38 @@ class implicit_coupling {
   std::array<const T*, 3> cptrs(const std::vector<T>& v) const {
     return {v.data(), v.data() + n_, v.data() + 2 * n_};
   }
-  // Sums in blocks of a fixed size, then the blocks in order: the same bits for any threads.
-  double dot(const std::vector<T>& a, const std::vector<T>& b) const {
-    const index_t n = index_t(a.size()), nb = (n + block - 1) / block;
-    std::vector<double>& part = part_;
-    part.assign(nb, 0.0);
-#pragma omp parallel for schedule(static) num_threads(nt_)
-    for (index_t i = 0; i < nb; ++i) {
-      double s = 0;
-      for (index_t q = i * block; q < std::min(n, (i + 1) * block); ++q) s += double(a[q]) * b[q];
-      part[i] = s;
+  // The markers of each plane index of this rank's (MPI: its planes [k0, k1)), from o, and
+  // every rank's count (the stopping rule's).
+  void planes(ib_fibers<T>& fib) {
+    mp_ = fib.mpi();
+    k0_ = mp_ ? mp_->k0() : 0, k1_ = mp_ ? mp_->k1() : g_.n;
+    const marker_sort& so = fib.lattice_sort();
+    bounds_.resize(k1_ - k0_ + 1);
+    for (int k = k0_; k <= k1_; ++k) bounds_[k - k0_] = so.plane_begin(k) - fib.coupling_first();
+    all_ = double(n_);
+    if (mp_) {
+      all_ = 0;
+      for (double v : mp_->all_values(double(n_))) all_ += v;
     }
+  }
+  // Per component and plane index its markers' sum in marker order, then every rank's in plane
+  // order: the same bits for any threads and ranks.
+  double dot(const std::vector<T>& a, const std::vector<T>& b) const {
+    const index_t n = n_;
     double s = 0;
-    for (double v : part) s += v;
+    for (int c = 0; c < 3; ++c) {
+      std::vector<double>& part = part_;
+      part.assign(g_.n, 0.0);
+#pragma omp parallel for schedule(static) num_threads(nt_)
+      for (int k = k0_; k < k1_; ++k) {
+        double t = 0;
+        for (index_t q = c * n + bounds_[k - k0_]; q < c * n + bounds_[k - k0_ + 1]; ++q)
+          t += double(a[q]) * b[q];
+        part[k] = t;
+      }
+      if (mp_) mp_->gather_plane_values(part);
+      for (double v : part) s += v;
+    }
     return s;
   }
   double norm(const std::vector<T>& a) const { return std::sqrt(dot(a, a)); }
@@ -238,7 +261,6 @@ class implicit_coupling {
     for (index_t i = 0; i < n; ++i) y[i] = T(a) * x[i];
   }
 
-  static constexpr index_t block = 4096;
   implicit_config c_;
   grid_shape g_;
   T dt_;
@@ -249,7 +271,11 @@ class implicit_coupling {
   std::vector<std::vector<T>> V_, AV_, W_, Z_;  // Krylov basis, products, J A S parts, P^-1 V
   mutable std::vector<double> part_;
   int its_ = 0;
-  bool folded_ = false;  // un holds u (the last cycle's fold wrote it)
+  bool folded_ = false;      // un holds u (the last cycle's fold wrote it)
+  slabs* mp_ = nullptr;      // the MPI ranks (nullptr: one process)
+  int k0_ = 0, k1_ = 0;      // this rank's planes
+  std::vector<int> bounds_;  // the markers of plane k0_ + i: [bounds_[i], bounds_[i + 1])
+  double all_ = 0;           // every rank's markers (coupling_size)
 };
 
 }  // namespace ff

@@ -47,8 +47,10 @@ class phases_step {
     if (mp_)
       zl_ = std::make_unique<slab_zlines<T>>(*mp_, g_, cfg.simd, nt_, rhs_.data(), p_.data());
     // Under MPI the Poisson spectrum (this rank's planes, its rows) lives in u^n's arrays,
-    // which are free from the z-sweep to the end of the projection (which refills them).
-    if (mp_) poisson_.lend(un_[0], un_[1], std::size_t(g_.size()));
+    // which are free from the z-sweep to the end of the projection (which refills them); not
+    // with the implicit coupling, whose products are convected by u^n after the projection.
+    if (mp_ && cfg.coupling != coupling_kind::implicit)
+      poisson_.lend(un_[0], un_[1], std::size_t(g_.size()));
     if (cfg.coupling == coupling_kind::implicit)
       im_ = std::make_unique<implicit_coupling<T>>(cfg.implicit, g_, dt_, nt_);
   }
@@ -71,7 +73,7 @@ class phases_step {
     spread_forces(fib, u);  // (48)-(49): u = u^n + dt/rho F*, by plane owners
     t.lap(ph_spread);
     sweep(0, u), t.lap(ph_adi_x), sweep(1, u), t.lap(ph_adi_y);  // (50), each rank its planes
-    zsweep(t);
+    zsweep(u, t);
     project(t, u, p_, !im_);  // (51)-(53)
     interpolate(fib, t);      // (54): U = interp(u^{n+1}, X^n)
     if (im_) {                // U, u^{n+1}, p with F at X^{n+1} (implicit.hpp)
@@ -102,13 +104,13 @@ class phases_step {
     for (int c = 0; c < 3; ++c) total_f_[c].assign(mk.f[c].begin(), mk.f[c].end());
     if (im_) {  // the force at the solution: F* + the guess's + dq ds K(Z0) d
       const std::vector<T>& d = im_->correction();
-      const std::size_t n = d.size() / 3;
-      std::vector<T> wkd(d.size());
+      const std::size_t n = d.size() / 3, nm = mk.f[0].size();  // (MPI: every lattice marker's)
+      std::vector<T> wkd(3 * nm);
       const T* z[3] = {d.data(), d.data() + n, d.data() + 2 * n};
-      T* out[3] = {wkd.data(), wkd.data() + n, wkd.data() + 2 * n};
+      T* out[3] = {wkd.data(), wkd.data() + nm, wkd.data() + 2 * nm};
       fib.coupling_jacobian(z, out);
       for (int c = 0; c < 3; ++c)
-        for (std::size_t m = 0; m < n; ++m) total_f_[c][m] += out[c][m];
+        for (std::size_t m = 0; m < std::size_t(mk.count); ++m) total_f_[c][m] += out[c][m];
     }
     swap_xf(mk);  // X^n and the force in the markers, X^{n+1} and mk.f kept aside
     spread_by_owners(fib, a_, T(1), true);
@@ -117,7 +119,7 @@ class phases_step {
     if (mp_) a_ghosts(1, 1);
     divergence(T(1), a_);  // rhs_ = D.(S f), then phi into rhs_
     solve_poisson(rhs_.data(), nullptr);
-    if (mp_) un_valid_ = false;  // the spectrum lives in u^n's arrays (the next step copies u)
+    if (mp_ && !im_) un_valid_ = false;  // the spectrum lives in u^n's arrays (copied again)
     by_planes([&](int, int k0, int k1) {
       for (index_t q = g_.slot(k0); q < g_.slot(k0) + (k1 - k0) * g_.sz; ++q) p_.v[q] += rhs_.v[q];
     });
@@ -227,13 +229,16 @@ class phases_step {
   }
   // (50) along z. Under MPI the z-lines cross the slabs: the pipelined recurrence
   // (slab_zlines.hpp), then w's ghost planes for D.u.
-  void zsweep(timer& t) {
-    if (!mp_) return sweep(2, u), t.lap(ph_adi_z);
+  // factors: arrays free for the pipeline's factors (else the divergence's and the pressure's).
+  void zsweep(vec_field<T>& w, timer& t, T* factors = nullptr) {
+    if (!mp_) return sweep(2, w), t.lap(ph_adi_z);
     const adi_coeffs<T> cf = coeffs();
-    T* d[3] = {u[0], u[1], u[2]};
-    zl_->sweep(cf, un_[2], d);
+    T* d[3] = {w[0], w[1], w[2]};
+    zl_->sweep(cf, un_[2], d, factors ? rhs_.data() : nullptr, factors);
     t.lap(ph_adi_z);
-    ghost(1, 1, 1), t.lap(ph_comm);
+    T* f[1] = {w[2]};
+    mp_->ghosts(g_, f, 1, 1, 1), t.lap(ph_comm);  // w's ghost planes for D.w
+    if (&w == &u) ghosts_ok_ = false;
   }
   adi_coeffs<T> coeffs() const {
     return {T(cfg_.mu * cfg_.dt / (cfg_.rho * double(h_) * h_)),
@@ -253,13 +258,17 @@ class phases_step {
   }
   // The implicit coupling's products: the markers' U = J v from a response v, by the step's
   // interaction (divfree: from v's potential, in a_, which then holds no longer u's).
-  void interpolate_response(ib_fibers<T>& fib, const vec_field<T>& v, timer& t) {
+  void interpolate_response(ib_fibers<T>& fib, vec_field<T>& v, timer& t) {
     if (fib.curl()) {
       T mean[3];
-      potential_of(view(v), mean), a_valid_ = false, t.lap(ph_potential);
-      fib.interpolate_all(view(std::as_const(a_)), mean);
+      potential_of(view(std::as_const(v)), mean), a_valid_ = false, t.lap(ph_potential);
+      fib.interpolate_lattice(view(std::as_const(a_)), mean, false);
     } else {
-      fib.interpolate_all(view(v));
+      if (mp_) {  // the interpolation's ghost planes
+        T* f[3] = {v[0], v[1], v[2]};
+        mp_->ghosts(g_, f, 3, 1, 2), t.lap(ph_comm);
+      }
+      fib.interpolate_lattice(view(std::as_const(v)), nullptr, false);
     }
     t.lap(ph_interp);
   }
@@ -420,7 +429,8 @@ class phases_step {
     });
     t.lap(ph_krylov);
     spread_forces(fib, v), t.lap(ph_spread);
-    sweep(0, v), t.lap(ph_adi_x), sweep(1, v), t.lap(ph_adi_y), sweep(2, v), t.lap(ph_adi_z);
+    sweep(0, v), t.lap(ph_adi_x), sweep(1, v), t.lap(ph_adi_y);
+    zsweep(v, t, q.data());  // (MPI: the factors in q and rhs_, the step's p kept)
     project(t, v, q, false);
   }
 
