@@ -91,8 +91,9 @@ step_config scene_config(const scene& sc, bool simd, bool streamed) {
   cfg.rho = sc.rho, cfg.mu = sc.mu, cfg.kernel = sc.kernel, cfg.interaction = sc.interaction;
   if (streamed && sc.interaction != interaction_kind::paper)
     throw input_error(
-        "interaction = \"divfree\" runs with the phases schedule only (its vector potentials "
-        "are whole-lattice solves): drop --schedule streamed / --store files");
+        "interaction = \"divfree\" runs with the phases schedule only (its vector potential "
+        "needs whole spectra, which streamed passes never hold; out of core, run the paper's "
+        "interaction): drop --schedule streamed / --store files");
   cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T
   cfg.newton_max_iter = sc.newton_max_iter;
   cfg.newton_fixed_point = sc.newton_fixed_point;
@@ -103,7 +104,8 @@ step_config scene_config(const scene& sc, bool simd, bool streamed) {
   if (streamed && sc.coupling != coupling_kind::paper)
     throw input_error(
         "coupling = \"implicit\" runs with the phases schedule only (its Krylov products keep "
-        "whole-lattice fields): drop --schedule streamed / --store files");
+        "whole-lattice fields, which streamed passes never hold; out of core, run the paper's "
+        "coupling): drop --schedule streamed / --store files");
   cfg.simd = simd;
   return cfg;
 }
