@@ -105,15 +105,15 @@ class phases_step {
     if (im_) {  // the force at the solution: F* + the guess's + dq ds K(Z0) d
       const std::vector<T>& d = im_->correction();
       const std::size_t n = d.size() / 3, nm = mk.f[0].size();  // (MPI: every lattice marker's)
-      std::vector<T> wkd(3 * nm);
+      wkd_.resize(3 * nm);  // kept: under MPI this runs every step
       const T* z[3] = {d.data(), d.data() + n, d.data() + 2 * n};
-      T* out[3] = {wkd.data(), wkd.data() + nm, wkd.data() + 2 * nm};
+      T* out[3] = {wkd_.data(), wkd_.data() + nm, wkd_.data() + 2 * nm};
       fib.coupling_jacobian(z, out);
       for (int c = 0; c < 3; ++c)
         for (std::size_t m = 0; m < std::size_t(mk.count); ++m) total_f_[c][m] += out[c][m];
     }
     swap_xf(mk);  // X^n and the force in the markers, X^{n+1} and mk.f kept aside
-    spread_by_owners(fib, a_, T(1), true);
+    spread_by_owners(fib, a_, T(1), true, true);
     swap_xf(mk);
     a_valid_ = false;
     if (mp_) a_ghosts(1, 1);
@@ -288,14 +288,16 @@ class phases_step {
     for (int c = 0; mp_ && c < 3; ++c) mp_->transpose_spectrum(vp_->planes(c), vp_->rows(c), false);
     by_planes([&](int, int k0, int k1) { vp_->inverse(out, k0, k1); });
   }
-  // The markers' forces times scale into `into`, zeroed first: each thread its planes, cut
-  // where the markers that reach them balance (paper: by delta_h even with the divergence-free
-  // pair, whose own spreading is g).
-  void spread_by_owners(ib_fibers<T>& fib, vec_field<T>& into, T scale, bool paper = false) {
-    by_planes([&](int, int k0, int k1) {
-      for (int s = 0; s < 3; ++s)
-        std::fill(into[s] + g_.slot(k0), into[s] + g_.slot(k0) + (k1 - k0) * g_.sz, T(0));
-    });
+  // The markers' forces times scale added into `into` (zeroed first if zero): each thread its
+  // planes, cut where the markers that reach them balance (paper: by delta_h even with the
+  // divergence-free pair, whose own spreading is g).
+  void spread_by_owners(ib_fibers<T>& fib, vec_field<T>& into, T scale, bool zero,
+                        bool paper = false) {
+    if (zero)
+      by_planes([&](int, int k0, int k1) {
+        for (int s = 0; s < 3; ++s)
+          std::fill(into[s] + g_.slot(k0), into[s] + g_.slot(k0) + (k1 - k0) * g_.sz, T(0));
+      });
 #pragma omp parallel num_threads(nt_)
     {
 #pragma omp single
@@ -308,18 +310,8 @@ class phases_step {
   // (M g + sum f).
   void spread_forces(ib_fibers<T>& fib, vec_field<T>& w) {
     const T scale = T(cfg_.dt / cfg_.rho);
-    const bool c = fib.curl();
-    if (!c) {
-#pragma omp parallel num_threads(nt_)
-      {
-#pragma omp single
-        plane_owners(fib.lattice_sort(), omp_get_num_threads(), owners_, lo_, hi_);
-        const int t = omp_get_thread_num();
-        fib.spread(view(w), scale, owners_[t], owners_[t + 1], 0, g_.n);
-      }
-      return;
-    }
-    spread_by_owners(fib, a_, scale);
+    if (!fib.curl()) return spread_by_owners(fib, w, scale, false);
+    spread_by_owners(fib, a_, scale, true);
     a_valid_ = false;
     apply_m(view(std::as_const(a_)), view(a_));
     T fs[3];
@@ -453,6 +445,7 @@ class phases_step {
   bool a_valid_ = false;                           // a_ holds u's potential
   bool p_physical_ = true;                         // p_ is the fluid's (physical_pressure)
   std::array<aligned_vector<T>, 3> xn_, total_f_;  // divfree: X^n and the force, for it
+  aligned_vector<T> wkd_;                          // and the implicit correction's force
   std::vector<double> plane_values_;               // a value per plane (sums, in plane order)
   std::vector<int> owners_;                        // the spreading threads' planes
   std::vector<aligned_vector<T>> line_;            // ADI scratch, one per thread
