@@ -14,11 +14,19 @@ option(FF_NATIVE "Compile for the build machine (-march=native)" ON)
 option(FF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FF_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(FF_PYTHON "Build the Python module (pybind11)" ON)
-option(FF_MPI "fiberflow run/bench-step over MPI ranks (z-slabs; OpenMPI, FFTW-MPI)" ON)
+set(FF_MPI AUTO CACHE STRING
+  "fiberflow run/bench-step over MPI ranks (z-slabs; OpenMPI, FFTW-MPI): AUTO (if found), ON, OFF")
+option(FF_WERROR "Warnings in fiberflow's own code are errors (.ci/run)" OFF)
 option(FF_FUZZ "Only the libFuzzer targets of the readers (clang; ASan + UBSan): tools/fuzz" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# Third-party headers (xsimd, toml++, CLI11, FFTW, GCC's intrinsics) come from system
+# directories, whose warnings GCC does not report; kernels/simd.hpp silences GCC 12's own
+# bug in its AVX-512 intrinsics where it includes them.
 add_compile_options(-Wall -Wextra)
+if(FF_WERROR)
+  add_compile_options(-Werror)
+endif()
 # No silent FMA contraction (g++ contracts a*b + c by default in C++): the scalar reference
 # rounds exactly as written, the SIMD kernels fuse where they say fmadd, and results do
 # not depend on the compiler's choices.
@@ -80,7 +88,8 @@ add_library(ffcore STATIC
   solver/dist/shared_file.cpp
   solver/dist/slabs_none.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
-target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FF_VERSION="${PROJECT_VERSION}")
 target_include_directories(ffcore PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fiberflow> ${xsimd_INCLUDE_DIRS})
 target_link_libraries(ffcore PUBLIC PkgConfig::FFTW ${FFTW_OMP} ${FFTWF_OMP}
@@ -99,14 +108,22 @@ target_link_libraries(ff_wisdom PRIVATE ffcore)
 target_link_libraries(fiberflow PRIVATE ffcore CLI11::CLI11)
 # MPI in the program only: the library (and the Python module) stay one process. The program's
 # own slabs.cpp, built with MPI, takes the place of the library's one-process version.
+set(FF_WITH_MPI OFF)
 if(FF_MPI AND NOT FF_FUZZ)
-  find_package(MPI COMPONENTS CXX)
+  find_package(MPI QUIET COMPONENTS CXX)
   find_library(FFTW_MPI fftw3_mpi)
   find_library(FFTWF_MPI fftw3f_mpi)
-  if(NOT MPI_CXX_FOUND OR NOT FFTW_MPI OR NOT FFTWF_MPI)
+  if(MPI_CXX_FOUND AND FFTW_MPI AND FFTWF_MPI)
+    set(FF_WITH_MPI ON)
+  elseif(FF_MPI STREQUAL "AUTO")
+    message(STATUS "fiberflow: without MPI (no OpenMPI or FFTW-MPI; tools/setup installs "
+      "libopenmpi-dev, openmpi-bin, libfftw3-mpi-dev)")
+  else()
     message(FATAL_ERROR "FF_MPI: OpenMPI and FFTW-MPI not found (tools/setup installs "
       "libopenmpi-dev, openmpi-bin, libfftw3-mpi-dev; or configure with -DFF_MPI=OFF)")
   endif()
+endif()
+if(FF_WITH_MPI)
   add_library(ffmpi OBJECT solver/dist/slabs.cpp)
   target_link_libraries(ffmpi PRIVATE ffcore MPI::MPI_CXX)
   target_link_libraries(fiberflow PRIVATE ffmpi ${FFTW_MPI} ${FFTWF_MPI} MPI::MPI_CXX)
@@ -121,7 +138,18 @@ enable_testing()
 if(FF_PYTHON AND NOT FF_SANITIZE)
   add_subdirectory(python)
 endif()
-add_subdirectory(tests)
+find_package(GTest QUIET)
+if(GTest_FOUND)
+  add_subdirectory(tests)
+else()
+  message(STATUS "fiberflow: no GoogleTest, no tests (tools/test installs libgtest-dev)")
+endif()
 if(FF_BUILD_BENCH)
-  add_subdirectory(bench)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "fiberflow: no Google Benchmark, no benchmarks (tools/test installs "
+      "libbenchmark-dev)")
+  endif()
 endif()

@@ -1,13 +1,21 @@
 // xsimd types of the vectorized kernels: full-width batches (AVX-512: 8 doubles, 16 floats) for
 // lanes over independent instances, 4-wide batches for the x-run of a delta stencil.
 #pragma once
-#include <immintrin.h>
-
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
+
+// GCC 12's AVX-512 intrinsics read an undefined register on purpose (_mm512_undefined_*),
+// which its own -Wuninitialized reports at every inlined use (GCC bug 105593, fixed in 13):
+// silenced here, at the one place the intrinsics and xsimd come in, for their lines only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+
 #include <xsimd/xsimd.hpp>
+#pragma GCC diagnostic pop
 
 // Forces a small kernel lambda inline into the loop that calls it (GCC leaves generic lambdas
 // called per vector out of line, a call per 64 bytes).
@@ -37,16 +45,19 @@ using ivec = xsimd::batch<std::conditional_t<sizeof(T) == 8, std::int64_t, std::
 template <class T, class A>
 xsimd::batch<T, A> fmadd(const xsimd::batch<T, A>& x, const xsimd::batch<T, A>& y,
                          const xsimd::batch<T, A>& z) {
-  using R = typename xsimd::batch<T, A>::register_type;
+  // The register by its width and T (a vector type as a template argument loses its
+  // attributes: GCC's -Wignored-attributes).
+  constexpr std::size_t bytes = sizeof(typename xsimd::batch<T, A>::register_type);
+  constexpr bool d = std::is_same_v<T, double>, f = std::is_same_v<T, float>;
 #if defined(__AVX512F__)
-  if constexpr (std::is_same_v<R, __m512d>) return _mm512_fmadd_pd(x, y, z);
-  if constexpr (std::is_same_v<R, __m512>) return _mm512_fmadd_ps(x, y, z);
+  if constexpr (bytes == 64 && d) return _mm512_fmadd_pd(x, y, z);
+  if constexpr (bytes == 64 && f) return _mm512_fmadd_ps(x, y, z);
 #endif
 #if defined(__FMA__)
-  if constexpr (std::is_same_v<R, __m256d>) return _mm256_fmadd_pd(x, y, z);
-  if constexpr (std::is_same_v<R, __m256>) return _mm256_fmadd_ps(x, y, z);
-  if constexpr (std::is_same_v<R, __m128d>) return _mm_fmadd_pd(x, y, z);
-  if constexpr (std::is_same_v<R, __m128>) return _mm_fmadd_ps(x, y, z);
+  if constexpr (bytes == 32 && d) return _mm256_fmadd_pd(x, y, z);
+  if constexpr (bytes == 32 && f) return _mm256_fmadd_ps(x, y, z);
+  if constexpr (bytes == 16 && d) return _mm_fmadd_pd(x, y, z);
+  if constexpr (bytes == 16 && f) return _mm_fmadd_ps(x, y, z);
 #endif
   return xsimd::fma(x, y, z);
 }

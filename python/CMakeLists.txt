@@ -5,13 +5,16 @@ endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG)
 if(NOT pybind11_FOUND)
-  message(WARNING "pybind11 not found: no Python module (tools/setup installs pybind11-dev)")
+  message(STATUS "fiberflow: no pybind11, no Python module (tools/test installs pybind11-dev)")
   return()
 endif()
 pybind11_add_module(fiberflow_py fiberflow_module.cpp)
 set_target_properties(fiberflow_py PROPERTIES OUTPUT_NAME fiberflow
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(fiberflow_py PRIVATE ffcore)
+# pybind11 links the module with -flto: its LTRANS jobs in parallel, as GCC suggests (else the
+# link says so in a warning)
+target_link_options(fiberflow_py PRIVATE -flto=auto)
 # lib/python3/dist-packages: on sys.path of Debian's python3 for the prefix /usr; else PYTHONPATH
 install(TARGETS fiberflow_py LIBRARY DESTINATION lib/python3/dist-packages)
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)

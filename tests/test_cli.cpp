@@ -190,8 +190,8 @@ TEST(Cli, BenchStepWritesEveryEntry) {
 
 TEST(Cli, BenchStepBadOptionsAreOneLine) {
   const fs::path d = scratch("bench_bad");
-  for (const std::string& args : {"--grid 7", "--grid 16,x", "--threads 0", "--precision half",
-                                  "--scene nosuch", "--steps -1"}) {
+  for (const char* args : {"--grid 7", "--grid 16,x", "--threads 0", "--precision half",
+                           "--scene nosuch", "--steps -1"}) {
     const result r = run(args, d, "bench-step");
     EXPECT_EQ(r.status, 2) << args;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;

@@ -109,7 +109,9 @@ void check_newton(int nf, double lam_scale) {
     std::vector<int> counts;
     for (int l = 0; l < nf; ++l)
       counts.push_back(ff::ref::newton_fiber(law, ds, prm, X0.cview(), fr.view(), l, wr));
-    if (kind == ff::law_kind::slack) EXPECT_EQ(*std::min_element(counts.begin(), counts.end()), 0);
+    if (kind == ff::law_kind::slack) {
+      EXPECT_EQ(*std::min_element(counts.begin(), counts.end()), 0);
+    }
     double scale = 0;
     for (T v : fr.x) scale = std::max(scale, double(std::abs(v)));
     // both stop within tol of the same fixed point: f differs by <= 2 tol / lam (and round-off)

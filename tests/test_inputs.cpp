@@ -57,7 +57,9 @@ void expect_refused(const std::string& name, const result& r, int status, const 
   std::vector<std::string> files;
   if (fs::exists(out))
     for (const auto& e : fs::directory_iterator(out)) files.push_back(e.path().filename());
-  if (!files.empty()) EXPECT_EQ(files, std::vector<std::string>{"error.txt"}) << name;
+  if (!files.empty()) {
+    EXPECT_EQ(files, std::vector<std::string>{"error.txt"}) << name;
+  }
 }
 
 result run_case(const broken& b, const fs::path& d) {

@@ -71,8 +71,9 @@ void check(int n, ff::kernel_kind kind, int k0, int k1) {
   for (int s = 0; s < 3; ++s)
     for (int p = 0; p < np; ++p) {
       ASSERT_NEAR(Us[s][p], Ur[s][p], 32 * eps) << "interp n " << n << " p " << p;
-      if (k0 == 0 && k1 == n)
+      if (k0 == 0 && k1 == n) {
         ASSERT_NEAR(Ug[s][p], Ur[s][p], 32 * eps) << "gather n " << n << " p " << p;
+      }
     }
   // Spreading: the terms c0 f wx wy wz of a node. Both versions round each term (and its sum) to a
   // few ulp of the sum of magnitudes `bound`; their weights differ by <= 2 eps absolute (cos of a
@@ -102,7 +103,9 @@ void check(int n, ff::kernel_kind kind, int k0, int k1) {
     for (ff::index_t q = 0; q < g.size(); ++q) {
       const double tol = 32 * eps * bound.c[s][q] + 2 * eps * boxsum.c[s][q];
       ASSERT_NEAR(Fs.c[s][q], Fr.c[s][q], tol) << "spread n " << n << " q " << q;
-      if (k0 == 0 && k1 == n) ASSERT_NEAR(Fg.c[s][q], Fr.c[s][q], tol) << "scatter " << q;
+      if (k0 == 0 && k1 == n) {
+        ASSERT_NEAR(Fg.c[s][q], Fr.c[s][q], tol) << "scatter " << q;
+      }
     }
 }
 

@@ -135,8 +135,9 @@ TEST(Mpi, FramesAndDiagnosticsAreTheOneProcessFilesByteForByte) {
                              (e.path().stem().string() + "_p" + std::to_string(r) + ext));
     }
     ASSERT_TRUE(fs::exists(twin)) << twin;
-    if (ext != ".vti" && ext != ".vtp" && ext != ".pvd")
+    if (ext != ".vti" && ext != ".vtp" && ext != ".pvd") {
       EXPECT_EQ(bytes(e.path()), bytes(twin)) << e.path().filename();
+    }
     ++files;
   }
   EXPECT_GE(files, 6);

@@ -91,10 +91,14 @@ TEST(PlaneStore, CentralMemoryChoosesTheRing) {
   EXPECT_EQ(ff::parse_size("64M"), std::size_t(64) << 20);
   EXPECT_EQ(ff::parse_size("1G"), std::size_t(1) << 30);
   EXPECT_EQ(ff::parse_size("2.5M"), std::size_t(5) << 19);
-  for (std::size_t b : {std::size_t(123456), std::size_t(7654321), std::size_t(3) << 31})
+  for (std::size_t b :
+       {std::size_t(123456), std::size_t(1520435), std::size_t(7654321), std::size_t(3) << 31}) {
     EXPECT_GE(ff::parse_size(ff::format_size(b)), b)
         << ff::format_size(b);  // names a size that works
-  for (const char* bad : {"", "M", "12Q", "-4M", "0", "1.2.3M"})
+    EXPECT_LE(double(ff::parse_size(ff::format_size(b))), 1.01 * double(b))
+        << ff::format_size(b);  // and not much more than needed
+  }
+  for (const char* bad : {"", "M", "12Q", "-4M", "0", "1.2.3M", "64"})  // 64: no unit
     EXPECT_THROW(ff::parse_size(bad), ff::input_error) << bad;
 }
 

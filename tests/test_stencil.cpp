@@ -37,7 +37,9 @@ void check(int n, bool padded) {
       for (int i = 0; i < n; ++i) {
         const auto q = g.at(i, j, k);
         ASSERT_NEAR(ds.v[q], dr.v[q], tol) << n << " " << i << " " << j << " " << k;
-        if (k == 0 || k == n - 1) ASSERT_EQ(ds.v[q], T(0));  // outside the plane range
+        if (k == 0 || k == n - 1) {  // outside the plane range
+          ASSERT_EQ(ds.v[q], T(0));
+        }
         for (int s = 0; s < 3; ++s)
           ASSERT_NEAR(us.c[s][q], ur.c[s][q], tol + 4 * std::numeric_limits<T>::epsilon());
       }

@@ -46,7 +46,7 @@ TEST_P(StepKernels, SimdMatchesRefOnTheTorus) {
   double dx = 0;
   const auto &rg = r.fibers(), &sg = s.fibers();
   for (size_t g = 0; g < rg.size(); ++g)
-    for (const auto pair :
+    for (const auto& pair :
          {std::make_pair(&rg[g].X.x, &sg[g].X.x), std::make_pair(&rg[g].X.y, &sg[g].X.y),
           std::make_pair(&rg[g].X.z, &sg[g].X.z)})
       for (size_t q = 0; q < pair.first->size(); ++q)
@@ -87,7 +87,7 @@ TEST(Step, BitwiseSameForOneTwoThreeThreads) {
           << "threads " << nt;
     const auto &a = s[0]->fibers(), &b = s[nt - 1]->fibers();
     for (size_t g = 0; g < a.size(); ++g)
-      for (const auto pr :
+      for (const auto& pr :
            {std::make_pair(&a[g].X.x, &b[g].X.x), std::make_pair(&a[g].X.y, &b[g].X.y),
             std::make_pair(&a[g].X.z, &b[g].X.z)})
         EXPECT_EQ(

@@ -36,7 +36,7 @@ void expect_same_state(ff::ib_solver<T>& a, ff::ib_solver<T>& b, const std::stri
   EXPECT_GT(umax, 0.05) << what;  // the torus is moving: the bits compared are not all zero
   const auto &fa = a.fibers(), &fb = b.fibers();
   for (size_t q = 0; q < fa.size(); ++q)
-    for (const auto pr :
+    for (const auto& pr :
          {std::make_pair(&fa[q].X.x, &fb[q].X.x), std::make_pair(&fa[q].X.y, &fb[q].X.y),
           std::make_pair(&fa[q].X.z, &fb[q].X.z)})
       ASSERT_EQ(0, std::memcmp(pr.first->data(), pr.second->data(), pr.first->size() * sizeof(T)))

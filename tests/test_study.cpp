@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <regex>
 
 #include "tests/cli_util.hpp"
 
@@ -12,6 +13,15 @@ namespace {
 const std::string torus = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
 
 nlohmann::json read_json(const fs::path& f) { return nlohmann::json::parse(std::ifstream(f)); }
+
+// The number README.md gives where `re` (its one group the number) matches; -1 if nowhere. The
+// quick studies' counts in the README are checked against the runs the program made.
+int readme_count(const std::string& re) {
+  std::ifstream f(std::string(FF_SOURCE_DIR) + "/README.md");
+  const std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::smatch m;
+  return std::regex_search(s, m, std::regex(re)) ? std::stoi(m[1]) : -1;
+}
 
 TEST(Study, QuickTradeoffHasEveryKeyAndATrueParetoFront) {
   const fs::path d = scratch("tradeoff");
@@ -22,6 +32,10 @@ TEST(Study, QuickTradeoffHasEveryKeyAndATrueParetoFront) {
   const auto runs = read_json(d / "t" / "tradeoff.json");
   ASSERT_TRUE(runs.is_array());
   EXPECT_GE(runs.size(), 20u);
+  EXPECT_EQ(
+      readme_count(
+          R"(`--quick`: grids 16 and 32 against a 64\^3 reference\s+\((\d+)\s+configurations)"),
+      int(runs.size()));
   std::set<std::string> precisions, interactions;
   for (const auto& x : runs) {
     for (const char* k :
@@ -73,6 +87,7 @@ TEST(Study, QuickStabilityReportsEachBlowUpAsUnstable) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(d / "s" / "stability.png"));
   const auto runs = read_json(d / "s" / "stability.json");
+  EXPECT_EQ(readme_count(R"(`--quick`:\s+(\d+)\s+runs\s+at\s+16\^3)"), int(runs.size()));
   int ok = 0, unstable = 0;
   for (const auto& x : runs) {
     for (const char* k : {"stiffness", "dt", "beta", "status", "steps_survived"})

@@ -19,6 +19,7 @@
 
 #include "solver/commands/run.hpp"
 #include "solver/dist/slabs.hpp"
+#include "solver/output/diagnostics.hpp"
 #include "solver/output/summary.hpp"
 #include "solver/step/ib.hpp"
 #include "solver/step/markers.hpp"
@@ -73,6 +74,23 @@ scene bench_scene(const std::string& name, int grid) {
   return builtin_torus(grid);
 }
 
+// After step `step` of the warm-up or the timing run (its: its status): a blow-up as run reports
+// it, the reason and the step (Newton or Krylov failed, a non-finite velocity, CFL number > 1).
+template <class T>
+void check_stable(ib_solver<T>& s, int its, const scene& sc, int step, const char* when) {
+  diag_row r{};
+  if (its >= 0) {
+    double umax;
+    s.energy(r.ke, umax);
+    r.cfl = umax * sc.dt_or_default() * sc.grid;
+  }
+  const std::string why = blow_up_reason(its, r);
+  if (!why.empty())
+    throw std::runtime_error("the scene blows up at grid " + std::to_string(sc.grid) + ": " + why +
+                             " at step " + std::to_string(step) + " (" + when +
+                             "); a smaller dt may hold it (--set dt=... in a scene file)");
+}
+
 // Steps timed by default: about half a second at 2 threads, never fewer than 8.
 int default_steps(int n) { return std::max(8, int(60.0 * std::pow(64.0 / n, 3))); }
 
@@ -91,7 +109,7 @@ struct timed_turns {
   std::vector<std::array<std::vector<double>, ph_count>> phase_s;  // per step, as step_s
 
   std::vector<int> yardstick;  // each solver's FFT yardstick
-  void run(int steps, int ffts, int rounds) {
+  void run(const scene& sc, int first, int steps, int ffts, int rounds) {
     step_s.assign(solver.size(), {}), fft_s.assign(fft.size(), {});
     phase_s.assign(solver.size(), {}), sent.assign(solver.size(), {}), msgs = wait = sent;
     for (int r = 0; r < rounds; ++r)
@@ -103,9 +121,9 @@ struct timed_turns {
         for (int k = share(steps, r, rounds).first; k < share(steps, r, rounds).second; ++k) {
           const std::array<double, ph_count> before = solver[i]->phase_seconds;
           const auto t0 = clock_type::now();
-          if (solver[i]->step() < 0)
-            throw std::runtime_error("Newton failed during the timing run");
+          const int its = solver[i]->step();
           step_s[i].push_back(since(t0));
+          check_stable(*solver[i], its, sc, first + k + 1, "timing run");
           for (int p = 0; p < ph_count; ++p)
             phase_s[i][p].push_back(solver[i]->phase_seconds[p] - before[p]);
         }
@@ -145,9 +163,8 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
         cfg.threads = threads;
         if (ranks) cfg.mpi = w;
         auto& s = *tt.solver.emplace_back(std::make_unique<ib_solver<T>>(cfg, init));
-        s.want(false, false, false);  // nothing measured or kept beyond the step itself
-        for (int i = 0; i < o.warmup; ++i)
-          if (s.step() < 0) throw std::runtime_error("Newton failed during the warm-up");
+        s.want(true, false, false);  // the energy (its max: the CFL check), nothing kept
+        for (int i = 0; i < o.warmup; ++i) check_stable(s, s.step(), sc, i + 1, "warm-up");
         s.phase_seconds = {};
         tt.yardstick.push_back(int(ti)), what.push_back({threads, sched, zl});
       }
@@ -162,7 +179,7 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
     }
   }
   const int steps = o.steps > 0 ? o.steps : default_steps(sc.grid);
-  tt.run(steps, std::max(6, steps), std::min(steps, 6));
+  tt.run(sc, o.warmup, steps, std::max(6, steps), std::min(steps, 6));
   std::vector<nlohmann::json> out;
   for (size_t i = 0; i < tt.solver.size(); ++i) {
     const std::vector<double>& ts = tt.step_s[i];
@@ -204,11 +221,15 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
   return out;
 }
 
-void print_row(const nlohmann::json& r) {
-  std::printf("%5d %7d %9s %8s %12.3f %12.3f %9.2f\n", r["grid"].get<int>(),
-              r["threads"].get<int>(), r["precision"].get<std::string>().c_str(),
-              r["schedule"].get<std::string>().c_str(), 1e3 * r["seconds_per_step"].get<double>(),
-              1e3 * r["fft3d_seconds"].get<double>(), r["step_over_fft3d"].get<double>());
+void print_row(const nlohmann::json& r, bool& header) {
+  if (!header)  // once, before the first row (none if the first grid fails)
+    std::printf(" grid ranks threads precision schedule  ms per step  fft3d ms  step/fft3d\n");
+  header = true;
+  std::printf("%5d %5d %7d %9s %8s %12.3f %12.3f %9.2f\n", r["grid"].get<int>(),
+              r["ranks"].get<int>(), r["threads"].get<int>(),
+              r["precision"].get<std::string>().c_str(), r["schedule"].get<std::string>().c_str(),
+              1e3 * r["seconds_per_step"].get<double>(), 1e3 * r["fft3d_seconds"].get<double>(),
+              r["step_over_fft3d"].get<double>());
   std::fflush(stdout);
 }
 
@@ -238,14 +259,13 @@ int bench_step_command(const bench_options& o) {
     out["warmup"] = o.warmup, out["results"] = nlohmann::json::array();
     const slabs* w = slabs::world();
     out["ranks"] = w ? w->size() : 1;
-    if (io_root())
-      std::printf(" grid threads precision schedule  ms per step  fft3d ms  step/fft3d\n");
+    bool header = false;
     for (const auto& p : o.precision)
       for (int n : o.grids) {
         const scene sc = bench_scene(o.scene, n);
         for (const auto& r : p == "float" ? time_grid<float>(sc, o) : time_grid<double>(sc, o)) {
           out["results"].push_back(r);
-          if (io_root()) print_row(r);
+          if (io_root()) print_row(r, header);
         }
       }
     if (!o.out.empty() && io_root()) {

@@ -141,6 +141,9 @@ int converge_command(const converge_options& o) {
   fs::path out = o.out;
   return exit_status_of([&] {
     if (o.grids.size() < 2) throw input_error("--grids needs at least two grids");
+    for (int n : o.grids)
+      if (n < 8 || n % 2 || n > 1024)
+        throw input_error("--grids values must be even, 8 to 1024, got " + std::to_string(n));
     for (size_t g = 0; g + 1 < o.grids.size(); ++g)
       if (o.grids[g + 1] != 2 * o.grids[g])
         throw input_error("--grids must double from one grid to the next (injection)");
@@ -151,10 +154,15 @@ int converge_command(const converge_options& o) {
     if (out.empty()) out = fs::path("out") / "converge";
     fs::create_directories(out);
     std::vector<snapshot> s;
-    for (int n : o.grids) {
-      s.push_back(run_to(o, n, out));
-      std::cerr << "converge: grid " << n << ", " << s.back().steps << " steps of " << s.back().dt
-                << ", " << s.back().seconds << " s\n";
+    try {
+      for (int n : o.grids) {
+        s.push_back(run_to(o, n, out));
+        std::cerr << "converge: grid " << n << ", " << s.back().steps << " steps of " << s.back().dt
+                  << ", " << s.back().seconds << " s\n";
+      }
+    } catch (const input_error& e) {  // as run: the reason kept with what was made
+      std::ofstream(out / "error.txt") << one_line(e.what()) << "\n";
+      throw;
     }
     const double width = 3.0 / o.grids.front();
     nlohmann::json j;

@@ -1,5 +1,6 @@
 // fiberflow: the immersed-boundary method of Peskin & McQueen (1989).
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <csignal>
 #include <iostream>
 
@@ -8,6 +9,7 @@
 #include "solver/commands/run.hpp"
 #include "solver/commands/tradeoff.hpp"
 #include "solver/dist/slabs.hpp"
+#include "solver/output/summary.hpp"
 #include "solver/scene/scene.hpp"
 
 namespace {
@@ -30,13 +32,46 @@ CLI::App* add_study(CLI::App& app, const char* name, const char* what, ff::study
   return c;
 }
 
+// The first argument of sub that names none of its options, with the nearest of them:
+// "unknown option '--stpes' (did you mean --steps?)"; empty if every one is known.
+std::string unknown_option(const CLI::App& sub, int argc, char** argv) {
+  for (int i = 2; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--") break;
+    if (a.size() < 2 || a[0] != '-' || std::isdigit(static_cast<unsigned char>(a[1])) ||
+        a[1] == '.')
+      continue;  // a value, a negative number included
+    a = a.substr(0, a.find('='));
+    bool known = false;
+    std::string best;
+    std::size_t bd = 1000;
+    for (const CLI::Option* o : sub.get_options()) {
+      for (const std::string& n : o->get_snames()) known |= a == "-" + n;
+      for (const std::string& n : o->get_lnames()) {
+        const std::size_t d = ff::edit_distance(a, "--" + n);
+        known |= d == 0;
+        if (d < bd) bd = d, best = "--" + n;
+      }
+    }
+    if (known) continue;
+    return "unknown option '" + ff::one_line(a) + "'" +
+           (bd <= 2 && 2 * bd < a.size() ? " (did you mean " + best + "?)" : "");
+  }
+  return "";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);  // a file over `ulimit -f` fails its write (EFBIG), said in a line
   CLI::App app{
       "fiberflow: elastic fibers in a viscous incompressible fluid (Peskin & McQueen 1989)"};
+  app.name("fiberflow");
+  app.footer(
+      "Each command's options and what it writes: fiberflow COMMAND --help (fiberflow run "
+      "--help lists the scene keys too).");
   app.require_subcommand(1);
+  app.set_version_flag("--version", "fiberflow " + ff::version());
   ff::run_options ro;
   CLI::App* run =
       app.add_subcommand("run", "Run a scene; writes DIR/diagnostics.csv and DIR/summary.json");
@@ -69,7 +104,8 @@ int main(int argc, char** argv) {
                   "The tradeoff data for --tolerance (default out/<scene name>-tradeoff)");
   run->add_option("--frames", ro.frames_every,
                   "Every K steps write ParaView frames into DIR/frames/: frame_STEP.vti (velocity, "
-                  "pressure), fibers_STEP.vtp (fibers with tension and force), frames.pvd");
+                  "pressure; STEP zero-padded, frame_000046.vti), fibers_STEP.vtp (fibers with "
+                  "tension and force), frames.pvd");
   run->add_option("--checkpoint-every", ro.checkpoint_every,
                   "Every K steps write DIR/checkpoint_STEP.ck atomically (the last two are kept)");
   run->add_option("--restart", ro.restart,
@@ -89,7 +125,8 @@ int main(int argc, char** argv) {
                 "At the end write DIR/velocity.npy (float64, shape (3, N, N, N), [c][z][y][x])");
   run->footer("Scene keys:\n" + ff::scene_keys_help() +
               "\nExit status: 0 ok, 2 bad input, 3 unstable run (blow-up detected), 4 output "
-              "could not be written.");
+              "could not be written, 130 interrupted by SIGINT, 143 by SIGTERM (the step under way "
+              "finished, a checkpoint written to restart from).");
   ff::bench_options bo;
   CLI::App* bench = app.add_subcommand(
       "bench-step", "Time whole steps with their phases, against FFTW's 3D transform");
@@ -149,21 +186,29 @@ int main(int argc, char** argv) {
                              "Stable and unstable runs over stiffness, dt and beta; writes "
                              "DIR/stability.json, stability_fit.json and stability.png",
                              so);
-  if (argc > 1 && argv[1][0] != '-') {
+  if (argc == 1) return std::cout << app.help(), 0;  // bare: what there is to run
+  const CLI::App* sub = nullptr;
+  if (argv[1][0] != '-') {
     const auto subs = app.get_subcommands([&](CLI::App* c) { return c->get_name() == argv[1]; });
     if (subs.empty()) {
       std::cerr << "fiberflow: error: unknown command '" << ff::one_line(argv[1])
                 << "' (run, bench-step, converge, tradeoff, stability; see fiberflow --help)\n";
       return ff::exit_bad_input;
     }
+    sub = subs[0];
   }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::cerr << "fiberflow: error: " << ff::one_line(e.what()) << " (see fiberflow --help)\n";
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    const std::string help = sub ? "fiberflow " + sub->get_name() + " --help" : "fiberflow --help";
+    const std::string unknown = sub ? unknown_option(*sub, argc, argv) : "";
+    std::cerr << "fiberflow: error: " << (unknown.empty() ? ff::one_line(e.what()) : unknown)
+              << " (see " << help << ")\n";
     return ff::exit_bad_input;
   }
+  ro.precision_given = run->count("--precision") > 0;
+  ro.kernels_given = run->count("--kernels") > 0;
   if (*run) return ff::run_command(ro);
   if (*bench) return ff::bench_step_command(bo);
   if (const ff::slabs* w = ff::slabs::world(); w && w->size() > 1) {  // studies: one process

@@ -24,6 +24,8 @@ struct run_options {
   int steps = -1;                 // overrides the scene's steps when >= 0
   std::string precision = "double";
   std::string kernels = "simd";  // "simd" or "ref": the implementation of every kernel
+  bool precision_given = false;  // --precision or --kernels on the command line (a restart
+  bool kernels_given = false;    // refuses them: the checkpoint's are used)
   int diag_every = 1;            // a diagnostics row every k steps (and the last)
   bool quiet = false;            // no progress line
   int planes_every = 0;          // frames (solver/output/frames.hpp) every K steps; 0: none

@@ -320,6 +320,7 @@ struct runner {
     if (s.store() && s.store()->files())
       j["store_ring_planes"] = s.store()->ring(),
       j["store_wait_seconds_per_step"] = (s.store()->wait_seconds() - wait0) / ran_steps;
+    j["version"] = version();
     j["precision"] = sizeof(T) == 8 ? "double" : "float";
     int fibers = 0, points = 0;
     for (const auto& gi : init) fibers += gi.nf, points += gi.nf * gi.np;

@@ -256,7 +256,9 @@ int apply_tolerance(run_options& o) {
   if (!fs::exists(dir / "tradeoff.json")) {
     std::cerr << "fiberflow: no tradeoff data in " << dir
               << ": running `fiberflow tradeoff` first\n";
-    study_options so{o.scene, o.sets, dir.string(), false, o.threads > 0 ? o.threads : 2};
+    study_options so;
+    so.scene = o.scene, so.sets = o.sets, so.out = dir.string();
+    so.threads = o.threads > 0 ? o.threads : 2;
     if (const int rc = tradeoff_command(so)) return rc;
   }
   const nlohmann::json runs =

@@ -194,11 +194,18 @@ nlohmann::json checkpoint_header(const scene& sc, const step_config& cfg,
 // --restart FILE: the scene, its overrides, precision and kernels from the checkpoint, which
 // must belong to the scene file as it is now.
 resume_point open_restart(run_options& o) {
+  if (!o.sets.empty())
+    throw input_error("--restart takes the scene and its parameters from the checkpoint: no --set");
+  if (o.precision_given || o.kernels_given)
+    throw input_error("--restart continues in the checkpoint's precision and kernels: no " +
+                      std::string(o.precision_given ? "--precision" : "--kernels"));
+  if (o.tolerance != 0)
+    throw input_error(
+        "--tolerance picks a configuration to run from the start, --restart "
+        "continues the checkpoint's: not both");
   resume_point rp;
   rp.header = open_checkpoint(o.restart, rp.payload);
   const auto& h = rp.header;
-  if (!o.sets.empty())
-    throw input_error("--restart takes the scene and its parameters from the checkpoint: no --set");
   const std::string path = h.value("scene_path", "");
   std::error_code ec;  // a path a header makes up (too long, ...) is bad input, not an I/O error
   if (!o.scene.empty() && fs::weakly_canonical(o.scene, ec).string() != path)

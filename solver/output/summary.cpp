@@ -116,4 +116,6 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
+std::string version() { return FF_VERSION; }
+
 }  // namespace ff

@@ -21,6 +21,8 @@ struct checksum {
 };
 
 double peak_rss_mb();
+// fiberflow's version (CMake's project version): --version and every summary.json.
+std::string version();
 double median(std::vector<double> v);
 
 }  // namespace ff

@@ -224,8 +224,15 @@ scene scene_from_text(const std::string& text, const std::string& path,
     os << path << ":" << e.source().begin.line << ": " << e.description();
     throw input_error(os.str());
   }
+  // The file's own coupling: a --set coupling=paper may switch off a scene's implicit coupling,
+  // keeping its [implicit] keys; a scene of the paper's coupling may not have them.
+  const bool file_implicit = t["coupling"].value_or(std::string()) == "implicit";
   for (const auto& kv : overrides) apply_override(t, kv);
-  return scene_from_table(t, fs::path(path).stem().string(), fs::absolute(path).parent_path());
+  scene sc = scene_from_table(t, fs::path(path).stem().string(), fs::absolute(path).parent_path());
+  require(sc.coupling == coupling_kind::implicit || file_implicit || !t.contains("implicit"),
+          "the [implicit] keys act only with coupling = \"implicit\" (this scene's coupling is "
+          "\"paper\"): set coupling = \"implicit\" or drop them");
+  return sc;
 }
 
 scene builtin_torus(int grid) {

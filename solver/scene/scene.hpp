@@ -141,6 +141,9 @@ scene builtin_torus(int grid);
 
 // The documented scene keys, one line each, for --help.
 std::string scene_keys_help();
+// Edits (insert, delete, substitute, swap two neighbours) from a to b: "gird" is 1 from "grid"
+// (the nearest scene key or option in a message).
+std::size_t edit_distance(const std::string& a, const std::string& b);
 
 const char* law_name(law_kind k);
 const char* kernel_name(kernel_kind k);

@@ -8,6 +8,25 @@
 #include "solver/scene/scene.hpp"
 
 namespace ff {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  const std::size_t m = b.size() + 1;
+  std::vector<std::size_t> d((a.size() + 1) * m);
+  for (std::size_t i = 0; i <= a.size(); ++i)
+    for (std::size_t j = 0; j <= b.size(); ++j) {
+      std::size_t& v = d[i * m + j];
+      if (i == 0 || j == 0) {
+        v = i + j;
+        continue;
+      }
+      v = std::min({d[(i - 1) * m + j] + 1, d[i * m + j - 1] + 1,
+                    d[(i - 1) * m + j - 1] + (a[i - 1] != b[j - 1])});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        v = std::min(v, d[(i - 2) * m + j - 2] + 1);
+    }
+  return d.back();
+}
+
 namespace {
 
 enum class ktype { integer, real, string, boolean, points, ids, pairs, triple, quad };
@@ -23,7 +42,7 @@ const key_info schema[] = {
     {"scene", ktype::string,
      "\"torus\" (the paper's test problem) or \"fibers\" (CSV files); default fibers when "
      "there are [[fibers]] tables, else torus"},
-    {"grid", ktype::integer, "lattice points per axis N (even, >= 8); h = 1/N"},
+    {"grid", ktype::integer, "lattice points per axis N (even, 8 to 1024); h = 1/N"},
     {"steps", ktype::integer, "time steps to run (>= 1)"},
     {"dt", ktype::real, "time step (> 0); default the paper's 2^-12 (64/N)^2"},
     {"beta", ktype::real,
@@ -147,25 +166,6 @@ const key_info* find_key(const std::string& p) {
   return nullptr;
 }
 
-// Edits (insert, delete, substitute, swap two neighbours) from a to b: "gird" is 1 from "grid".
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  const std::size_t m = b.size() + 1;
-  std::vector<std::size_t> d((a.size() + 1) * m);
-  for (std::size_t i = 0; i <= a.size(); ++i)
-    for (std::size_t j = 0; j <= b.size(); ++j) {
-      std::size_t& v = d[i * m + j];
-      if (i == 0 || j == 0) {
-        v = i + j;
-        continue;
-      }
-      v = std::min({d[(i - 1) * m + j] + 1, d[i * m + j - 1] + 1,
-                    d[(i - 1) * m + j - 1] + (a[i - 1] != b[j - 1])});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
-        v = std::min(v, d[(i - 2) * m + j - 2] + 1);
-    }
-  return d.back();
-}
-
 std::string display(std::string p) {  // fibers[].file -> fibers.file for messages
   auto at = p.find("[]");
   if (at != std::string::npos) p.erase(at, 2);
@@ -209,17 +209,28 @@ void check_node(const std::string& path, const toml::node& v) {
       return r && r->size() == n &&
              std::all_of(r->begin(), r->end(), [](const toml::node& x) { return x.is_number(); });
     };
-    const char* want[] = {"a list of [x, y, z] numbers", "a list of integers",
-                          "a list of [t, a] numbers", "[x, y, z] numbers", "four numbers"};
+    const char* want[] = {"an array of [x, y, z] rows", "an array of integers",
+                          "an array of [t, a] rows", "[x, y, z] numbers", "four numbers"};
     const int w = int(k->type) - int(ktype::points);
     if ((k->type == ktype::triple && !numbers(v, 3)) || (k->type == ktype::quad && !numbers(v, 4)))
       throw input_error("key '" + display(path) + "' must be " + want[w]);
-    for (const auto& e : *arr)
-      if (k->type == ktype::points  ? !numbers(e, 3)
-          : k->type == ktype::pairs ? !numbers(e, 2)
-          : k->type == ktype::ids   ? !e.is_integer()
-                                    : false)
-        throw input_error("key '" + display(path) + "' must be " + want[w]);
+    std::size_t i = 0;
+    for (const auto& e : *arr) {
+      const std::size_t n = k->type == ktype::points ? 3 : 2;
+      const bool rows = k->type == ktype::points || k->type == ktype::pairs;
+      if (rows && !numbers(e, n)) {  // which row, and what it holds
+        const auto* r = e.as_array();
+        throw input_error("key '" + display(path) + "' must be " + want[w] + " of " +
+                          std::to_string(n) + " numbers: row " + std::to_string(i) +
+                          (!r               ? " is not a row"
+                           : r->size() != n ? " has " + std::to_string(r->size()) + " values"
+                                            : " holds a value that is not a number"));
+      }
+      if (k->type == ktype::ids && !e.is_integer())
+        throw input_error("key '" + display(path) + "' must be " + want[w] + ": entry " +
+                          std::to_string(i) + " is not an integer");
+      ++i;
+    }
     return;
   }
   if (const auto* arr = v.as_array()) {

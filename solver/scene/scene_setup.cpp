@@ -93,7 +93,7 @@ step_config scene_config(const scene& sc, bool simd, bool streamed) {
     throw input_error(
         "interaction = \"divfree\" runs with the phases schedule only (its vector potential "
         "needs whole spectra, which streamed passes never hold; out of core, run the paper's "
-        "interaction): drop --schedule streamed / --store files");
+        "interaction): drop --schedule streamed and --central-memory");
   cfg.newton_tol = sc.newton_tol;  // 0: the solver's default for T
   cfg.newton_max_iter = sc.newton_max_iter;
   cfg.newton_fixed_point = sc.newton_fixed_point;
@@ -105,7 +105,7 @@ step_config scene_config(const scene& sc, bool simd, bool streamed) {
     throw input_error(
         "coupling = \"implicit\" runs with the phases schedule only (its Krylov products keep "
         "whole-lattice fields, which streamed passes never hold; out of core, run the paper's "
-        "coupling): drop --schedule streamed / --store files");
+        "coupling): drop --schedule streamed and --central-memory");
   cfg.simd = simd;
   return cfg;
 }

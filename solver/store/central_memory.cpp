@@ -29,17 +29,27 @@ std::size_t parse_size(const std::string& s) {
                                                 : -1;
   if (i == 0 || m < 0 || v <= 0)
     throw input_error("--central-memory must be a size like 64M or 1G, got '" + s + "'");
+  if (unit.empty())
+    throw input_error("--central-memory needs a unit, K, M or G (64M, 1.5G), got '" + s + "'");
   return std::size_t(v * m);
 }
 
-// Rounded up, so that the size printed is one that works.
+// Rounded up to 3 significant digits, so that the size printed is one that works and
+// within 1% of the smallest.
 std::string format_size(std::size_t b) {
   char buf[40];
   auto up = [](double v, double q) { return std::ceil(v * q) / q; };
+  const double g = double(b) / (1 << 30), m = double(b) / (1 << 20);
   if (b >= (std::size_t(1) << 30))
-    std::snprintf(buf, sizeof buf, "%.2fG", up(double(b) / (1 << 30), 100));
+    std::snprintf(buf, sizeof buf, "%.2fG", up(g, 100));
   else if (b >= (std::size_t(1) << 20))
-    std::snprintf(buf, sizeof buf, "%.1fM", up(double(b) / (1 << 20), 10));
+    std::snprintf(buf, sizeof buf,
+                  m < 10    ? "%.2fM"
+                  : m < 100 ? "%.1fM"
+                            : "%.0fM",
+                  up(m, m < 10    ? 100
+                        : m < 100 ? 10
+                                  : 1));
   else
     std::snprintf(buf, sizeof buf, "%.0fK", up(double(b) / 1024, 1));
   return buf;

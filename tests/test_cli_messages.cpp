@@ -1,0 +1,137 @@
+// What a new user meets first: the bare command, --version, a mistyped option, options a restart
+// would ignore, keys that act only with another key, and where a timing run blows up.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "tests/cli_util.hpp"
+
+namespace {
+
+const std::string torus = std::string(FF_SOURCE_DIR) + "/scenes/torus.toml";
+
+std::string text_of(const fs::path& f) {
+  std::stringstream ss;
+  ss << std::ifstream(f).rdbuf();
+  return ss.str();
+}
+
+// The version CMakeLists.txt gives the project: project(fiberflow VERSION x.y.z ...).
+std::string project_version() {
+  std::smatch m;
+  const std::string s = text_of(fs::path(FF_SOURCE_DIR) / "CMakeLists.txt");
+  return std::regex_search(s, m, std::regex(R"(project\(fiberflow VERSION ([0-9.]+))")) ? m[1].str()
+                                                                                        : "";
+}
+
+TEST(CliMessages, BareCommandPrintsTheHelpAndVersionTheVersion) {
+  const fs::path d = scratch("bare");
+  result r = run("", d, "");
+  EXPECT_EQ(r.status, 0) << r.err;
+  const std::string help = text_of(d / "stdout");
+  for (const char* sub : {"run", "bench-step", "converge", "tradeoff", "stability"})
+    EXPECT_NE(help.find(sub), std::string::npos) << help;
+  ASSERT_FALSE(project_version().empty());
+  r = run("", d, "--version");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(text_of(d / "stdout"), "fiberflow " + project_version() + "\n");
+  r = run(torus + " --set grid=8 --steps 1 --quiet --out " + (d / "o").string(), d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(summary(d / "o")["version"], project_version());
+}
+
+TEST(CliMessages, AMistypedOptionNamesItselfAndTheNearest) {
+  const fs::path d = scratch("mistyped");
+  result r = run(torus + " --stpes 10", d);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err,
+            "fiberflow: error: unknown option '--stpes' (did you mean --steps?) (see fiberflow "
+            "run --help)\n");
+  r = run(torus + " --set grid=16 --zzqqxx", d);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown option '--zzqqxx'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("did you mean"), std::string::npos) << r.err;  // nothing near
+  r = run("--gird 16", d, "bench-step");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("(did you mean --grid?) (see fiberflow bench-step --help)"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(CliMessages, ARestartRefusesWhatItWouldIgnore) {
+  const fs::path d = scratch("restart_opts"), o = d / "o";
+  ASSERT_EQ(
+      run(torus + " --set grid=8 --steps 2 --checkpoint-every 2 --quiet --out " + o.string(), d)
+          .status,
+      0);
+  const std::string ck = (o / "checkpoint_2.ck").string();
+  ASSERT_TRUE(fs::exists(ck));
+  for (const auto& [opt, needle] :
+       std::vector<std::pair<std::string, std::string>>{{"--precision float", "--precision"},
+                                                        {"--kernels ref", "--kernels"},
+                                                        {"--tolerance 0.1", "--tolerance"}}) {
+    const result r =
+        run("--restart " + ck + " " + opt + " --steps 1 --out " + (d / "r").string(), d);
+    EXPECT_EQ(r.status, 2) << opt;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_EQ(text_of(d / "stdout"), "") << opt;  // refused before anything is chosen or run
+  }
+  EXPECT_EQ(
+      run("--restart " + ck + " --precision double --quiet --out " + (d / "r").string(), d).status,
+      2);  // given at all, even the checkpoint's own
+}
+
+TEST(CliMessages, ImplicitKeysNeedTheImplicitCoupling) {
+  const fs::path d = scratch("implicit_keys");
+  result r = run(torus + " --set implicit.tol=0.1 --out " + (d / "o").string(), d);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("[implicit] keys act only with coupling = \"implicit\""), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(fs::exists(d / "o" / "error.txt"));
+  // A scene of the implicit coupling switched to the paper's keeps its [implicit] table.
+  r = run(std::string(FF_SOURCE_DIR) +
+              "/scenes/torus_implicit.toml --set coupling=paper --set grid=8 --steps 1 --quiet "
+              "--out " +
+              (d / "p").string(),
+          d);
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
+TEST(CliMessages, CentralMemoryNeedsAUnit) {
+  const fs::path d = scratch("central_unit");
+  const result r = run(torus + " --central-memory 64 --out " + (d / "o").string(), d);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("needs a unit"), std::string::npos) << r.err;
+}
+
+// A scene that blows up in bench-step's timing says where and why, as run does, and prints no
+// table header for a table that never comes.
+TEST(CliMessages, BenchStepSaysWhereTheSceneBlowsUp) {
+  const fs::path d = scratch("bench_blowup");
+  write(d / "stiff.toml",
+        "scene = \"torus\"\ngrid = 32\nsteps = 60\n[torus]\nrest_length = 0.95\n"
+        "stiffness = 7200\n");
+  const result r =
+      run("--scene " + (d / "stiff.toml").string() + " --grid 32 --threads 1 --warmup 3 --steps 60",
+          d, "bench-step");
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("blows up at grid 32"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" at step "), std::string::npos) << r.err;
+  EXPECT_EQ(text_of(d / "stdout"), "");
+}
+
+TEST(CliMessages, ConvergeKeepsTheReasonOfABadRun) {
+  const fs::path d = scratch("converge_reason");
+  result r = run(torus + " --grids 7,14 --out " + (d / "a").string(), d, "converge");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_FALSE(fs::exists(d / "a"));  // refused before anything is made
+  r = run(torus + " --set torus.m=0 --grids 16,32 --out " + (d / "b").string(), d, "converge");
+  EXPECT_EQ(r.status, 2);
+  ASSERT_TRUE(fs::exists(d / "b" / "error.txt"));
+  EXPECT_NE(text_of(d / "b" / "error.txt").find("torus.m"), std::string::npos);
+}
+
+}  // namespace
