@@ -35,14 +35,16 @@ if(FF_NATIVE)
   add_compile_options(-march=native)
 endif()
 if(FF_SANITIZE)
-  # -O1: the sanitized build compiles in a third of the time of -O3 and still inlines.
+  # -O1: the sanitized build compiles in a third of the time of -O3 and still inlines. -g1: line
+  # tables only (a report's stack has file:line), 2.5x faster to compile than -g (run.cpp: 94 s
+  # against 241 s).
   set(CMAKE_CXX_FLAGS_RELEASE "-O1 -DNDEBUG")
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
 if(FF_FUZZ)
-  set(CMAKE_CXX_FLAGS_RELEASE "-O1 -g")  # assertions on
+  set(CMAKE_CXX_FLAGS_RELEASE "-O1 -g1")  # assertions on; line tables for the reports
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
     -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

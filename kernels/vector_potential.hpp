@@ -93,15 +93,15 @@ class vector_potential {
   // plane, which the caller fills and empties by transposes (rows()).
   explicit vector_potential(const grid_shape& g, bool simd = false, int threads = 1, int k0 = 0,
                             int k1 = -1)
-      : g_(g), nxc_(g.n / 2 + 1), simd_(simd), kb_(k1 < 0 ? 0 : k0), col_(threads) {
+      : g_(g), nxc_(g.n / 2 + 1), simd_(simd), kb_(k1 < 0 ? 0 : k0), col_(threads), buf_(threads) {
     for (auto& s : sp_) s = k1 < 0 ? spectrum<T>(g.n) : spectrum<T>(g.n, k1 - k0);
     if (k1 >= 0)
       for (auto& r : rows_) r = spectrum<T>(g.n, -1, k0, k1 - k0);
     for (auto& c : col_) c.assign(std::size_t(3) * g.n * nxc_, std::complex<T>(0));
-    aligned_vector<T> plane(g.sz);
+    for (auto& b : buf_) b.assign(g.sz, T(0));
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    fwd_ = plane_plan(g.n, int(g.sy), plane.data(), sp_[0].plane(0), true);
-    inv_ = plane_plan(g.n, int(g.sy), plane.data(), sp_[0].plane(0), false);
+    fwd_ = plane_plan(g.n, int(g.sy), buf_[0].data(), sp_[0].plane(0), true);
+    inv_ = plane_plan(g.n, int(g.sy), buf_[0].data(), sp_[0].plane(0), false);
     zf_ = column_plan<T>(g.n, nxc_, nxc_, col_[0].data(), FFTW_FORWARD);
     zb_ = column_plan<T>(g.n, nxc_, nxc_, col_[0].data(), FFTW_BACKWARD);
   }
@@ -154,9 +154,21 @@ class vector_potential {
       }
     }
   }
-  void inverse(const vec_view<T>& out, int k0, int k1) {
+  // out = M in; or (add given) out += M in + add[c] at the nodes, each plane through thread t's
+  // buffer while in cache (spreading's w += M g + sum f: no pass over a whole M g).
+  void inverse(const vec_view<T>& out, int k0, int k1, int t = 0, const T* add = nullptr) {
     for (int c = 0; c < 3; ++c)
-      for (int k = k0; k < k1; ++k) api::c2r(inv_, sp_[c].plane(k - kb_), out.c[c] + g_.slot(k));
+      for (int k = k0; k < k1; ++k) {
+        T* o = out.c[c] + g_.slot(k);
+        if (!add) {
+          api::c2r(inv_, sp_[c].plane(k - kb_), o);
+          continue;
+        }
+        T* b = buf_[t].data();
+        api::c2r(inv_, sp_[c].plane(k - kb_), b);
+        for (int j = 0; j < g_.n; ++j)
+          for (index_t q = g_.sy * j; q < g_.sy * j + g_.n; ++q) o[q] += b[q] + add[c];
+      }
   }
 
  private:
@@ -166,6 +178,7 @@ class vector_potential {
   int kb_;  // the first plane held (MPI)
   spectrum<T> sp_[3], rows_[3];
   std::vector<aligned_vector<std::complex<T>>> col_;  // per thread: a row's three blocks
+  std::vector<aligned_vector<T>> buf_;                // per thread: a plane (inverse's add)
   typename api::plan fwd_, inv_, zf_, zb_;
 };
 

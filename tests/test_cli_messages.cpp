@@ -2,10 +2,11 @@
 // would ignore, keys that act only with another key, and where a timing run blows up.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
+#include <vector>
 
 #include "tests/cli_util.hpp"
 
@@ -21,10 +22,26 @@ std::string text_of(const fs::path& f) {
 
 // The version CMakeLists.txt gives the project: project(fiberflow VERSION x.y.z ...).
 std::string project_version() {
-  std::smatch m;
   const std::string s = text_of(fs::path(FF_SOURCE_DIR) / "CMakeLists.txt");
-  return std::regex_search(s, m, std::regex(R"(project\(fiberflow VERSION ([0-9.]+))")) ? m[1].str()
-                                                                                        : "";
+  const std::string key = "project(fiberflow VERSION ";
+  const std::size_t at = s.find(key);
+  if (at == std::string::npos) return "";
+  const std::size_t from = at + key.size();
+  return s.substr(from, s.find_first_not_of("0123456789.", from) - from);
+}
+
+// The --options of a line: each "--" followed by lower-case letters and dashes.
+std::vector<std::string> options_of(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t at = line.find("--");
+  while (at != std::string::npos) {
+    std::size_t e = at + 2;
+    while (e < line.size() && (std::islower(static_cast<unsigned char>(line[e])) || line[e] == '-'))
+      ++e;
+    if (e > at + 2) out.push_back(line.substr(at, e - at));
+    at = line.find("--", e);
+  }
+  return out;
 }
 
 TEST(CliMessages, BareCommandPrintsTheHelpAndVersionTheVersion) {
@@ -135,3 +152,40 @@ TEST(CliMessages, ConvergeKeepsTheReasonOfABadRun) {
 }
 
 }  // namespace
+
+// The README's command synopses name only what the program has: every --option of a
+// `build/fiberflow COMMAND ...` line in its sh blocks is in that command's --help, and every
+// tools/ command it shows exists and is executable.
+TEST(CliMessages, TheReadmesSynopsesNameRealOptionsAndTools) {
+  const fs::path d = scratch("readme");
+  const std::string readme = text_of(fs::path(FF_SOURCE_DIR) / "README.md");
+  int checked = 0;
+  for (std::size_t b = readme.find("```sh\n"); b != std::string::npos;
+       b = readme.find("```sh\n", b + 1)) {
+    const std::size_t from = b + 6, to = readme.find("```", from);
+    std::string text = readme.substr(from, to - from);
+    for (std::size_t c = text.find("\\\n"); c != std::string::npos; c = text.find("\\\n", c))
+      text.replace(c, 2, " ");  // continued lines joined
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);) {
+      line = line.substr(0, line.find('#'));
+      std::istringstream words(line);
+      std::string first, sub;
+      words >> first >> sub;
+      if (first.rfind("tools/", 0) == 0) {
+        const fs::path tool = fs::path(FF_SOURCE_DIR) / first;
+        EXPECT_TRUE(fs::exists(tool)) << first;
+        EXPECT_NE(fs::status(tool).permissions() & fs::perms::owner_exec, fs::perms::none) << first;
+        continue;
+      }
+      if (first != "build/fiberflow") continue;
+      ASSERT_EQ(run("--help", d, sub).status, 0) << sub;
+      const std::string help = text_of(d / "stdout");
+      for (const std::string& o : options_of(line)) {
+        EXPECT_NE(help.find(o), std::string::npos) << sub << " " << o;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 30);  // the synopses were found
+}

@@ -272,8 +272,9 @@ class phases_step {
     }
     t.lap(ph_interp);
   }
-  // out = M in (and mean: in's mean)
-  void apply_m(const vec_view<const T>& in, const vec_view<T>& out, T* mean = nullptr) {
+  // out = M in (and mean: in's mean); add given: out += M in + add at the nodes.
+  void apply_m(const vec_view<const T>& in, const vec_view<T>& out, T* mean = nullptr,
+               const T* add = nullptr) {
     by_planes([&](int, int k0, int k1) { vp_->forward(in, k0, k1); });
     for (int c = 0; mp_ && c < 3; ++c) mp_->transpose_spectrum(vp_->planes(c), vp_->rows(c), true);
     for (int c = 0; mean && c < 3; ++c) {  // the planes' sums, in plane order
@@ -286,7 +287,7 @@ class phases_step {
     }
     by_planes([&](int t, int k0, int k1) { vp_->columns(k0, k1, t); });  // (MPI: its rows)
     for (int c = 0; mp_ && c < 3; ++c) mp_->transpose_spectrum(vp_->planes(c), vp_->rows(c), false);
-    by_planes([&](int, int k0, int k1) { vp_->inverse(out, k0, k1); });
+    by_planes([&](int t, int k0, int k1) { vp_->inverse(out, k0, k1, t, add); });
   }
   // The markers' forces times scale added into `into` (zeroed first if zero): each thread its
   // planes, cut where the markers that reach them balance (paper: by delta_h even with the
@@ -307,22 +308,16 @@ class phases_step {
     }
   }
   // (48)-(49): w += dt/rho F*. The divergence-free pair spreads g into a_, then w += dt/rho
-  // (M g + sum f).
+  // (M g + sum f), the sum added as M's inverse transforms leave each plane.
   void spread_forces(ib_fibers<T>& fib, vec_field<T>& w) {
     const T scale = T(cfg_.dt / cfg_.rho);
     if (!fib.curl()) return spread_by_owners(fib, w, scale, false);
     spread_by_owners(fib, a_, scale, true);
     a_valid_ = false;
-    apply_m(view(std::as_const(a_)), view(a_));
     T fs[3];
     force_sum(fib, fs);
-    by_planes([&](int, int k0, int k1) {  // the nodes only: the rows' padding stays as it is
-      for (int s = 0; s < 3; ++s)
-        for (int k = k0; k < k1; ++k)
-          for (int j = 0; j < g_.n; ++j)
-            for (index_t q = g_.at(0, j, k); q < g_.at(g_.n, j, k); ++q)
-              w[s][q] += a_[s][q] + scale * fs[s];
-    });
+    for (T& f : fs) f *= scale;
+    apply_m(view(std::as_const(a_)), view(w), nullptr, fs);
   }
   // (50) along axis s: each thread its share of the planes (x, y) or rows (z), own scratch.
   void sweep(int s, vec_field<T>& w) {

@@ -111,6 +111,9 @@ class Module(unittest.TestCase):
                 fiberflow.Simulation(scene)
             self.assertEqual(str(e.exception), cli_message(text, self.dir), scene)
         self.assertIn("column x is not finite", cli_message(cases[-1][1], self.dir))
+        # a (n, 2) array: the row it fails at and what it holds, as an array, not a "list"
+        self.assertIn("must be an array of [x, y, z] rows of 3 numbers: row 0 has 2 values",
+                      cli_message(cases[4][1], self.dir))
         with self.assertRaises(fiberflow.InputError):
             fiberflow.Simulation(TORUS, set=["grid=7"])
         with self.assertRaises(fiberflow.InputError):
