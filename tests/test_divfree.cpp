@@ -190,6 +190,35 @@ TEST(Divfree, PotentialSymbolSimdMatchesRef) {
     m_simd_vs_ref<double>(n), m_simd_vs_ref<float>(n);  // lanes: 8, 16
 }
 
+// inverse() with add (the spreading's w += M g + c, plane by plane): the plain M, then the add,
+// at the nodes and nothing else (the rows' padding stays as it was). Bit for bit: the same sums.
+TEST(Divfree, InverseAddIsThePlainPotentialAdded) {
+  const int n = 16;
+  ff::test::rng r(11);
+  ff::vec_field<double> g(ff::make_shape<double>(n)), w(g.g), m(g.g);
+  random_field(g, r), random_field(w, r);
+  for (int s = 0; s < 3; ++s)
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j) w.c[s][g.g.at(n, j, k)] = 7.0;  // a padding slot
+  apply_m(g, m, true);
+  const double add[3] = {0.25, -1.5, 3.0};
+  ff::vec_field<double> out(g.g);
+  for (int s = 0; s < 3; ++s) std::copy(w.c[s].begin(), w.c[s].end(), out.c[s].begin());
+  ff::vector_potential<double> M(g.g, true, 2);
+  M.forward(ff::view(std::as_const(g)), 0, n);
+  M.columns(0, n);
+  M.inverse(ff::view(out), 0, n / 2, 0, add), M.inverse(ff::view(out), n / 2, n, 1, add);
+  for (int s = 0; s < 3; ++s)
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < n; ++i) {
+          const auto q = g.g.at(i, j, k);
+          ASSERT_EQ(out.c[s][q], w.c[s][q] + (m.c[s][q] + add[s])) << s << " " << q;
+        }
+        EXPECT_EQ(out.c[s][g.g.at(n, j, k)], 7.0);
+      }
+}
+
 template <class T>
 T power_gap(bool simd, int n, int k0, int k1, ff::test::rng& r) {
   const auto g = ff::make_shape<T>(n);

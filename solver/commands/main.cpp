@@ -1,5 +1,6 @@
 // fiberflow: the immersed-boundary method of Peskin & McQueen (1989).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cctype>
 #include <csignal>
 #include <iostream>
@@ -35,6 +36,11 @@ CLI::App* add_study(CLI::App& app, const char* name, const char* what, ff::study
 // The first argument of sub that names none of its options, with the nearest of them:
 // "unknown option '--stpes' (did you mean --steps?)"; empty if every one is known.
 std::string unknown_option(const CLI::App& sub, int argc, char** argv) {
+  std::vector<std::string> names;
+  for (const CLI::Option* o : sub.get_options()) {
+    for (const std::string& n : o->get_snames()) names.push_back("-" + n);
+    for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+  }
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--") break;
@@ -42,20 +48,10 @@ std::string unknown_option(const CLI::App& sub, int argc, char** argv) {
         a[1] == '.')
       continue;  // a value, a negative number included
     a = a.substr(0, a.find('='));
-    bool known = false;
-    std::string best;
-    std::size_t bd = 1000;
-    for (const CLI::Option* o : sub.get_options()) {
-      for (const std::string& n : o->get_snames()) known |= a == "-" + n;
-      for (const std::string& n : o->get_lnames()) {
-        const std::size_t d = ff::edit_distance(a, "--" + n);
-        known |= d == 0;
-        if (d < bd) bd = d, best = "--" + n;
-      }
-    }
-    if (known) continue;
+    if (std::find(names.begin(), names.end(), a) != names.end()) continue;
+    const std::string best = ff::nearest(a, names);
     return "unknown option '" + ff::one_line(a) + "'" +
-           (bd <= 2 && 2 * bd < a.size() ? " (did you mean " + best + "?)" : "");
+           (best.empty() ? "" : " (did you mean " + best + "?)");
   }
   return "";
 }

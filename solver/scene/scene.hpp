@@ -141,9 +141,10 @@ scene builtin_torus(int grid);
 
 // The documented scene keys, one line each, for --help.
 std::string scene_keys_help();
-// Edits (insert, delete, substitute, swap two neighbours) from a to b: "gird" is 1 from "grid"
-// (the nearest scene key or option in a message).
-std::size_t edit_distance(const std::string& a, const std::string& b);
+// The candidate nearest name by edits (insert, delete, substitute, swap two neighbours: "gird"
+// is 1 from "grid"), if at most 2 and under half the name; else "". The "did you mean" of an
+// unknown scene key or option.
+std::string nearest(const std::string& name, const std::vector<std::string>& candidates);
 
 const char* law_name(law_kind k);
 const char* kernel_name(kernel_kind k);

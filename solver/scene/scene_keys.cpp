@@ -9,6 +9,8 @@
 
 namespace ff {
 
+namespace {
+// Edits (insert, delete, substitute, swap two neighbours) from a to b: "gird" is 1 from "grid".
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   const std::size_t m = b.size() + 1;
   std::vector<std::size_t> d((a.size() + 1) * m);
@@ -25,6 +27,17 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
         v = std::min(v, d[(i - 2) * m + j - 2] + 1);
     }
   return d.back();
+}
+}  // namespace
+
+std::string nearest(const std::string& name, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t bd = 1000;
+  for (const std::string& c : candidates) {
+    const std::size_t d = edit_distance(name, c);
+    if (d < bd) bd = d, best = c;
+  }
+  return bd <= 2 && 2 * bd < name.size() ? best : "";
 }
 
 namespace {
@@ -173,15 +186,11 @@ std::string display(std::string p) {  // fibers[].file -> fibers.file for messag
 }
 
 [[noreturn]] void unknown_key(const std::string& path) {
-  std::string best;
-  std::size_t bd = 1000;
-  for (const auto& k : schema) {
-    const std::size_t d = edit_distance(display(path), display(k.path));
-    if (d < bd) bd = d, best = display(k.path);
-  }
+  std::vector<std::string> keys;
+  for (const auto& k : schema) keys.push_back(display(k.path));
   std::string msg = "unknown key '" + display(path) + "'";
-  const std::size_t len = display(path).size();
-  if (bd <= 2 && 2 * bd < len) msg += " (did you mean '" + best + "'?)";
+  if (const std::string best = nearest(display(path), keys); !best.empty())
+    msg += " (did you mean '" + best + "'?)";
   throw input_error(msg);
 }
 
@@ -214,10 +223,10 @@ void check_node(const std::string& path, const toml::node& v) {
     const int w = int(k->type) - int(ktype::points);
     if ((k->type == ktype::triple && !numbers(v, 3)) || (k->type == ktype::quad && !numbers(v, 4)))
       throw input_error("key '" + display(path) + "' must be " + want[w]);
+    const std::size_t n = k->type == ktype::points ? 3 : 2;
+    const bool rows = k->type == ktype::points || k->type == ktype::pairs;
     std::size_t i = 0;
     for (const auto& e : *arr) {
-      const std::size_t n = k->type == ktype::points ? 3 : 2;
-      const bool rows = k->type == ktype::points || k->type == ktype::pairs;
       if (rows && !numbers(e, n)) {  // which row, and what it holds
         const auto* r = e.as_array();
         throw input_error("key '" + display(path) + "' must be " + want[w] + " of " +
