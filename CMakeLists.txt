@@ -71,7 +71,7 @@ add_library(ffcore STATIC
   solver/scene/fiber_file.cpp
   solver/scene/scene.cpp
   solver/scene/scene_keys.cpp
-  solver/scene/scene_setup.cpp
+  solver/scene/fibers.cpp
   solver/scene/torus.cpp
   solver/scene/volume.cpp
   solver/output/atomic_file.cpp
@@ -84,11 +84,13 @@ add_library(ffcore STATIC
   solver/commands/converge.cpp
   solver/commands/interrupt.cpp
   solver/commands/run.cpp
+  solver/commands/setup.cpp
   solver/commands/stability.cpp
   solver/commands/tradeoff.cpp
   solver/commands/trial.cpp
-  solver/dist/shared_file.cpp
-  solver/dist/slabs_none.cpp)
+  solver/ranks/errors.cpp
+  solver/output/shared_file.cpp
+  solver/ranks/slabs_none.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.
 target_compile_definitions(ffcore PRIVATE FF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FF_VERSION="${PROJECT_VERSION}")
@@ -126,7 +128,7 @@ if(FF_MPI AND NOT FF_FUZZ)
   endif()
 endif()
 if(FF_WITH_MPI)
-  add_library(ffmpi OBJECT solver/dist/slabs.cpp)
+  add_library(ffmpi OBJECT solver/ranks/slabs.cpp)
   target_link_libraries(ffmpi PRIVATE ffcore MPI::MPI_CXX)
   target_link_libraries(fiberflow PRIVATE ffmpi ${FFTW_MPI} ${FFTWF_MPI} MPI::MPI_CXX)
 endif()

@@ -1,4 +1,4 @@
-// The fibers dealt to MPI ranks (solver/dist/fiber_share.hpp): every lane batch goes to exactly
+// The fibers dealt to MPI ranks (solver/step/fiber_share.hpp): every lane batch goes to exactly
 // one rank, in order, each rank a contiguous run whose points balance within one batch; a
 // rank's sub-group holds exactly its fibers' points, tethers and ids.
 #include <gtest/gtest.h>
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "solver/dist/fiber_share.hpp"
+#include "solver/step/fiber_share.hpp"
 
 namespace {
 

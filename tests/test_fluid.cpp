@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
 
 namespace {
 

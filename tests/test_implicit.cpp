@@ -12,9 +12,9 @@
 #include "cli_util.hpp"
 #include "solver/api/simulation.hpp"
 #include "solver/commands/run.hpp"
+#include "solver/ranks/ib_solver.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/scene/setup.hpp"
-#include "solver/step/ib.hpp"
 #include "test_util.hpp"
 
 namespace {

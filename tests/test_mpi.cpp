@@ -1,4 +1,4 @@
-// fiberflow under mpiexec (the z-slabs of solver/dist/slabs.hpp): the same state_checksum as one
+// fiberflow under mpiexec (the z-slabs of solver/ranks/slabs.hpp): the same state_checksum as one
 // process for 1 to 4 ranks, frames byte for byte, restart across rank counts, refusals, a
 // blow-up and a killed rank ending the job. Each run has a timeout: a hang fails the test.
 // Built only with MPI and without the sanitizers (OpenMPI's own allocations are not ours).
@@ -180,8 +180,9 @@ TEST(Mpi, ACheckpointWrittenOnThreeRanksRestartsOnOneAndOnTwo) {
 }
 
 // What each rank allocates for the lattice (the heap's count, not the resident size) is its
-// slab: its planes and 3 ghost planes of each array, plus the z-line pipeline's 27 plane
-// buffers; never the whole lattice. The one process's count is the yardstick.
+// slab: its planes and 3 ghost planes of each of its 8 arrays (u, u^n, D.u, p; the Poisson
+// spectrum lives in u^n's), plus the z-line pipeline's 27 plane buffers and what one process
+// allocates besides its whole arrays (plans, factors); never the whole lattice.
 TEST(Mpi, EachRankAllocatesItsSlabNotTheLattice) {
   const fs::path d = scratch("mpi_slab_bytes");
   const int n = 64;
@@ -189,7 +190,9 @@ TEST(Mpi, EachRankAllocatesItsSlabNotTheLattice) {
   ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
   const double one = summary(d / "one")["lattice_bytes_per_rank"][0];
   const double plane = double(ff::make_shape<double>(n).sz) * sizeof(double);
-  EXPECT_GT(one, 8.0 * n * plane);  // u, u^n (3 each), D.u, p: the whole lattice each
+  const double arrays = 8.0 * n * plane;  // u, u^n (3 each), D.u, p: the whole lattice each
+  EXPECT_GT(one, arrays);
+  EXPECT_LT(one, 1.1 * arrays);
   for (int np : {2, 4}) {
     const fs::path out = d / ("np" + std::to_string(np));
     ASSERT_EQ(mpi_run(np, a + out.string(), d).status, 0);
@@ -197,7 +200,8 @@ TEST(Mpi, EachRankAllocatesItsSlabNotTheLattice) {
     ASSERT_EQ(int(bytes.size()), np);
     const int planes = (n + np - 1) / np + 3;
     for (int r = 0; r < np; ++r)
-      EXPECT_LE(double(bytes[r]), one * planes / n + 27 * plane) << r << " of " << np;
+      EXPECT_LE(double(bytes[r]), 8.0 * planes * plane + 27 * plane + (one - arrays))
+          << r << " of " << np;
   }
 }
 

@@ -6,7 +6,7 @@
 #include <limits>
 #include <memory>
 
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
 #include "solver/store/central_memory.hpp"
 
 namespace {

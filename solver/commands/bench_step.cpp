@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -18,10 +19,11 @@
 #include <thread>
 
 #include "solver/commands/run.hpp"
-#include "solver/dist/slabs.hpp"
+#include "solver/output/atomic_file.hpp"
 #include "solver/output/diagnostics.hpp"
 #include "solver/output/summary.hpp"
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
+#include "solver/ranks/slabs.hpp"
 #include "solver/step/markers.hpp"
 
 namespace ff {
@@ -84,11 +86,13 @@ void check_stable(ib_solver<T>& s, int its, const scene& sc, int step, const cha
     s.energy(r.ke, umax);
     r.cfl = umax * sc.dt_or_default() * sc.grid;
   }
-  const std::string why = blow_up_reason(its, r);
+  const std::string why = blow_up_reason(its, r);  // (every rank the same: reduced values)
   if (!why.empty())
-    throw std::runtime_error("the scene blows up at grid " + std::to_string(sc.grid) + ": " + why +
-                             " at step " + std::to_string(step) + " (" + when +
-                             "); a smaller dt may hold it (--set dt=... in a scene file)");
+    throw agreed_error(exit_unstable,
+                       "unstable: the scene blows up at grid " + std::to_string(sc.grid) + ": " +
+                           why + " at step " + std::to_string(step) + " (" + when +
+                           "); a smaller dt may hold it (--set dt=... in a scene file)",
+                       io_root());
 }
 
 // Steps timed by default: about half a second at 2 threads, never fewer than 8.
@@ -105,19 +109,22 @@ struct timed_turns {
   std::vector<std::function<double()>> fft;  // one 3D r2c + c2r, timed
   std::vector<std::vector<double>> step_s, fft_s;
   // bytes, messages this rank sent and seconds in the exchanges, per step, by kind
-  std::vector<std::array<double, comm_kinds>> sent, msgs, wait;
+  std::vector<std::array<double, ex_kinds>> sent, msgs, wait;
   std::vector<std::array<std::vector<double>, ph_count>> phase_s;  // per step, as step_s
+  std::vector<op_counts> ops;  // the operations of the timed steps, each solver's
 
   std::vector<int> yardstick;  // each solver's FFT yardstick
   void run(const scene& sc, int first, int steps, int ffts, int rounds) {
     step_s.assign(solver.size(), {}), fft_s.assign(fft.size(), {});
     phase_s.assign(solver.size(), {}), sent.assign(solver.size(), {}), msgs = wait = sent;
+    ops.assign(solver.size(), {});
     for (int r = 0; r < rounds; ++r)
       for (size_t i = 0; i < solver.size(); ++i) {
         omp_set_num_threads(solver[i]->threads());
         slabs* w = solver[i]->mpi();
-        const std::array<double, comm_kinds> b0 = w ? w->bytes : std::array<double, comm_kinds>{},
-                                             s0 = w ? w->seconds : b0, m0 = w ? w->messages : b0;
+        const std::array<double, ex_kinds> b0 = w ? w->bytes : std::array<double, ex_kinds>{},
+                                           s0 = w ? w->seconds : b0, m0 = w ? w->messages : b0;
+        const op_counts o0 = solver[i]->operations();
         for (int k = share(steps, r, rounds).first; k < share(steps, r, rounds).second; ++k) {
           const std::array<double, ph_count> before = solver[i]->phase_seconds;
           const auto t0 = clock_type::now();
@@ -127,7 +134,12 @@ struct timed_turns {
           for (int p = 0; p < ph_count; ++p)
             phase_s[i][p].push_back(solver[i]->phase_seconds[p] - before[p]);
         }
-        for (int c = 0; w && c < comm_kinds; ++c)
+        const op_counts o1 = solver[i]->operations();
+        ops[i].vector_potential += o1.vector_potential - o0.vector_potential;
+        ops[i].poisson_solves += o1.poisson_solves - o0.poisson_solves;
+        ops[i].spreadings += o1.spreadings - o0.spreadings;
+        ops[i].interpolations += o1.interpolations - o0.interpolations;
+        for (int c = 0; w && c < ex_kinds; ++c)
           sent[i][c] += (w->bytes[c] - b0[c]) / steps,
               wait[i][c] += (w->seconds[c] - s0[c]) / steps,
               msgs[i][c] += (w->messages[c] - m0[c]) / steps;
@@ -142,17 +154,20 @@ struct timed_turns {
 // One entry per thread count of o, all timed on one grid in turns.
 template <class T>
 std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
-  const std::vector<group_init> init = scene_fibers(sc);
-  check_memory(sc, sizeof(T), init, int(o.threads.size() * o.schedule.size()));
+  slabs* w = slabs::world();
+  const bool ranks = w && w->size() > 1;
+  if (ranks) w->set_lattice(sc.grid);
+  const std::vector<group_init> init = scene_fibers(sc, true, ranks ? w : nullptr);
+  all_or_none([&] {
+    check_memory(sc, sizeof(T), init, int(o.threads.size() * o.schedule.size()), true,
+                 ranks ? w : nullptr);
+  });
   timed_turns<T> tt;
   struct kind {
     int threads;
     std::string schedule, zlines;
   };
   std::vector<kind> what;  // each solver's threads, schedule and z-lines
-  slabs* w = slabs::world();
-  if (w && w->size() > 1) w->set_lattice(sc.grid);
-  const bool ranks = w && w->size() > 1;
   for (size_t ti = 0; ti < o.threads.size(); ++ti)
     for (const auto& sched : o.schedule)
       for (const auto& zl : o.zlines) {
@@ -161,8 +176,8 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
         omp_set_num_threads(threads);
         step_config cfg = scene_config(sc, true, streamed_schedule(sched));
         cfg.threads = threads;
-        if (ranks) cfg.mpi = w;
-        auto& s = *tt.solver.emplace_back(std::make_unique<ib_solver<T>>(cfg, init));
+        auto& s = *tt.solver.emplace_back(
+            std::make_unique<ib_solver<T>>(cfg, init, store_options{}, ranks ? w : nullptr));
         s.want(true, false, false);  // the energy (its max: the CFL check), nothing kept
         for (int i = 0; i < o.warmup; ++i) check_stable(s, s.step(), sc, i + 1, "warm-up");
         s.phase_seconds = {};
@@ -205,13 +220,14 @@ std::vector<nlohmann::json> time_grid(const scene& sc, const bench_options& o) {
     if (nranks > 1) {  // the exchanges: their time, and the bytes this rank sent per step
       ph[phase_name(ph_comm)] = largest(median(tt.phase_s[i][ph_comm]));
       nlohmann::json b, sec, m;
-      for (int c = 0; c < comm_kinds; ++c)
-        b[comm_name(c)] = tt.sent[i][c], sec[comm_name(c)] = tt.wait[i][c],
-        m[comm_name(c)] = tt.msgs[i][c];
+      for (int c = 0; c < ex_kinds; ++c)
+        b[exchange_name(c)] = tt.sent[i][c], sec[exchange_name(c)] = tt.wait[i][c],
+        m[exchange_name(c)] = tt.msgs[i][c];
       r["bytes_sent_per_step"] = b, r["communication_seconds_per_step"] = sec,
       r["messages_sent_per_step"] = m;
     }
     r["phases"] = ph, r["ranks"] = nranks;
+    r["operations_per_step"] = operations_per_step(tt.ops[i], op_counts{}, steps);
     if (nranks > 1) r["zlines"] = what[i].zlines;
     const double fft = median(tt.fft_s[tt.yardstick[i]]);
     r["fft3d_seconds"] = fft, r["step_over_fft3d"] = median(ts) / fft;
@@ -237,7 +253,8 @@ void print_row(const nlohmann::json& r, bool& header) {
 
 int bench_step_command(const bench_options& o) {
   fftw_api<double>::init_threads(), fftw_api<float>::init_threads();  // before any FFTW call
-  return exit_status_of([&] {
+  // The options and scenes, alike on every rank: an error is every rank's, said once.
+  const int rc = on_every_rank([&] {
     for (int n : o.grids)
       if (n < 8 || n % 2) throw input_error("--grid values must be even and >= 8");
     for (int t : o.threads)
@@ -254,6 +271,22 @@ int bench_step_command(const bench_options& o) {
       else if (z != "pipeline")
         throw input_error("--zlines must be pipeline, got '" + z + "'");
     if (o.steps < 0 || o.warmup < 0) throw input_error("--steps and --warmup must be >= 0");
+    slabs* w = slabs::world();
+    for (int n : o.grids) {
+      const scene sc = bench_scene(o.scene, n);
+      if (w && w->size() > 1) w->set_lattice(n);  // enough planes for every rank?
+      for (const auto& sched : o.schedule) {
+        scene_config(sc, true, streamed_schedule(sched));  // (its refusals)
+        if (w && w->size() > 1 && streamed_schedule(sched))
+          throw input_error(
+              "the streamed schedule runs in one process: run it without mpirun, or drop "
+              "--schedule streamed");
+      }
+    }
+    return 0;
+  });
+  if (rc) return rc;
+  return on_this_rank([&] {
     nlohmann::json out;
     out["scene"] = o.scene, out["cores"] = std::thread::hardware_concurrency();
     out["warmup"] = o.warmup, out["results"] = nlohmann::json::array();
@@ -270,7 +303,7 @@ int bench_step_command(const bench_options& o) {
       }
     if (!o.out.empty() && io_root()) {
       std::ofstream f(o.out);
-      if (!f) throw input_error("cannot write '" + o.out + "'");
+      if (!f) throw output_error(write_failure(errno, o.out));
       f << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     }
     return int(exit_ok);

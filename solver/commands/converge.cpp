@@ -15,7 +15,7 @@
 #include "solver/commands/run.hpp"
 #include "solver/output/field.hpp"
 #include "solver/output/frames.hpp"
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
 
 namespace ff {
 namespace {
@@ -139,7 +139,7 @@ void write_md(const nlohmann::json& j, const fs::path& file) {
 
 int converge_command(const converge_options& o) {
   fs::path out = o.out;
-  return exit_status_of([&] {
+  return on_this_rank([&] {
     if (o.grids.size() < 2) throw input_error("--grids needs at least two grids");
     for (int n : o.grids)
       if (n < 8 || n % 2 || n > 1024)

@@ -9,8 +9,8 @@
 #include "solver/commands/converge.hpp"
 #include "solver/commands/run.hpp"
 #include "solver/commands/tradeoff.hpp"
-#include "solver/dist/slabs.hpp"
 #include "solver/output/summary.hpp"
+#include "solver/ranks/slabs.hpp"
 #include "solver/scene/scene.hpp"
 
 namespace {

@@ -19,13 +19,13 @@
 #include "solver/commands/runner.hpp"
 #include "solver/commands/tradeoff.hpp"
 #include "solver/commands/trial.hpp"
-#include "solver/dist/slabs.hpp"
 #include "solver/output/checkpoint.hpp"
 #include "solver/output/diagnostics.hpp"
 #include "solver/output/frames.hpp"
 #include "solver/output/summary.hpp"
 #include "solver/output/vtk.hpp"
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
+#include "solver/ranks/slabs.hpp"
 #include "solver/store/central_memory.hpp"
 
 namespace ff {
@@ -44,37 +44,70 @@ namespace fs = std::filesystem;
 using run_detail::make_directory;
 using run_detail::runner;
 
+namespace {
+// A restart must have steps left to run.
+void check_resume(const resume_point& rp, const run_options& o, const scene& sc) {
+  const int n0 = checkpoint_step(rp.header);
+  const long end = o.steps >= 0 ? long(n0) + o.steps : sc.steps;
+  if (end <= n0)
+    throw input_error("the checkpoint is at step " + std::to_string(n0) + ", the scene stops at " +
+                      std::to_string(sc.steps) + ": give --steps N to run N more");
+}
+}  // namespace
+
 int run_command(const run_options& given) {
   run_options o = given;
   fs::path out = o.out;
   catch_interrupts();
-  try {
-    if (o.scene.empty() && o.restart.empty())
-      throw input_error("a scene file (or --restart CHECKPOINT) is needed");
-    resume_point rp;
-    if (!o.restart.empty()) rp = open_restart(o);
-    if (o.tolerance != 0)
-      if (const int rc = apply_tolerance(o)) return rc;
-    if (o.precision != "double" && o.precision != "float")
-      throw input_error("--precision must be double or float, got '" + o.precision + "'");
-    if (o.kernels != "simd" && o.kernels != "ref")
-      throw input_error("--kernels must be simd or ref, got '" + o.kernels + "'");
-    if (o.diag_every < 1) throw input_error("--diag-every must be >= 1");
-    if (o.planes_every < 0 || o.planes_start < 0 || o.frames_every < 0 || o.checkpoint_every < 0)
-      throw input_error("--planes, --planes-start, --frames and --checkpoint-every must be >= 0");
-    if (o.steps == 0 || o.steps < -1) throw input_error("--steps must be >= 1");
-    if (o.steps > 1000000000) throw input_error("--steps must be <= 1000000000");
-    if (o.threads < 0) throw input_error("--threads must be >= 1");
-    scene sc = load_scene(o.scene, o.sets);
-    if (slabs* w = slabs::world()) w->set_lattice(sc.grid);  // enough planes for every rank?
-    if (out.empty()) out = fs::path("out") / sc.name;
+  slabs* w = slabs::world();
+  scene sc;
+  resume_point rp;
+  store_options so;
+  std::vector<group_init> layout;  // the fibers as built (their shapes; relaxed later)
+  // The set-up: what every rank reads alike (the options, the scene and its fibers' files, a
+  // checkpoint's header, the memory a rank's part needs); an error on any rank is every rank's,
+  // said once (errors.hpp), and the run's error.txt says it too.
+  std::string said;
+  const int rc = on_every_rank(
+      [&] {
+        if (o.scene.empty() && o.restart.empty())
+          throw input_error("a scene file (or --restart CHECKPOINT) is needed");
+        if (!o.restart.empty()) rp = open_restart(o);
+        if (o.tolerance != 0)
+          if (const int r = apply_tolerance(o)) return r;
+        check_options(o);
+        sc = load_scene(o.scene, o.sets);
+        if (w) w->set_lattice(sc.grid);  // enough planes for every rank?
+        if (out.empty()) out = fs::path("out") / sc.name;
+        if (!o.restart.empty()) check_resume(rp, o, sc);
+        layout = build_fibers(sc);
+        if (o.threads > 0) omp_set_num_threads(o.threads);
+        const std::size_t elem = o.precision == "float" ? 4 : 8;
+        so = store_for(o, out, sc.grid, elem, omp_get_max_threads());
+        const bool streamed = streamed_schedule(o.schedule) || so.files;
+        scene_config(sc, o.kernels == "simd", streamed);  // (its refusals)
+        if (w && w->size() > 1 && streamed)
+          throw input_error(
+              "the streamed schedule (and --central-memory) runs in one process: "
+              "run it without mpirun, or drop --schedule streamed");
+        check_memory(sc, elem, layout, 1, !so.files, w);
+        if (io_root()) make_directory(out);
+        return 0;
+      },
+      &said);
+  if (rc) {
+    if (rc == exit_bad_input && io_root() && !out.empty() && !said.empty()) {
+      std::error_code ec;
+      fs::create_directories(out, ec);
+      std::ofstream(out / "error.txt") << said.substr(said.find(':') + 2) << "\n";
+    }
+    return rc;
+  }
+  // The run: an error one rank meets alone ends the job with its status (errors.hpp).
+  return on_this_rank([&] {
     // A restart's fibers are overwritten by the checkpoint: no relaxation for them.
-    std::vector<group_init> init = scene_fibers(sc, o.restart.empty());
-    if (o.threads > 0) omp_set_num_threads(o.threads);
-    const std::size_t elem = o.precision == "float" ? 4 : 8;
-    const store_options so = store_for(o, out, sc.grid, elem, omp_get_max_threads());
-    check_memory(sc, elem, init, 1, !so.files);
-    make_directory(out);
+    std::vector<group_init> init =
+        o.restart.empty() && relaxes(sc) ? scene_fibers(sc, true, w) : std::move(layout);
     const resume_point* from = o.restart.empty() ? nullptr : &rp;
     if (o.precision == "float") {
       runner<float> r(sc, o, out, init, so);
@@ -82,29 +115,20 @@ int run_command(const run_options& given) {
     }
     runner<double> r(sc, o, out, init, so);
     return forget_points(init), r.run(from);
-  } catch (const input_error& e) {
-    if (!io_root()) return exit_bad_input;  // every rank refuses; rank 0 says why
-    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
-    if (!out.empty()) {
-      std::error_code ec;
-      fs::create_directories(out, ec);
-      std::ofstream(out / "error.txt") << one_line(e.what()) << "\n";
-    }
-    return exit_bad_input;
-  } catch (const output_error& e) {
-    if (io_root()) std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
-    slabs::abort(exit_output);  // rank 0 alone writes: the others must not wait for it
-    return exit_output;
-  } catch (const fs::filesystem_error& e) {  // not expected: each file's errors say more
-    std::cerr << "fiberflow: error: " << one_line(e.what()) << "\n";
-    return exit_output;
-  } catch (const std::runtime_error& e) {  // a blow-up before the first step (the relaxation)
-    std::cerr << "fiberflow: unstable: " << one_line(e.what()) << "\n";
-    return exit_unstable;
-  } catch (const std::exception& e) {  // not expected (out of memory...): still one line
-    std::cerr << "fiberflow: error: internal error: " << one_line(e.what()) << "\n";
-    return exit_unstable;
-  }
+  });
+}
+
+void check_options(const run_options& o) {
+  if (o.precision != "double" && o.precision != "float")
+    throw input_error("--precision must be double or float, got '" + o.precision + "'");
+  if (o.kernels != "simd" && o.kernels != "ref")
+    throw input_error("--kernels must be simd or ref, got '" + o.kernels + "'");
+  if (o.diag_every < 1) throw input_error("--diag-every must be >= 1");
+  if (o.planes_every < 0 || o.planes_start < 0 || o.frames_every < 0 || o.checkpoint_every < 0)
+    throw input_error("--planes, --planes-start, --frames and --checkpoint-every must be >= 0");
+  if (o.steps == 0 || o.steps < -1) throw input_error("--steps must be >= 1");
+  if (o.steps > 1000000000) throw input_error("--steps must be <= 1000000000");
+  if (o.threads < 0) throw input_error("--threads must be >= 1");
 }
 
 bool streamed_schedule(const std::string& schedule) {

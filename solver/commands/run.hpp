@@ -6,15 +6,14 @@
 #include <string>
 #include <vector>
 
-#include "solver/dist/slabs.hpp"
+#include "solver/ranks/errors.hpp"
+#include "solver/ranks/slabs.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/scene/setup.hpp"
 #include "solver/step/phases.hpp"
 #include "solver/store/plane_store.hpp"
 
 namespace ff {
-
-enum exit_code { exit_ok = 0, exit_bad_input = 2, exit_unstable = 3, exit_output = 4 };
 
 struct run_options {
   std::string scene;              // scene file
@@ -51,36 +50,17 @@ store_options store_for(const run_options& o, const std::filesystem::path& out, 
 
 int run_command(const run_options& o);
 
-// A command's body, with input_error reported on one line as exit 2, output_error (a file that
-// cannot be written) as exit 4 and any other runtime_error (a blow-up) as exit 3.
-template <class F>
-int exit_status_of(F&& body) {
-  auto say = [](const char* what, const char* why) {  // once: every MPI rank fails alike
-    if (io_root()) std::cerr << "fiberflow: " << what << one_line(why) << "\n";
-  };
-  try {
-    return body();
-  } catch (const input_error& e) {
-    say("error: ", e.what());
-    return exit_bad_input;
-  } catch (const output_error& e) {
-    say("error: ", e.what());
-    return exit_output;
-  } catch (const std::runtime_error& e) {
-    say("unstable: ", e.what());
-    return exit_unstable;
-  } catch (const std::exception& e) {  // not expected (out of memory...): still one line
-    say("error: internal error: ", e.what());
-    return exit_unstable;
-  }
-}
-
-// The scene's fibers, the step configuration it implies, and the check that it fits in memory
-// (input_error otherwise; `copies` solvers at once): shared by run and bench-step.
-std::vector<group_init> scene_fibers(const scene& sc, bool relax = true);
+// The scene's fibers (relax: the torus relaxed, on `ranks` if given: a collective call), the
+// step configuration it implies, and the check that one rank's part fits in memory with the
+// other ranks of its machine (input_error otherwise; `copies` solvers at once; lattice = false:
+// the lattice is in files, --central-memory, only the fibers count): shared by run and
+// bench-step (solver/commands/setup.cpp).
+std::vector<group_init> scene_fibers(const scene& sc, bool relax = true, slabs* ranks = nullptr);
 step_config scene_config(const scene& sc, bool simd, bool streamed = false);
-// lattice = false: the lattice is in files (--central-memory), only the fibers count.
+inline bool relaxes(const scene& sc) { return sc.kind == "torus" && sc.torus.relax_time > 0; }
+// The run command's options checked (input_error otherwise).
+void check_options(const run_options& o);
 void check_memory(const scene& sc, std::size_t elem, const std::vector<group_init>& init,
-                  int copies = 1, bool lattice = true);
+                  int copies = 1, bool lattice = true, slabs* ranks = nullptr);
 
 }  // namespace ff

@@ -23,7 +23,7 @@
 #include "solver/output/frames.hpp"
 #include "solver/output/summary.hpp"
 #include "solver/output/vtk.hpp"
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
 
 namespace ff {
 namespace run_detail {
@@ -60,9 +60,11 @@ struct runner {
   int krylov_max = 0;
   std::string status = "ok", message;
   std::vector<std::string> checkpoints;
-  std::string fingerprint;        // of the scene file, for the checkpoints (read once)
-  std::uint64_t io0[2] = {0, 0};  // the store's bytes read and written before the first step
-  double wait0 = 0;               // and its waits
+  std::string fingerprint;               // of the scene file, for the checkpoints (read once)
+  std::uint64_t io0[2] = {0, 0};         // the store's bytes read and written before the first step
+  double wait0 = 0;                      // and its waits
+  op_counts ops0;                        // the operations before the first step
+  std::array<double, ex_kinds> sent0{};  // and the bytes this rank had sent
 
   runner(const scene& sc_, const run_options& o_, const fs::path& out_,
          const std::vector<group_init>& init_, const store_options& so)
@@ -70,9 +72,8 @@ struct runner {
         o(o_),
         out(out_),
         init(init_),
-        cfg(on_ranks(
-            scene_config(sc_, o_.kernels == "simd", streamed_schedule(o_.schedule) || so.files))),
-        s(cfg, init_, so),
+        cfg(scene_config(sc_, o_.kernels == "simd", streamed_schedule(o_.schedule) || so.files)),
+        s(cfg, init_, so, slabs::world()),
         probe{sc_, init_, {}, {}, {}} {
     fingerprint = file_fingerprint(o.scene);
     frames = {{"grid", sc.grid},
@@ -81,11 +82,6 @@ struct runner {
               {"frames", nlohmann::json::array()}};
   }
 
-  // Under mpirun the lattice is split over the ranks (slabs::set_lattice checked their count).
-  static step_config on_ranks(step_config c) {
-    if (slabs* w = slabs::world(); w && w->size() > 1) c.mpi = w;
-    return c;
-  }
   // Every rank runs the same loop (the same collective calls); rank 0 alone writes.
   static bool root() { return io_root(); }
 
@@ -202,11 +198,7 @@ struct runner {
 
   int run(const resume_point* rp) {
     if (rp) resume(*rp);
-    const int end = o.steps >= 0 ? n0 + o.steps : sc.steps;
-    if (end <= n0)
-      throw input_error("the checkpoint is at step " + std::to_string(n0) +
-                        ", the scene stops at " + std::to_string(sc.steps) +
-                        ": give --steps N to run N more");
+    const int end = o.steps >= 0 ? n0 + o.steps : sc.steps;  // (> n0: run.cpp checked)
     open_csv();
     std::error_code ec;  // an earlier run's verdict would sit beside this run's files until the end
     fs::remove(out / "summary.json", ec), fs::remove(out / "error.txt", ec);
@@ -220,6 +212,8 @@ struct runner {
     if (s.store())
       io0[0] = s.store()->bytes_read(), io0[1] = s.store()->bytes_written(),
       wait0 = s.store()->wait_seconds();
+    ops0 = s.operations();
+    if (s.mpi()) sent0 = s.mpi()->bytes;
     progress bar(end - n0, cfg.dt, o.quiet || !root(), n0);
     try {
       loop(end, bar);
@@ -228,10 +222,13 @@ struct runner {
     } catch (const output_error&) {
       bar.finish();
       status = "output failed";
-      try {  // what can still be said, if the disk lets it
-        write_atomically(
-            out / "summary.json",
-            summary(rp).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+      try {  // what can still be said, if the disk lets it (under MPI: no collective call, the
+             // other ranks are elsewhere; the measurements need them)
+        if (root())
+          write_atomically(out / "summary.json",
+                           (s.mpi() ? head(rp) : summary(rp))
+                                   .dump(2, ' ', false, nlohmann::json::error_handler_t::replace) +
+                               "\n");
       } catch (const output_error&) {
       }
       throw;
@@ -293,7 +290,8 @@ struct runner {
                      sum.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   }
 
-  nlohmann::json summary(const resume_point* rp) {
+  // What a run is and how it went, without a measurement (no collective call).
+  nlohmann::json head(const resume_point* rp) const {
     nlohmann::json j;
     j["scene"] = sc.name, j["kind"] = sc.kind, j["grid"] = sc.grid, j["steps"] = steps;
     j["steps_completed"] = done, j["dt"] = cfg.dt, j["beta"] = cfg.beta, j["t_end"] = done * cfg.dt;
@@ -310,16 +308,6 @@ struct runner {
     j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
     j["schedule"] = s.streamed() ? "streamed" : "phases";
     j["ranks"] = s.ranks();
-    const int ran_steps = std::max(1, done - n0);
-    const double central = double(s.central_bytes());  // the largest rank's
-    j["central_memory_bytes"] =
-        s.mpi() ? std::size_t(max_of(s.mpi()->all_values(central))) : s.central_bytes();
-    j["store_bytes_read"] = s.store() ? double(s.store()->bytes_read() - io0[0]) / ran_steps : 0.0;
-    j["store_bytes_written"] =
-        s.store() ? double(s.store()->bytes_written() - io0[1]) / ran_steps : 0.0;
-    if (s.store() && s.store()->files())
-      j["store_ring_planes"] = s.store()->ring(),
-      j["store_wait_seconds_per_step"] = (s.store()->wait_seconds() - wait0) / ran_steps;
     j["version"] = version();
     j["precision"] = sizeof(T) == 8 ? "double" : "float";
     int fibers = 0, points = 0;
@@ -330,6 +318,22 @@ struct runner {
     if (failed) j["failed_step"] = failed;
     if (rp) j["restarted_from"] = o.restart, j["first_step"] = n0;
     if (!checkpoints.empty()) j["checkpoints"] = checkpoints;
+    return j;
+  }
+
+  // The summary: the head, and what was measured (a collective call under MPI).
+  nlohmann::json summary(const resume_point* rp) {
+    nlohmann::json j = head(rp);
+    const int ran_steps = std::max(1, done - n0);
+    const double central = double(s.central_bytes());  // the largest rank's
+    j["central_memory_bytes"] =
+        s.mpi() ? std::size_t(max_of(s.mpi()->all_values(central))) : s.central_bytes();
+    j["store_bytes_read"] = s.store() ? double(s.store()->bytes_read() - io0[0]) / ran_steps : 0.0;
+    j["store_bytes_written"] =
+        s.store() ? double(s.store()->bytes_written() - io0[1]) / ran_steps : 0.0;
+    if (s.store() && s.store()->files())
+      j["store_ring_planes"] = s.store()->ring(),
+      j["store_wait_seconds_per_step"] = (s.store()->wait_seconds() - wait0) / ran_steps;
     j["volume_change"] = nlohmann::json::object();
     if (sc.kind == "torus") {
       j["volume_change"] = {{"outer", rel_change(first.vout, last.vout)},
@@ -363,6 +367,13 @@ struct runner {
     j["lattice_bytes_per_rank"] = per_rank(double(s.lattice_bytes()));
     j["fiber_points_per_rank"] = per_rank(s.owned_points());
     j["markers_per_rank"] = per_rank(s.lattice_markers());
+    j["operations_per_step"] = operations_per_step(s.operations(), ops0, ran_steps);
+    if (s.mpi()) {  // this rank's (rank 0's in the file), by exchange
+      nlohmann::json b;
+      for (int c = 0; c < ex_kinds; ++c)
+        b[exchange_name(c)] = (s.mpi()->bytes[c] - sent0[c]) / ran_steps;
+      j["bytes_sent_per_step"] = b;
+    }
     nlohmann::json phases;
     const int ran = done - n0;
     for (int p = 0; p < ph_count; ++p) phases[phase_name(p)] = ran ? s.phase_seconds[p] / ran : 0.0;

@@ -111,7 +111,7 @@ nlohmann::json stability_run(const study_options& o, const scene& sc, const grid
 }  // namespace
 
 int stability_command(const study_options& o) {
-  return exit_status_of([&] {
+  return on_this_rank([&] {
     if (o.threads < 1) throw input_error("--threads must be >= 1");
     streamed_schedule(o.schedule);
     const scene sc = load_scene(o.scene, o.sets);

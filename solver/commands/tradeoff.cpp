@@ -178,7 +178,7 @@ std::string default_tradeoff_dir(const std::string& scene, const std::vector<std
 }
 
 int tradeoff_command(const study_options& o) {
-  return exit_status_of([&] {
+  return on_this_rank([&] {
     if (o.threads < 1) throw input_error("--threads must be >= 1");
     streamed_schedule(o.schedule);
     const fs::path out =
@@ -254,6 +254,11 @@ int apply_tolerance(run_options& o) {
   const fs::path dir =
       o.tradeoff_dir.empty() ? default_tradeoff_dir(o.scene, o.sets) : o.tradeoff_dir;
   if (!fs::exists(dir / "tradeoff.json")) {
+    if (const slabs* w = slabs::world(); w && w->size() > 1)
+      throw input_error("--tolerance under mpirun needs the tradeoff data, and " +
+                        (dir / "tradeoff.json").string() +
+                        " is not there: run `fiberflow tradeoff` on the scene first, without "
+                        "mpirun (the study runs its configurations in one process)");
     std::cerr << "fiberflow: no tradeoff data in " << dir
               << ": running `fiberflow tradeoff` first\n";
     study_options so;
@@ -268,7 +273,7 @@ int apply_tolerance(run_options& o) {
   std::string why;
   const nlohmann::json c = pick_configuration(runs, o.tolerance, why);
   o.chosen = "tolerance " + readable(o.tolerance) + ": " + why;
-  std::cout << "fiberflow: " << o.chosen << "\n";
+  if (io_root()) std::cout << "fiberflow: " << o.chosen << "\n";
   for (const std::string& s :
        {"grid=" + std::to_string(c["grid"].get<int>()), "dt=" + exact(c["dt"].get<double>()),
         "beta=" + exact(c["beta"].get<double>()), "kernel=" + c["kernel"].get<std::string>(),

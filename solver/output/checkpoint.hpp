@@ -14,11 +14,11 @@
 #include <vector>
 
 #include "solver/commands/run.hpp"
-#include "solver/dist/shared_file.hpp"
 #include "solver/output/atomic_file.hpp"
+#include "solver/output/shared_file.hpp"
 #include "solver/output/summary.hpp"
+#include "solver/ranks/ib_solver.hpp"
 #include "solver/scene/scene.hpp"
-#include "solver/step/ib.hpp"
 #include "solver/store/plane_store.hpp"
 
 namespace ff {

@@ -1,15 +1,17 @@
 // What `run` measures of a state: the diagnostics row (energy, divergence, the torus chambers'
 // volumes and bump), and the state checksum that restart and thread-count tests compare.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "solver/output/summary.hpp"
+#include "solver/ranks/ib_solver.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/scene/setup.hpp"
-#include "solver/step/ib.hpp"
 
 namespace ff {
 
@@ -20,6 +22,16 @@ struct diag_row {
   double flux = NAN;  // through the scene's flux plane (full rows; NaN: none)
   int krylov = -1;    // the implicit coupling's Krylov iterations (-1: the paper's coupling)
 };
+
+// The operations of the steps between two counts, per step (summary.json and bench-step's rows).
+inline nlohmann::json operations_per_step(const op_counts& now, const op_counts& before,
+                                          int steps) {
+  const double n = std::max(1, steps);
+  return {{"vector_potential", (now.vector_potential - before.vector_potential) / n},
+          {"poisson_solves", (now.poisson_solves - before.poisson_solves) / n},
+          {"spreadings", (now.spreadings - before.spreadings) / n},
+          {"interpolations", (now.interpolations - before.interpolations) / n}};
+}
 
 // The torus layers' volumes and the bump amplitude, from a solver's group positions.
 template <class T>

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
 
 namespace ff {
 

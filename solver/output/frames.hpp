@@ -9,7 +9,7 @@
 
 #include "solver/output/atomic_file.hpp"
 #include "solver/output/field.hpp"
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
 
 namespace ff {
 

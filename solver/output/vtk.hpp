@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "solver/output/atomic_file.hpp"
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
 
 namespace ff {
 
@@ -172,21 +172,17 @@ void write_vtk_pieces(const std::filesystem::path& dir, int step, double t, ib_s
   };
   s.refresh_ghosts();
   const int z1 = w.rank() + 1 < w.size() ? w.k1() : g.n - 1;
-  try {
-    write_vti_planes<T>(dir / name("frame_", w.rank(), ".vti"), g, w.k0(), z1, [&](auto&& fn) {
-      std::vector<T> b(4 * g.sz);
-      const T* q[4] = {b.data(), b.data() + g.sz, b.data() + 2 * g.sz, b.data() + 3 * g.sz};
-      for (int k = w.k0(); k <= z1; ++k) {
-        for (int c = 0; c < 4; ++c) s.read_local_plane(c, k, b.data() + c * g.sz);
-        fn(k, q);
-      }
-    });
-    if (s.owns_fibers(w.rank())) write_vtp(dir / name("fibers_", w.rank(), ".vtp"), s.own_fibers());
-  } catch (const output_error& e) {  // this rank's piece: it says so once and ends every rank
-    if (w.rank() == 0) throw;
-    std::fprintf(stderr, "fiberflow: error: %s\n", one_line(e.what()).c_str());
-    slabs::abort(4);
-  }
+  s.pressure();  // (collective: the divergence-free pair's is made on a read)
+  // This rank's piece (a failure ends every rank: solver/ranks/errors.hpp).
+  write_vti_planes<T>(dir / name("frame_", w.rank(), ".vti"), g, w.k0(), z1, [&](auto&& fn) {
+    std::vector<T> b(4 * g.sz);
+    const T* q[4] = {b.data(), b.data() + g.sz, b.data() + 2 * g.sz, b.data() + 3 * g.sz};
+    for (int k = w.k0(); k <= z1; ++k) {
+      for (int c = 0; c < 4; ++c) s.read_local_plane(c, k, b.data() + c * g.sz);
+      fn(k, q);
+    }
+  });
+  if (s.owns_fibers(w.rank())) write_vtp(dir / name("fibers_", w.rank(), ".vtp"), s.own_fibers());
   w.any(false);  // every piece is in place before rank 0 names them
   if (w.rank() != 0) return;
   const std::string vt = vtk_type<T>(), pvti = std::string("frame_") + tag + ".pvti",

@@ -37,6 +37,10 @@ std::vector<group_init> read_fiber_text(const std::string& text, const fiber_fil
 // The same from f.points and f.ids (a scene's inline points), with the same checks.
 std::vector<group_init> fibers_from_points(const fiber_file_spec& f);
 
+// A scene's fibers as built (no relaxation): the torus's layers, or its [[fibers]] tables'
+// (files or inline points) with their [[tethers]].
+std::vector<group_init> build_fibers(const scene& sc);
+
 // The scene's [[tethers]] onto the groups of its fibers; input_error for a fiber or point that
 // is not there.
 void apply_tethers(const scene& sc, std::vector<group_init>& init);

@@ -79,7 +79,7 @@ class fiber_markers {
 
   // fn(group, its element q, the point's marker m) for every fiber point, in parallel over
   // blocks of rows (points k .. k + 7 of every fiber) of the groups, fiber by fiber within a
-  // block: the group's rows and fiber-major markers (MPI ranks) are both read in cache lines.
+  // block: the group's rows and fiber-major markers (fiber_major()) are both read in cache lines.
   template <class F>
   void for_points(F&& fn) {
     const int nr = int(rows_.size());
@@ -91,6 +91,12 @@ class fiber_markers {
         for (int k = k0; k < k1; ++k)
           fn(fg, index_t(k) * fg.X.ld + l, pslot_[fg.offset + k * nf + l]);
     }
+  }
+  // fn(group, element q, marker m) for every point, in the markers' own order: sorted (each
+  // thread its stretch of the marker arrays) or fiber-major (blocks of rows).
+  template <class F>
+  void for_each(F&& fn) {
+    fiber_major_ ? for_points(fn) : for_markers(fn);
   }
   // fn(group, element q, marker m) in marker order: each thread writes its own stretch of the
   // marker arrays (scattered writes from two threads would share cache lines).
@@ -106,7 +112,7 @@ class fiber_markers {
   // index K and row J (the paper's sort by plane), ties in fiber-major point order (fiber after
   // fiber, point k innermost: order_of()): a plane's markers are contiguous, neighbours in the
   // list are neighbours on the lattice, and the order depends on the positions alone (not on
-  // the last step's order, nor on how the points are split among threads or MPI ranks).
+  // the last step's order, nor on how the points are split among threads or the lattice's parts).
   // carry_u: the markers' velocities U follow them (the streamed step interpolated U^n at X^n
   // before this sort, in the last step's pass).
   void sort(T h, bool carry_u = false) {
@@ -146,7 +152,7 @@ class fiber_markers {
     std::swap(mpoint_, mpoint2_);
   }
   // The points in fiber-major order: group after group, fiber after fiber, point k innermost
-  // (point ids, k nf + l within a group): the sort's ties, and the MPI ranks' shares.
+  // (point ids, k nf + l within a group): the sort's ties, and the parts' shares (fiber_share).
   const std::vector<int>& order_of() const { return order_; }
   // The markers m0 <= m < m0 + count.
   point_view<T> markers(int m0, int count) const {
@@ -168,7 +174,8 @@ class fiber_markers {
   }
 
   int points() const { return points_; }
-  // Frees what sort() needs: an MPI rank's owned points, whose markers stay in fiber-major order.
+  // Frees what sort() needs: a part's owned points whose lattice markers are sorted elsewhere
+  // (partition.hpp's routes); these markers stay in fiber-major order.
   void drop_sort() {
     for (auto* a : {&x2_, &y2_, &z2_, &u2_}) aligned_vector<T>().swap(*a);
     for (auto* a : {&plane2_, &from_, &mpoint2_}) std::vector<int>().swap(*a);
@@ -183,7 +190,7 @@ class fiber_markers {
       for (int q = 0; q < points_; ++q) (*a)[q] = old[pslot_[order_[q]]];
     }
     for (int q = 0; q < points_; ++q) mpoint_[q] = order_[q], pslot_[order_[q]] = q;
-    stale_ = true;
+    stale_ = fiber_major_ = true;
   }
 
   // The state round-trips bit for bit (no allocation once s has been filled).
@@ -293,6 +300,7 @@ class fiber_markers {
   std::vector<int> order_;               // the points in fiber-major order
   std::vector<int> pslot_;               // the marker of each fiber point
   bool stale_ = false;                   // the groups' X behind the markers
+  bool fiber_major_ = false;             // the markers in fiber-major order (not sorted)
   std::vector<int> pg_;                  // group of each fiber point
   std::vector<index_t> pq_;              // its element in the group's arrays
   std::vector<row> rows_;                // the fiber-point loops' items

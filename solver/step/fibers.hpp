@@ -12,9 +12,9 @@
 #include "kernels/fiber_jacobian.hpp"
 #include "kernels/interp.hpp"
 #include "kernels/newton.hpp"
-#include "solver/dist/fiber_share.hpp"
-#include "solver/dist/marker_exchange.hpp"
 #include "solver/step/fiber_markers.hpp"
+#include "solver/step/fiber_share.hpp"
+#include "solver/step/partition.hpp"
 #include "solver/step/phases.hpp"
 #include "solver/step/scatter.hpp"
 
@@ -23,44 +23,37 @@ namespace ff {
 template <class T>
 class ib_fibers {
  public:
-  ib_fibers(const step_config& cfg, int threads, const std::vector<group_init>& init)
+  // The fibers of this part of the lattice (all of them in one part: fiber_share.hpp).
+  ib_fibers(const step_config& cfg, int threads, const std::vector<group_init>& init,
+            partition<T>& parts)
       : cfg_(cfg),
         h_(T(1) / cfg.n),
         dt_(T(cfg.dt)),
         nt_(threads),
-        mp_(cfg.mpi && cfg.mpi->size() > 1 ? cfg.mpi : nullptr),
-        share_(init, lanes(cfg), mp_ ? mp_->size() : 1),
-        fm_(cfg.n, nt_, cfg.simd, mp_ ? share_.owned(init, mp_->rank()) : init),
+        parts_(parts),
+        share_(init, lanes(cfg), parts.parts()),
+        fm_(cfg.n, nt_, cfg.simd, share_.owned(init, parts.part())),
         mk(fm_.mk) {
     for (size_t g = 0; g < fm_.groups.size(); ++g)
       for (int l = 0; l < fm_.groups[g].X.nf; l += lanes(cfg)) items_.push_back({int(g), l});
     if (cfg.coupling == coupling_kind::implicit) fm_.keep_corrections();
-    if (mp_) mx_ = std::make_unique<marker_exchange<T>>(*mp_, cfg.n);
-    if (mp_ && mp_->rank() == 0)  // the whole groups, for the outputs (gather_to_root)
-      for (const group_init& gi : init) {
-        whole_.push_back(fiber_markers<T>::group_of(gi));
-        whole_.back().X0 = {};  // positions and forces only (and the corrections d)
-        if (corrections()) whole_.back().d = fiber_block<T>(gi.nf, gi.np);
-      }
-    if (mp_) fm_.drop_sort();  // the plane owners sort the markers
+    rt_ = parts.routes(fm_);
   }
   static int lanes(const step_config& c) { return c.simd ? simd::width<T> : 1; }  // Newton's items
   bool corrections() const { return cfg_.coupling == coupling_kind::implicit; }   // groups' d
 
-  // The markers the lattice sees: X^n by plane, sorted (one process: all; under MPI the
-  // owners' X^n to the plane owners, whose markers these are).
-  void route() { mx_ ? mx_->route(fm_, h_) : fm_.sort(h_); }
-  const marker_sort& lattice_sort() const { return mx_ ? mx_->sorted : fm_.sorted; }
+  // The markers the lattice of this part's planes sees: X^n by plane, sorted (one part: the
+  // owned markers themselves).
+  void route() { rt_->route(h_); }
+  const marker_sort& lattice_sort() const { return rt_->sorted(); }
   marker_set<T>& lattice() { return lat(); }  // the markers the lattice sees (sorted)
-  int lattice_markers() const { return mx_ ? mx_->mk.count : fm_.points(); }
-  // U at the markers of this rank's planes (all, in one process) from u (its slab and ghosts),
-  // and under MPI to the points' owners.
-  // (mean: the divergence-free pair's, u its potential; send = false: U stays with the lattice's
-  // markers, as the implicit coupling's products want it.)
+  int lattice_markers() const { return rt_->count(); }
+  // U at the markers of this part's planes from u (its planes and ghosts), and to the points'
+  // owners. (mean: the divergence-free pair's, u its potential; send = false: U stays with the
+  // lattice's markers, as the implicit coupling's products want it.)
   void interpolate_lattice(const vec_view<const T>& u, const T* mean = nullptr, bool send = true) {
-    if (!mx_) return interpolate_all(u, mean);
-    interpolate_range(u, mx_->first, mx_->last, mean);
-    if (send) mx_->return_u(fm_);
+    interpolate_range(u, rt_->first(), rt_->last(), mean);
+    if (send) rt_->return_u();
   }
 
   // (45)/(54): U = sum u delta_h(x - X) h^3 of the markers m0 <= m < m0 + count into mk.u (each
@@ -106,22 +99,21 @@ class ib_fibers {
   bool curl() const { return cfg_.interaction == interaction_kind::divfree; }
   // The laws and anchors at time t (the step's t^{n+1}: Newton evaluates them there).
   void set_time(double t) {
-    for (auto* gs : {&fm_.groups, &whole_})
-      for (auto& fg : *gs) {
-        if (fg.activation.on()) {
-          fg.a = fg.activation.value(t);
-          fg.law.t0 = T(fg.t0 * (1 - fg.activation.rest_shortening * fg.a));
-          fg.law.ka = T(fg.a * fg.activation.active_stiffness);
-        }
-        const double two_pi = 6.283185307179586;
-        for (size_t q = 0; q < fg.period.size(); ++q)
-          if (fg.period[q] > 0) {
-            const T s = T(std::sin(two_pi * t / fg.period[q]));
-            fg.anchor.x[q] = fg.anchor0.x[q] + fg.amp.x[q] * s;
-            fg.anchor.y[q] = fg.anchor0.y[q] + fg.amp.y[q] * s;
-            fg.anchor.z[q] = fg.anchor0.z[q] + fg.amp.z[q] * s;
-          }
+    for (auto& fg : fm_.groups) {
+      if (fg.activation.on()) {
+        fg.a = fg.activation.value(t);
+        fg.law.t0 = T(fg.t0 * (1 - fg.activation.rest_shortening * fg.a));
+        fg.law.ka = T(fg.a * fg.activation.active_stiffness);
       }
+      const double two_pi = 6.283185307179586;
+      for (size_t q = 0; q < fg.period.size(); ++q)
+        if (fg.period[q] > 0) {
+          const T s = T(std::sin(two_pi * t / fg.period[q]));
+          fg.anchor.x[q] = fg.anchor0.x[q] + fg.amp.x[q] * s;
+          fg.anchor.y[q] = fg.anchor0.y[q] + fg.amp.y[q] * s;
+          fg.anchor.z[q] = fg.anchor0.z[q] + fg.amp.z[q] * s;
+        }
+    }
   }
   void predict() {  // X0 = X^n + dt U^n
     fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
@@ -147,18 +139,15 @@ class ib_fibers {
                                                    fg.f.view(), l, fg.work[t]);
       worst = std::max(worst, it), failed = std::max(failed, int(it < 0));
     }
-    if (mp_) {  // every rank's, in one reduction
-      int v[2] = {failed, worst};
-      mp_->max_over(v, 2);
-      failed = v[0], worst = v[1];
-    }
+    int v[2] = {failed, worst};  // every part's, in one reduction
+    parts_.max_over(v, 2);
+    failed = v[0], worst = v[1];
     if (failed) return -1;
-    const auto weighted = [&](fiber_group<T>& fg, index_t q, int m) {
+    fm_.for_each([&](fiber_group<T>& fg, index_t q, int m) {
       const T w = fg.dq * fg.ds;
       mk.f[0][m] = w * fg.f.x[q], mk.f[1][m] = w * fg.f.y[q], mk.f[2][m] = w * fg.f.z[q];
-    };  // MPI: the markers are fiber-major (drop_sort), read by blocks of rows; else sorted
-    mx_ ? fm_.for_points(weighted) : fm_.for_markers(weighted);
-    if (mx_) mx_->send_forces(fm_);
+    });
+    rt_->send_forces();
     return worst;
   }
   // (48)-(49), spreading by plane owners: planes [p0, p1), rows [j0, j1) of F += scale F*
@@ -177,12 +166,10 @@ class ib_fibers {
                      j0, j1, h_, scale, F, curl());
   }
 
-  fiber_markers<T>& markers() { return fm_; }  // the points this process owns
+  fiber_markers<T>& markers() { return fm_; }  // the points this part owns
   const fiber_markers<T>& markers() const { return fm_; }
-  slabs* mpi() const { return mp_; }
   const fiber_share& shares() const { return share_; }
-  // Rank 0 under MPI: every group whole, as gather_to_root left them (else empty).
-  std::vector<fiber_group<T>>& whole() { return whole_; }
+  partition<T>& parts() const { return parts_; }
 
   // The implicit coupling (implicit.hpp), on vectors in marker order (x, y, z of the points in
   // turn). After Newton: the linearization point Z0 = X0 + lam f* (the paper's X*, where f* is
@@ -206,45 +193,42 @@ class ib_fibers {
       const T w = fg.dq * fg.ds;
       mk.f[0][m] += w * o.x[q], mk.f[1][m] += w * o.y[q], mk.f[2][m] += w * o.z[q];
     });
-    if (mx_) mx_->send_forces(fm_);  // (Newton's f* went already)
+    rt_->send_forces();  // (Newton's f* went already)
   }
-  // The coupling's vectors (x, y, z of the markers in turn): this rank's interpolated markers,
-  // coupling_size() lattice markers from coupling_first() (one process: every marker).
-  int coupling_first() const { return mx_ ? mx_->first : 0; }
-  int coupling_size() const { return mx_ ? mx_->last - mx_->first : fm_.points(); }
+  // The coupling's vectors (x, y, z of the markers in turn): this part's interpolated markers,
+  // coupling_size() lattice markers from coupling_first().
+  int coupling_first() const { return rt_->first(); }
+  int coupling_size() const { return rt_->last() - rt_->first(); }
   // Z0 + d, where the guess has the force, into z.
   void coupling_guess_point(T* const z[3]) {
-    const std::array<T*, 3> o = mx_ ? owned() : std::array<T*, 3>{z[0], z[1], z[2]};
+    const std::array<T*, 3> o = owned();
     fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
       const fiber_block<T>& z0 = lin_[&fg - fm_.groups.data()].z0;
       o[0][m] = z0.x[q] + fg.d.x[q], o[1][m] = z0.y[q] + fg.d.y[q], o[2][m] = z0.z[q] + fg.d.z[q];
     });
-    if (mx_) owned_to_here(z);
+    owned_to_here(z);
   }
   // The step's correction d, added to the guess: the next step's guess.
   void coupling_keep(const T* const dd[3]) {
-    const T* const* d = mx_ ? to_owned(dd) : dd;
+    const T* const* d = to_owned(dd);
     fm_.for_points([&](fiber_group<T>& fg, index_t q, int m) {
       fg.d.x[q] += d[0][m], fg.d.y[q] += d[1][m], fg.d.z[q] += d[2][m];
     });
     for (auto& fg : fm_.groups) fg.d.fill_padding();
   }
-  // out = the markers' force change dq ds K(Z0) z (their mk.f for a spreading: under MPI every
-  // lattice marker's, ghosts' copies included).
+  // out = the markers' force change dq ds K(Z0) z (their mk.f for a spreading: every lattice
+  // marker's, the copies other parts spread included).
   void coupling_jacobian(const T* const z[3], T* const out[3]) {
-    to_groups(mx_ ? to_owned(z) : z, &lin::in);
+    to_groups(to_owned(z), &lin::in);
     over_items([&](fiber_group<T>& fg, int g, int l, int) { jacobian(fg, g, lin_[g].in, l); });
-    if (!mx_) return from_groups(&lin::out, out, true);
     from_groups(&lin::out, owned().data(), true);
-    mx_->to_markers(cowned().data(), out);
+    rt_->to_markers(cowned().data(), out);
   }
   // After the solve: U to the owners, and every marker's force back to F* + the guess's.
-  void coupling_done() {
-    if (mx_) mx_->return_u(fm_), mx_->send_forces(fm_);
-  }
+  void coupling_done() { rt_->return_u(), rt_->send_forces(); }
   // z = (I - lam_p K(Z0))^-1 r, lam_p from beta_p as (46) (the preconditioner).
   void coupling_precondition(const T* const r[3], T* const z[3], double beta_p) {
-    to_groups(mx_ ? to_owned(r) : r, &lin::in);
+    to_groups(to_owned(r), &lin::in);
     over_items([&](fiber_group<T>& fg, int g, int l, int t) {
       newton_params<T> p = params(fg);
       p.lam = T(lam_of(fg, beta_p));
@@ -254,13 +238,12 @@ class ib_fibers {
           : ref::coupling_precondition(fg.law, fg.ds, p, lin_[g].z0.cview(), lin_[g].in.cview(),
                                        lin_[g].out.view(), l, fg.work[t]);
     });
-    if (!mx_) return from_groups(&lin::out, z, false);
     from_groups(&lin::out, owned().data(), false);
     owned_to_here(z);
   }
 
  private:
-  std::array<aligned_vector<T>, 3> own_, lat_;  // MPI: a coupling vector at the owners, markers
+  std::array<aligned_vector<T>, 3> own_, lat_;  // a coupling vector at the owners, the markers
   std::array<T*, 3> owned() {
     for (auto& a : own_) a.resize(fm_.points());
     return {own_[0].data(), own_[1].data(), own_[2].data()};
@@ -268,17 +251,17 @@ class ib_fibers {
   std::array<const T*, 3> cowned() const {
     return {own_[0].data(), own_[1].data(), own_[2].data()};
   }
-  const T* const* to_owned(const T* const v[3]) {  // this rank's markers' v to the owners'
-    mx_->to_owners(v, owned().data());
+  const T* const* to_owned(const T* const v[3]) {  // this part's markers' v to the owners'
+    rt_->to_owners(v, owned().data());
     own_ptr_ = cowned();
     return own_ptr_.data();
   }
   std::array<const T*, 3> own_ptr_{};
-  void owned_to_here(T* const out[3]) {  // own_ to this rank's interpolated markers
+  void owned_to_here(T* const out[3]) {  // own_ to this part's interpolated markers
     for (auto& a : lat_) a.resize(lat().count);
     T* l[3] = {lat_[0].data(), lat_[1].data(), lat_[2].data()};
-    mx_->to_markers(cowned().data(), l);
-    for (int c = 0; c < 3; ++c) std::copy(l[c] + mx_->first, l[c] + mx_->last, out[c]);
+    rt_->to_markers(cowned().data(), l);
+    for (int c = 0; c < 3; ++c) std::copy(l[c] + rt_->first(), l[c] + rt_->last(), out[c]);
   }
   struct lin {
     fiber_block<T> z0, in, out;  // the linearization point, a vector's and a result's
@@ -329,7 +312,7 @@ class ib_fibers {
   struct work_item {
     int group, lane;  // a group's lane batch (simd) or fiber (ref) for Newton
   };
-  marker_set<T>& lat() { return mx_ ? mx_->mk : fm_.mk; }
+  marker_set<T>& lat() { return rt_->markers(); }
   point_view<T> lat_markers(int m0, int count) {
     const marker_set<T>& L = lat();
     return {L.x.data() + m0, L.y.data() + m0, L.z.data() + m0, count};
@@ -337,11 +320,10 @@ class ib_fibers {
   step_config cfg_;
   T h_, dt_;
   int nt_;
-  slabs* mp_;  // the MPI ranks (nullptr: one process)
+  partition<T>& parts_;
   fiber_share share_;
   fiber_markers<T> fm_;
-  std::unique_ptr<marker_exchange<T>> mx_;  // under MPI: the points' traffic
-  std::vector<fiber_group<T>> whole_;
+  std::unique_ptr<marker_routes<T>> rt_;  // the points between their owners and the lattice
 
  public:
   marker_set<T>& mk;  // fm_'s markers

@@ -30,8 +30,16 @@ namespace ff {
 template <class T>
 class implicit_coupling {
  public:
-  implicit_coupling(const implicit_config& c, const grid_shape& g, T dt, int threads)
-      : c_(c), g_(g), dt_(dt), nt_(threads), m_(std::min(c.restart, c.max_iter)) {}
+  implicit_coupling(const implicit_config& c, const grid_shape& g, T dt, int threads,
+                    partition<T>& parts)
+      : c_(c),
+        g_(g),
+        dt_(dt),
+        nt_(threads),
+        m_(std::min(c.restart, c.max_iter)),
+        parts_(parts),
+        k0_(parts.k0()),
+        k1_(parts.k1()) {}
 
   // After the paper's step (u = u_0 and p = p_0 the fluid with F* + the guess's force, the
   // markers' U = J u_0): u, p and the markers' U with the force at the solution, and un = u
@@ -42,7 +50,7 @@ class implicit_coupling {
   template <class Respond>
   int solve(ib_fibers<T>& fib, vec_field<T>& u, scalar_field<T>& p, vec_field<T>& un,
             Respond&& respond, timer& t) {
-    marker_set<T>& mk = fib.lattice();  // its markers from o (MPI: this rank's planes')
+    marker_set<T>& mk = fib.lattice();  // its markers from o (this part's planes')
     const index_t o = fib.coupling_first();
     n_ = fib.coupling_size();
     planes(fib);
@@ -215,22 +223,16 @@ class implicit_coupling {
   std::array<const T*, 3> cptrs(const std::vector<T>& v) const {
     return {v.data(), v.data() + n_, v.data() + 2 * n_};
   }
-  // The markers of each plane index of this rank's (MPI: its planes [k0, k1)), from o, and
-  // every rank's count (the stopping rule's).
+  // The markers of each plane index of this part's planes [k0, k1), from o, and every part's
+  // count (the stopping rule's).
   void planes(ib_fibers<T>& fib) {
-    mp_ = fib.mpi();
-    k0_ = mp_ ? mp_->k0() : 0, k1_ = mp_ ? mp_->k1() : g_.n;
     const marker_sort& so = fib.lattice_sort();
     bounds_.resize(k1_ - k0_ + 1);
     for (int k = k0_; k <= k1_; ++k) bounds_[k - k0_] = so.plane_begin(k) - fib.coupling_first();
-    all_ = double(n_);
-    if (mp_) {
-      all_ = 0;
-      for (double v : mp_->all_values(double(n_))) all_ += v;
-    }
+    all_ = parts_.sum_over(double(n_));
   }
-  // Per component and plane index its markers' sum in marker order, then every rank's in plane
-  // order: the same bits for any threads and ranks.
+  // Per component and plane index its markers' sum in marker order, then every part's in plane
+  // order: the same bits for any threads and parts.
   double dot(const std::vector<T>& a, const std::vector<T>& b) const {
     const index_t n = n_;
     double s = 0;
@@ -244,7 +246,7 @@ class implicit_coupling {
           t += double(a[q]) * b[q];
         part[k] = t;
       }
-      if (mp_) mp_->gather_plane_values(part);
+      parts_.plane_values(part);
       for (double v : part) s += v;
     }
     return s;
@@ -271,11 +273,11 @@ class implicit_coupling {
   std::vector<std::vector<T>> V_, AV_, W_, Z_;  // Krylov basis, products, J A S parts, P^-1 V
   mutable std::vector<double> part_;
   int its_ = 0;
-  bool folded_ = false;      // un holds u (the last cycle's fold wrote it)
-  slabs* mp_ = nullptr;      // the MPI ranks (nullptr: one process)
-  int k0_ = 0, k1_ = 0;      // this rank's planes
+  bool folded_ = false;  // un holds u (the last cycle's fold wrote it)
+  partition<T>& parts_;
+  int k0_, k1_;              // this part's planes
   std::vector<int> bounds_;  // the markers of plane k0_ + i: [bounds_[i], bounds_[i + 1])
-  double all_ = 0;           // every rank's markers (coupling_size)
+  double all_ = 0;           // every part's markers (coupling_size)
 };
 
 }  // namespace ff

@@ -23,7 +23,7 @@ enum phase {
   ph_pass1,      // the streamed passes: spreading, x- and y-sweeps, z-elimination
   ph_pass2,      // z back substitution, divergence, 2D FFT, Poisson elimination
   ph_pass3,      // Poisson back substitution, inverse FFT, gradient, both interpolations
-  ph_comm,       // MPI: the slabs' exchanges (transposes, ghost planes, markers)
+  ph_comm,       // the exchanges between the lattice's parts (transposes, ghost planes, markers)
   ph_krylov,     // the implicit coupling's Krylov vectors and preconditioner (its fluid
                  // solves are timed in the fluid phases)
   ph_count
@@ -50,7 +50,7 @@ inline const char* phase_name(int p) {
 // The phases a schedule times (the others stay 0); the vector potential only for divfree.
 inline bool schedule_phase(bool streamed, int p, bool divfree = false) {
   if (p == ph_potential) return divfree && !streamed;
-  if (p == ph_comm) return false;    // only under MPI (bench-step adds it there)
+  if (p == ph_comm) return false;    // only with several parts (bench-step adds it there)
   if (p == ph_krylov) return false;  // only with the implicit coupling (its caller adds it)
   return streamed ? (p == ph_newton || p == ph_update || p >= ph_pass1) : p < ph_pass1;
 }
@@ -69,7 +69,11 @@ struct timer {
   }
 };
 
-class slabs;
+// What the steps applied, counted where they run (each part of the lattice runs every one):
+// applications of the vector potential M (divfree), Poisson solves, spreadings, interpolations.
+struct op_counts {
+  long vector_potential = 0, poisson_solves = 0, spreadings = 0, interpolations = 0;
+};
 
 struct step_config {
   int n = 64;
@@ -82,7 +86,6 @@ struct step_config {
   bool simd = true;            // kernels: simd:: (vectorized) or ref:: (the scalar reference)
   int threads = 0;             // OpenMP threads of every phase; 0: omp_get_max_threads()
   bool streamed = false;       // the schedule: phases over the lattice, or streamed passes
-  slabs* mpi = nullptr;        // the MPI ranks' z-slabs (solver/dist/slabs.hpp); none: one process
   coupling_kind coupling = coupling_kind::paper;
   implicit_config implicit;
   bool convection = true;  // false: the Stokes limit (no u^n . grad u in the sweeps)

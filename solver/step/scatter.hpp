@@ -1,8 +1,8 @@
 // Spreading (42)/(48) by plane owners: no atomics on the lattice, no locks, no grid copies, and
 // one summation order for every decomposition of the planes (OpenMP threads, a streamed pass,
-// MPI slabs). Node (i, j, P) sums the terms of the markers of plane index K = P-2, P-1, P, P+1
-// in that order, each index's markers in list order (by row, then as sorted). A marker near an
-// owner's boundary is spread by every owner its box reaches, each writing only its own planes.
+// the lattice's parts). Node (i, j, P) sums the terms of the markers of plane index K = P-2, P-1,
+// P, P+1 in that order, each index's markers in list order (by row, then as sorted). A marker near
+// an owner's boundary is spread by every owner its box reaches, each writing only its own planes.
 #pragma once
 #include <omp.h>
 
@@ -60,7 +60,7 @@ void spread_planes(bool simd, kernel_kind kind, const point_view<T>& X, const T*
                  scale, F, curl);
 }
 
-// Owners' planes [lo, hi) (all n by default; an MPI rank's slab) for `team` threads: owner t
+// Owners' planes [lo, hi) (all n by default; a part's planes) for `team` threads: owner t
 // gets [bounds[t], bounds[t + 1]), cut where the running count of the markers that reach the
 // planes passes t / team of its total.
 inline void plane_owners(const marker_sort& ms, int team, std::vector<int>& bounds, int lo = 0,

@@ -35,7 +35,7 @@ class streamed_step : public streamed_interp<T> {
   // One step (44)-(54). Returns the Newton iterations, -1 if Newton failed (the state unchanged).
   int step(ib_fibers<T>& fib, timer& t) {
     fib.markers().sort(h_, u_valid_);  // X^n and U^n, by plane
-    if (!u_valid_) interpolate_from_store(fib), u_valid_ = true;
+    if (!u_valid_) interpolate_from_store(fib), u_valid_ = true, ++ops.interpolations;
     t.lap(ph_update);
     fib.predict();
     const int its = fib.implicit_forces();  // (44)-(47)
@@ -56,11 +56,13 @@ class streamed_step : public streamed_interp<T> {
     st_.flush();
     std::swap(ur_, uw_);  // the WRITE copy holds u^{n+1}: the next step's READ copy
     ++done_;
+    ++ops.spreadings, ++ops.poisson_solves, ops.interpolations += 2;  // (54), and (45) ahead
     this->diag_valid_ = this->want_energy_, this->div_valid_ = this->want_div_;
     t.lap(ph_pass3);
     return its;
   }
   void velocity_changed() { u_valid_ = false, this->diag_valid_ = false; }
+  op_counts ops;  // the operations applied since construction
   // Steps completed; the last one undone: u^n is still the WRITE copy (nothing has written it
   // since), so the copies change roles back.
   long steps_done() const { return done_; }

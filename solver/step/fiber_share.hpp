@@ -1,8 +1,9 @@
-// The fibers over MPI ranks: Newton's work items (a group's lane batches of `lanes` fibers, the
-// fibers that go through Newton in lockstep) dealt to the ranks in their order, each rank a
-// contiguous run of items whose points balance. A rank's items of one group are fibers [l0, l1)
-// of it: a sub-group with the group's law, spacing and tethers, whose lane batches are the
-// group's own (l0 is a batch's first lane), so Newton does the same arithmetic on it.
+// The fibers over the lattice's parts (partition.hpp): Newton's work items (a group's lane
+// batches of `lanes` fibers, the fibers that go through Newton in lockstep) dealt to the parts in
+// their order, each part a contiguous run of items whose points balance. A part's items of one
+// group are fibers [l0, l1) of it: a sub-group with the group's law, spacing and tethers, whose
+// lane batches are the group's own (l0 is a batch's first lane), so Newton does the same
+// arithmetic on it. One part owns every group whole.
 #pragma once
 #include <algorithm>
 #include <vector>
@@ -15,9 +16,9 @@ struct fiber_share {
   struct piece {
     int group, l0, l1;  // fibers [l0, l1) of a group
   };
-  std::vector<std::vector<piece>> of;  // each rank's pieces, in group order
+  std::vector<std::vector<piece>> of;  // each part's pieces, in group order
 
-  fiber_share(const std::vector<group_init>& init, int lanes, int ranks) : of(ranks) {
+  fiber_share(const std::vector<group_init>& init, int lanes, int parts) : of(parts) {
     struct item {
       int group, l0, l1;
       long points;
@@ -33,7 +34,7 @@ struct fiber_share {
     long before = 0;  // points of the items dealt so far
     int r = 0;
     for (const item& it : items) {
-      while (r + 1 < ranks && before * ranks >= long(r + 1) * total) ++r;  // r's share is full
+      while (r + 1 < parts && before * parts >= long(r + 1) * total) ++r;  // r's share is full
       std::vector<piece>& mine = of[r];
       if (!mine.empty() && mine.back().group == it.group && mine.back().l1 == it.l0)
         mine.back().l1 = it.l1;
@@ -43,7 +44,7 @@ struct fiber_share {
     }
   }
 
-  // Rank r's sub-groups: fibers [l0, l1) of each of its groups (point k of fiber l at k nf + l).
+  // Part r's sub-groups: fibers [l0, l1) of each of its groups (point k of fiber l at k nf + l).
   std::vector<group_init> owned(const std::vector<group_init>& init, int r) const {
     std::vector<group_init> out;
     for (const piece& p : of[r]) out.push_back(slice(init[p.group], p.l0, p.l1));

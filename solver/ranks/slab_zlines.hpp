@@ -13,31 +13,22 @@
 #include <vector>
 
 #include "kernels/zsweep.hpp"
-#include "solver/dist/slabs.hpp"
+#include "solver/ranks/slabs.hpp"
+#include "solver/step/partition.hpp"
 
 namespace ff {
 
 template <class T>
-class slab_zlines {
+class slab_zlines : public zline_sweep<T> {
  public:
-  // cp, z: two arrays of shape g for the factors of every plane, free during the sweep (the
-  // step lends its divergence and pressure arrays: the projection fills them afterwards).
-  slab_zlines(slabs& mp, const grid_shape& g, bool simd, int threads, T* cp, T* z)
-      : mp_(mp), g_(g), simd_(simd), nt_(threads), cp_(cp), z_(z), buf_(size_t(g.sz) * nbuf) {}
+  slab_zlines(slabs& mp, const grid_shape& g, bool simd, int threads)
+      : zline_sweep<T>(g, simd, threads), mp_(mp), buf_(size_t(g.sz) * nbuf) {}
 
-  // u (three components) swept along z in place, convected by w = conv (u_z^n); cp, z: other
-  // arrays for the factors, this once (the constructor's hold a value the caller keeps).
-  void sweep(const adi_coeffs<T>& cf, const T* conv, T* const u[3], T* cp = nullptr,
-             T* z = nullptr) {
-    T* const keep[2] = {cp_, z_};
-    if (cp) cp_ = cp, z_ = z;
-    sweep_with(cf, conv, u);
-    cp_ = keep[0], z_ = keep[1];
-  }
-
- private:
-  void sweep_with(const adi_coeffs<T>& cf, const T* conv, T* const u[3]) {
-    cf_ = cf, conv_ = conv, u_ = u;
+  // u (three components) swept along z in place, convected by w = conv (u_z^n); cp, z: two
+  // arrays of shape g for the factors of every plane, free during the sweep (the step lends
+  // its divergence and pressure arrays: the projection fills them afterwards).
+  void sweep(const adi_coeffs<T>& cf, const T* conv, T* const u[3], T* cp, T* z) override {
+    cp_ = cp, z_ = z, cf_ = cf, conv_ = conv, u_ = u;
     const int r = mp_.rank(), P = mp_.size(), rows = chunk_rows();
     for (int j = 0; j < g_.n; j += rows) forward(j, std::min(j + rows, g_.n), r, P);
     mp_.wait_sends();  // the front sent up holds plane k1 - 1 of u, which back() overwrites
@@ -46,6 +37,8 @@ class slab_zlines {
     for (int j = 0; j < g_.n; j += rows) back(j, std::min(j + rows, g_.n), r, P);
     mp_.wait_sends();
   }
+
+ private:
   // Plane buffers: the front from below (cp, z, d0-2), the sums (P, z_1, y_1 of 3), the last
   // plane's front and sums (rank 0), y (3), z from above, x_0 (3).
   enum {
@@ -100,7 +93,7 @@ class slab_zlines {
     });
     const auto out = front_of(k1 - 1, acc);
     mp_.send_rows(r + 1 < P ? r + 1 : 0, out.data(), 10, g_.sy, j0, j1, tag(r + 1 < P ? 0 : 1, j0),
-                  comm_pipeline_adi);
+                  ex_pipeline_adi);
   }
   void x0(int j0, int j1, int P) {  // rank 0: x_0 from the last plane's front, then to all
     T* in[10] = {b(last),     b(last + 1),     b(last + 2),     b(last + 3),     b(last + 4),
@@ -111,8 +104,7 @@ class slab_zlines {
       (simd_ ? simd::zsweep_x0<T> : ref::zsweep_x0<T>)(cf_, g_.n, g_, conv_ + g_.slot(0), d0,
                                                        buffered(last), sums(last_acc), l);
     });
-    for (int q = 1; q < P; ++q)
-      mp_.send_rows(q, d0, 3, g_.sy, j0, j1, tag(2, j0), comm_pipeline_adi);
+    for (int q = 1; q < P; ++q) mp_.send_rows(q, d0, 3, g_.sy, j0, j1, tag(2, j0), ex_pipeline_adi);
   }
   void back(int j0, int j1, int r, int P) {
     const int k0 = mp_.k0(), k1 = mp_.k1(), n = g_.n;
@@ -138,7 +130,7 @@ class slab_zlines {
     });
     if (r > 0) {
       T* out[4] = {y[0], y[1], y[2], at(z_, k0)};
-      mp_.send_rows(r - 1, out, 4, g_.sy, j0, j1, tag(3, j0), comm_pipeline_adi);
+      mp_.send_rows(r - 1, out, 4, g_.sy, j0, j1, tag(3, j0), ex_pipeline_adi);
     }
   }
   // Rows a kernel call takes: about 4 KiB of each plane, its sums and front stay in L1.
@@ -147,12 +139,10 @@ class slab_zlines {
   // overtake), so one tag per stage and plane buffer: below 32767, the least MPI_TAG_UB.
   static int tag(int stage, int /*j0*/) { return slabs::tag_pipeline + stage * 16; }
 
+  using zline_sweep<T>::g_, zline_sweep<T>::simd_, zline_sweep<T>::nt_;
   slabs& mp_;
-  grid_shape g_;
-  bool simd_;
-  int nt_;
-  T *cp_, *z_;             // the factors (cp, z) of every plane
-  aligned_vector<T> buf_;  // plane buffers
+  T *cp_ = nullptr, *z_ = nullptr;  // the factors (cp, z) of every plane
+  aligned_vector<T> buf_;           // plane buffers
   adi_coeffs<T> cf_{};
   const T* conv_ = nullptr;
   T* const* u_ = nullptr;

@@ -1,9 +1,9 @@
 // One process (no MPI in the build, or the library and the Python module): no ranks, nothing
-// to exchange. The program built with MPI links solver/dist/slabs.cpp in its place.
+// to exchange. The program built with MPI links solver/ranks/slabs.cpp in its place.
 #include <algorithm>
 #include <complex>
 
-#include "solver/dist/slabs.hpp"
+#include "solver/ranks/slabs.hpp"
 
 namespace ff {
 
@@ -21,6 +21,9 @@ void slabs::fetch_plane(int, int, T*, index_t) {}
 void slabs::end_serving() {}
 std::vector<double> slabs::all_values(double mine) { return {mine}; }
 void slabs::broadcast(double&) {}
+void slabs::broadcast(int&, int) {}
+void slabs::broadcast(std::string&, int) {}
+int slabs::first_where(bool mine) { return mine ? 0 : 1; }
 void slabs::counts(const std::vector<int>& to, std::vector<int>& from) { from = to; }
 template <class V>
 void slabs::alltoallv(const V* send, const std::vector<int>& to, V* recv, const std::vector<int>&,
@@ -29,6 +32,10 @@ void slabs::alltoallv(const V* send, const std::vector<int>& to, V* recv, const 
 }
 template <class V>
 void slabs::gather(const V* send, int count, V* recv, const std::vector<int>&) {
+  std::copy(send, send + count, recv);
+}
+template <class V>
+void slabs::all_gather(const V* send, int count, V* recv, const std::vector<int>&) {
   std::copy(send, send + count, recv);
 }
 void slabs::max_over(int*, int) {}

@@ -12,23 +12,9 @@
 
 #include "kernels/poisson.hpp"
 #include "layout/grid.hpp"
+#include "solver/step/partition.hpp"
 
 namespace ff {
-
-// What the exchanges move, for the bytes-per-phase figures.
-enum comm_kind {
-  comm_transpose_poisson,
-  comm_ghosts,
-  comm_markers,
-  comm_outputs,
-  comm_pipeline_adi,
-  comm_kinds
-};
-inline const char* comm_name(int kind) {
-  static const char* names[] = {"transpose_poisson", "ghost_planes", "markers", "outputs",
-                                "pipeline_adi_z"};
-  return names[kind];
-}
 
 class slabs {
  public:
@@ -40,13 +26,15 @@ class slabs {
   void set_lattice(int n);
   // The ghost planes a slab holds: interpolation's stencils reach one plane below a rank's
   // planes and two above (D.u and G p one each side).
-  static constexpr int ghosts_below = 1, ghosts_above = 2;
+  static constexpr int ghosts_below = partition<double>::ghosts_below,
+                       ghosts_above = partition<double>::ghosts_above;
   static int min_planes() { return ghosts_above; }  // a neighbour sends that many of its own
   // Tags: the pipeline's stages (slab_zlines.hpp), the served planes; all below 32767.
   static constexpr int tag_pipeline = 20000, tag_request = 30000, tag_plane = 30001,
                        tag_word = 30002;
   int owner(int k) const;  // the rank that owns plane k
   int rank() const { return rank_; }
+  int node_ranks() const { return node_; }  // the ranks on this rank's machine
   int size() const { return size_; }
   int k0() const { return cut_[rank_]; }
   int k1() const { return cut_[rank_ + 1]; }
@@ -70,18 +58,25 @@ class slabs {
   void end_serving();
   // One value of each rank, in rank order, to every rank.
   std::vector<double> all_values(double mine);
-  // Rank 0's value to every rank.
+  // Rank 0's value to every rank (from: another rank's).
   void broadcast(double& v);
-  // The fibers' traffic (solver/dist/marker_exchange.hpp): to[r] values to each rank r, and
+  void broadcast(int& v, int from);
+  void broadcast(std::string& s, int from);
+  // The lowest rank where `mine` holds (size() if none): every rank's answer.
+  int first_where(bool mine);
+  // The fibers' traffic (marker_exchange.hpp): to[r] values to each rank r, and
   // the counts every rank sends here into from (alltoall); then the values, send's runs to
   // each rank in rank order and recv's from each (alltoallv), counted under `kind`.
   void counts(const std::vector<int>& to, std::vector<int>& from);
   template <class V>
   void alltoallv(const V* send, const std::vector<int>& to, V* recv, const std::vector<int>& from,
                  int kind);
-  // count values of every rank to rank 0, in rank order (counts: every rank's count).
+  // count values of every rank to rank 0, in rank order (counts: every rank's count); or to
+  // every rank.
   template <class V>
   void gather(const V* send, int count, V* recv, const std::vector<int>& counts);
+  template <class V>
+  void all_gather(const V* send, int count, V* recv, const std::vector<int>& counts);
   void max_over(int* v, int count);  // each v[i]: the largest of every rank's
   // A running checksum handed from rank to rank (a file's parts hashed in the file's order).
   void send_word(std::uint64_t v, int to);
@@ -102,12 +97,12 @@ class slabs {
   // Under mpirun with more than one rank: end every rank with this status (MPI_Abort).
   static void abort(int status);
 
-  std::array<double, comm_kinds> bytes{};  // sent by this rank, since the last reset
-  std::array<double, comm_kinds> messages{};
-  std::array<double, comm_kinds> seconds{};  // spent in each kind's calls (waits included)
+  std::array<double, ex_kinds> bytes{};  // sent by this rank, since the last reset
+  std::array<double, ex_kinds> messages{};
+  std::array<double, ex_kinds> seconds{};  // spent in each kind's calls (waits included)
 
  private:
-  int rank_ = 0, size_ = 1, n_ = 0;
+  int rank_ = 0, size_ = 1, n_ = 0, node_ = 1;
   bool single_ = false;
   std::vector<int> cut_{0, 0};
 };
@@ -122,7 +117,8 @@ class slabs {
   template void slabs::recv_rows<T>(int, T* const*, int, index_t, int, int, int);      \
   template void slabs::alltoallv<T>(const T*, const std::vector<int>&, T*,             \
                                     const std::vector<int>&, int);                     \
-  template void slabs::gather<T>(const T*, int, T*, const std::vector<int>&);
+  template void slabs::gather<T>(const T*, int, T*, const std::vector<int>&);          \
+  template void slabs::all_gather<T>(const T*, int, T*, const std::vector<int>&);
 
 // Whether this process writes the outputs and prints (rank 0, or no MPI).
 bool io_root();

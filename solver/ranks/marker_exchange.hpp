@@ -9,16 +9,19 @@
 #include <algorithm>
 #include <vector>
 
-#include "solver/dist/slabs.hpp"
-#include "solver/step/fiber_markers.hpp"
+#include "solver/ranks/slabs.hpp"
+#include "solver/step/partition.hpp"
 
 namespace ff {
 
 template <class T>
-class marker_exchange {
+class marker_exchange : public marker_routes<T> {
  public:
-  marker_exchange(slabs& mp, int n) : mp_(mp), n_(n) {
-    sorted.resize(0, n, 1);
+  // The routes of fm's points (fm then keeps its markers in fiber-major order: the owners'
+  // order, the plane owners sort theirs).
+  marker_exchange(slabs& mp, int n, fiber_markers<T>& fm) : marker_routes<T>(fm), mp_(mp), n_(n) {
+    fm.drop_sort();
+    sorted_.resize(0, n, 1);
     dest_.assign(std::size_t(5) * n, 0);  // per plane index: its owner, then every rank it goes to
     for (int K = 0; K < n; ++K) {
       int* d = &dest_[5 * K];
@@ -33,7 +36,8 @@ class marker_exchange {
 
   // The owners' X^n (fm's markers, in fiber-major order: fiber_major()) to the plane owners,
   // sorted there by cell.
-  void route(fiber_markers<T>& fm, T h) {
+  void route(T h) override {
+    fiber_markers<T>& fm = this->fm_;
     const int P = mp_.size(), np = fm.points();
     kq_.resize(np);
     to_.assign(P, 0), ret_.assign(P, 0);
@@ -65,30 +69,37 @@ class marker_exchange {
     place(L, h);
   }
 
+  marker_set<T>& markers() override { return mk_; }
+  const marker_sort& sorted() const override { return sorted_; }
+  int first() const override { return first_; }
+  int last() const override { return last_; }
+  int count() const override { return mk_.count; }
   // U of the markers interpolated here to their owners (fm's mk.u, point order).
-  void return_u(fiber_markers<T>& fm) {
-    const T* v[3] = {mk.u[0].data() + first, mk.u[1].data() + first, mk.u[2].data() + first};
-    T* out[3] = {fm.mk.u[0].data(), fm.mk.u[1].data(), fm.mk.u[2].data()};
+  void return_u() override {
+    const marker_set<T>& mk = mk_;
+    const T* v[3] = {mk.u[0].data() + first_, mk.u[1].data() + first_, mk.u[2].data() + first_};
+    T* out[3] = {this->fm_.mk.u[0].data(), this->fm_.mk.u[1].data(), this->fm_.mk.u[2].data()};
     to_owners(v, out);
   }
   // The owners' forces (fm's mk.f) to the markers they routed.
-  void send_forces(fiber_markers<T>& fm) {
-    const T* w[3] = {fm.mk.f[0].data(), fm.mk.f[1].data(), fm.mk.f[2].data()};
-    T* out[3] = {mk.f[0].data(), mk.f[1].data(), mk.f[2].data()};
+  void send_forces() override {
+    const marker_set<T>& fk = this->fm_.mk;
+    const T* w[3] = {fk.f[0].data(), fk.f[1].data(), fk.f[2].data()};
+    T* out[3] = {mk_.f[0].data(), mk_.f[1].data(), mk_.f[2].data()};
     to_markers(w, out);
   }
   // Values of the markers interpolated here, v[c][m - first] (first <= m < last), to their
   // points' owners: out[c][q], q the owner's marker (the way U goes back). Collective.
-  void to_owners(const T* const v[3], T* const out[3]) {
+  void to_owners(const T* const v[3], T* const out[3]) override {
     const int P = mp_.size();
     back_.assign(P, 0);
     send_.clear();
     for (int r = 0; r < P; ++r)
       for (int i = fstart_[r]; i < fstart_[r + 1]; ++i) {
         const int m = to_marker_[i];
-        if (m < first || m >= last) continue;
+        if (m < first_ || m >= last_) continue;
         ++back_[r];
-        for (int c = 0; c < 3; ++c) send_.push_back(v[c][m - first]);
+        for (int c = 0; c < 3; ++c) send_.push_back(v[c][m - first_]);
       }
     recv_.resize(std::size_t(3) * rstart_.back());
     move(back_, ret_);
@@ -97,7 +108,7 @@ class marker_exchange {
   }
   // The owners' values w[c][q] to every marker here of their points: out[c][m], m < mk.count
   // (the way f* goes). Collective.
-  void to_markers(const T* const w[3], T* const out[3]) {
+  void to_markers(const T* const w[3], T* const out[3]) override {
     send_.resize(std::size_t(3) * list_.size());
     for (std::size_t i = 0; i < list_.size(); ++i)
       for (int c = 0; c < 3; ++c) send_[3 * i + c] = w[c][list_[i]];
@@ -107,11 +118,10 @@ class marker_exchange {
       for (int c = 0; c < 3; ++c) out[c][to_marker_[i]] = recv_[3 * i + c];
   }
 
-  marker_set<T> mk;         // this rank's markers: plane index in [k0 - 2, k1 + 1], sorted by cell
-  marker_sort sorted;       // their sort
-  int first = 0, last = 0;  // the markers interpolated here: plane index in [k0, k1)
-
  private:
+  marker_set<T> mk_;    // this rank's markers: plane index in [k0 - 2, k1 + 1], sorted by cell
+  marker_sort sorted_;  // their sort
+  int first_ = 0, last_ = 0;  // the markers interpolated here: plane index in [k0, k1)
   static void start(const std::vector<int>& c, std::vector<int>& s) {
     s.assign(c.size() + 1, 0);
     for (std::size_t r = 0; r < c.size(); ++r) s[r + 1] = s[r] + c[r];
@@ -120,29 +130,29 @@ class marker_exchange {
   void move(const std::vector<int>& to, const std::vector<int>& from) {
     s3_.resize(to.size()), r3_.resize(from.size());
     for (std::size_t r = 0; r < to.size(); ++r) s3_[r] = 3 * to[r], r3_[r] = 3 * from[r];
-    mp_.alltoallv(send_.data(), s3_, recv_.data(), r3_, comm_markers);
+    mp_.alltoallv(send_.data(), s3_, recv_.data(), r3_, ex_markers);
   }
   // The arrived markers (recv_, in arrival order = fiber-major) counting-sorted by cell.
   void place(int L, T h) {
-    mk.count = L, mk.padded = L;  // no padding: the kernels get exact ranges
+    mk_.count = L, mk_.padded = L;  // no padding: the kernels get exact ranges
     for (auto* a :
-         {&mk.x, &mk.y, &mk.z, &mk.f[0], &mk.f[1], &mk.f[2], &mk.u[0], &mk.u[1], &mk.u[2]})
+         {&mk_.x, &mk_.y, &mk_.z, &mk_.f[0], &mk_.f[1], &mk_.f[2], &mk_.u[0], &mk_.u[1], &mk_.u[2]})
       if (a->size() < std::size_t(L)) a->resize(L);
-    if (mk.plane.size() < std::size_t(L)) mk.plane.resize(L);
-    sorted.key.resize(L), sorted.slot.resize(L), sorted.point.resize(L);
+    if (mk_.plane.size() < std::size_t(L)) mk_.plane.resize(L);
+    sorted_.key.resize(L), sorted_.slot.resize(L), sorted_.point.resize(L);
     to_marker_.resize(L);
     plane_.resize(L);
     for (int i = 0; i < L; ++i) {
       plane_[i] = ref::plane_index(recv_[3 * i + 2], h, n_);
-      sorted.key[i] = sorted.cell(plane_[i], ref::plane_index(recv_[3 * i + 1], h, n_));
+      sorted_.key[i] = sorted_.cell(plane_[i], ref::plane_index(recv_[3 * i + 1], h, n_));
     }
-    sorted.sort_serial();
+    sorted_.sort_serial();
     for (int m = 0; m < L; ++m) {
-      const int i = sorted.point[m];
-      mk.x[m] = recv_[3 * i], mk.y[m] = recv_[3 * i + 1], mk.z[m] = recv_[3 * i + 2];
-      mk.plane[m] = plane_[i], to_marker_[i] = m;
+      const int i = sorted_.point[m];
+      mk_.x[m] = recv_[3 * i], mk_.y[m] = recv_[3 * i + 1], mk_.z[m] = recv_[3 * i + 2];
+      mk_.plane[m] = plane_[i], to_marker_[i] = m;
     }
-    first = sorted.plane_begin(mp_.k0()), last = sorted.plane_begin(mp_.k1());
+    first_ = sorted_.plane_begin(mp_.k0()), last_ = sorted_.plane_begin(mp_.k1());
   }
 
   slabs& mp_;

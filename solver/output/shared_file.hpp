@@ -1,12 +1,13 @@
 // One output file written by every MPI rank at its own offsets (pwrite), as atomically as
 // atomic_file: the temporary .NAME.tmp beside it, created by rank 0; each rank writes its parts
 // and fsyncs; after a barrier rank 0 renames it into place and syncs the directory. A rank whose
-// write fails says so in one line and ends every rank (status 4); NAME is left as it was.
+// write fails throws output_error, which ends every rank (errors.hpp: status 4); NAME is left as
+// it was.
 #pragma once
 #include <cstdint>
 #include <filesystem>
 
-#include "solver/dist/slabs.hpp"
+#include "solver/ranks/slabs.hpp"
 
 namespace ff {
 

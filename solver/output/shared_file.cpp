@@ -1,5 +1,5 @@
 // The shared output file of the MPI ranks (shared_file.hpp): POSIX pwrite and fsync.
-#include "solver/dist/shared_file.hpp"
+#include "solver/output/shared_file.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -20,8 +20,9 @@ shared_file::shared_file(slabs& w, fs::path file) : w_(w), file_(std::move(file)
   if (w_.rank() == 0) fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   const int err = errno;
   if (w_.rank() == 0 && fd_ < 0) fail(err);
-  w_.any(false);  // the temporary exists before the others open it
-  if (w_.rank() != 0 && (fd_ = ::open(tmp_.c_str(), O_WRONLY)) < 0) fail(errno);
+  w_.any(false);  // rank 0 made it empty before the others open it (O_CREAT: a file system
+                  // that shows it late, as NFS may, makes it then)
+  if (w_.rank() != 0 && (fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT, 0644)) < 0) fail(errno);
 }
 
 shared_file::~shared_file() {
@@ -33,15 +34,11 @@ shared_file::~shared_file() {
 
 void shared_file::fail(int err) {
   if (fd_ >= 0) ::close(fd_), fd_ = -1;
-  const std::string why = write_failure(err, file_);
   if (w_.rank() == 0) {
     std::error_code ec;
     fs::remove(tmp_, ec);
-    throw output_error(why);  // rank 0 says it and ends every rank (run.cpp)
   }
-  std::fprintf(stderr, "fiberflow: error: %s\n", one_line(why).c_str());
-  slabs::abort(4);
-  throw output_error(why);  // (one rank: not reached)
+  throw output_error(write_failure(err, file_));  // this rank says it and ends every rank
 }
 
 void shared_file::write(const void* p, std::size_t bytes, std::uint64_t at) {

@@ -1,6 +1,6 @@
-// The z-slab exchanges over MPI (solver/dist/slabs.hpp; slabs_none.cpp without MPI):
+// The z-slab exchanges over MPI (solver/ranks/slabs.hpp; slabs_none.cpp without MPI):
 // point-to-point messages of whole rows straight between the ranks' lattice arrays (no packing).
-#include "solver/dist/slabs.hpp"
+#include "solver/ranks/slabs.hpp"
 
 #include <fftw3-mpi.h>
 #include <mpi.h>
@@ -82,6 +82,10 @@ slabs* slabs::world() {
     s.single_ = provided < MPI_THREAD_FUNNELED;  // only the main thread calls MPI
     MPI_Comm_rank(MPI_COMM_WORLD, &s.rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &s.size_);
+    MPI_Comm node;
+    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
+    MPI_Comm_size(node, &s.node_);
+    MPI_Comm_free(&node);
     s.cut_.assign(s.size_ + 1, 0);
     return &s;
   }();
@@ -103,7 +107,7 @@ int slabs::owner(int k) const {
 
 template <class T>
 void slabs::transpose_spectrum(spectrum<T>& planes, spectrum<T>& rows, bool to_rows) {
-  clocked c{seconds[comm_transpose_poisson]};
+  clocked c{seconds[ex_transpose_poisson]};
   const std::int64_t e = sizeof(std::complex<T>), row = planes.nxc * e;
   // My planes' rows of rank r: one run per plane (rows contiguous within a plane).
   auto mine = [&](int r) {
@@ -126,14 +130,14 @@ void slabs::transpose_spectrum(spectrum<T>& planes, spectrum<T>& rows, bool to_r
     for (int k = k0(); k < k1(); ++k) std::copy(rows.plane(k), rows.plane(k) + len, own(k));
   }
   const int mine_planes = k1() - k0();
-  bytes[comm_transpose_poisson] += s;
-  messages[comm_transpose_poisson] +=
+  bytes[ex_transpose_poisson] += s;
+  messages[ex_transpose_poisson] +=
       to_rows ? double(mine_planes) * (size_ - 1) : double(n_ - mine_planes);
 }
 
 template <class T>
 void slabs::ghosts(const grid_shape& g, T* const* f, int nf, int below, int above) {
-  clocked c{seconds[comm_ghosts]};
+  clocked c{seconds[ex_ghosts]};
   const std::int64_t plane = g.sz * std::int64_t(sizeof(T));
   const int lo = (rank_ + size_ - 1) % size_, hi = (rank_ + 1) % size_;
   auto at = [&](int k) { return std::int64_t(g.slot(wrap(k, n_))) * sizeof(T); };
@@ -156,24 +160,24 @@ void slabs::ghosts(const grid_shape& g, T* const* f, int nf, int below, int abov
     post(true, k1() - below, below, hi, t), post(true, k0(), above, lo, t + 1);
   }
   MPI_Waitall(int(req.size()), req.data(), MPI_STATUSES_IGNORE);
-  bytes[comm_ghosts] += sent, messages[comm_ghosts] += 2.0 * nf;
+  bytes[ex_ghosts] += sent, messages[ex_ghosts] += 2.0 * nf;
 }
 
 template <class T>
 void slabs::serve_planes(const grid_shape& g, const T* const* f, int nf) {
-  clocked c{seconds[comm_outputs]};
+  clocked c{seconds[ex_outputs]};
   for (;;) {
     int req[2];
     MPI_Recv(req, 2, MPI_INT, 0, tag_request, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (req[0] < 0) return;
     if (req[0] >= nf || owner(req[1]) != rank_) std::abort();  // a request for no plane of mine
     MPI_Send(f[req[0]] + g.slot(req[1]), int(g.sz), mpi_type<T>(), 0, tag_plane, MPI_COMM_WORLD);
-    bytes[comm_outputs] += double(g.sz) * sizeof(T), messages[comm_outputs] += 1;
+    bytes[ex_outputs] += double(g.sz) * sizeof(T), messages[ex_outputs] += 1;
   }
 }
 template <class T>
 void slabs::fetch_plane(int c, int k, T* out, index_t count) {
-  clocked t{seconds[comm_outputs]};
+  clocked t{seconds[ex_outputs]};
   const int req[2] = {c, k}, from = owner(k);
   MPI_Send(req, 2, MPI_INT, from, tag_request, MPI_COMM_WORLD);
   MPI_Recv(out, int(count), mpi_type<T>(), from, tag_plane, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
@@ -188,9 +192,21 @@ std::vector<double> slabs::all_values(double mine) {
   return v;
 }
 void slabs::broadcast(double& v) { MPI_Bcast(&v, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD); }
+void slabs::broadcast(int& v, int from) { MPI_Bcast(&v, 1, MPI_INT, from, MPI_COMM_WORLD); }
+void slabs::broadcast(std::string& s, int from) {
+  std::uint64_t len = s.size();
+  MPI_Bcast(&len, 1, MPI_UINT64_T, from, MPI_COMM_WORLD);
+  s.resize(len);
+  MPI_Bcast(s.data(), int(std::min<std::uint64_t>(len, 1u << 20)), MPI_CHAR, from, MPI_COMM_WORLD);
+}
+int slabs::first_where(bool mine) {
+  int in = mine ? rank_ : size_, out = size_;
+  MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  return out;
+}
 
 void slabs::counts(const std::vector<int>& to, std::vector<int>& from) {
-  clocked c{seconds[comm_markers]};
+  clocked c{seconds[ex_markers]};
   from.resize(size_);
   MPI_Alltoall(to.data(), 1, MPI_INT, from.data(), 1, MPI_INT, MPI_COMM_WORLD);
 }
@@ -214,12 +230,21 @@ void slabs::alltoallv(const V* send, const std::vector<int>& to, V* recv,
 }
 template <class V>
 void slabs::gather(const V* send, int count, V* recv, const std::vector<int>& counts) {
-  clocked c{seconds[comm_outputs]};
+  clocked c{seconds[ex_outputs]};
   static std::vector<int> d;
   displacements(counts, d);
   MPI_Gatherv(send, count, mpi_type<V>(), recv, counts.data(), d.data(), mpi_type<V>(), 0,
               MPI_COMM_WORLD);
-  if (rank_ != 0) bytes[comm_outputs] += double(count) * sizeof(V), messages[comm_outputs] += 1;
+  if (rank_ != 0) bytes[ex_outputs] += double(count) * sizeof(V), messages[ex_outputs] += 1;
+}
+template <class V>
+void slabs::all_gather(const V* send, int count, V* recv, const std::vector<int>& counts) {
+  clocked c{seconds[ex_outputs]};
+  static std::vector<int> d;
+  displacements(counts, d);
+  MPI_Allgatherv(send, count, mpi_type<V>(), recv, counts.data(), d.data(), mpi_type<V>(),
+                 MPI_COMM_WORLD);
+  bytes[ex_outputs] += double(count) * sizeof(V) * (size_ - 1), messages[ex_outputs] += size_ - 1;
 }
 void slabs::send_word(std::uint64_t v, int to) {
   MPI_Send(&v, 1, MPI_UINT64_T, to, tag_word, MPI_COMM_WORLD);
@@ -230,7 +255,7 @@ std::uint64_t slabs::recv_word(int from) {
   return v;
 }
 void slabs::max_over(int* v, int count) {  // a wait for the slowest rank: the markers' time
-  clocked c{seconds[comm_markers]};
+  clocked c{seconds[ex_markers]};
   MPI_Allreduce(MPI_IN_PLACE, v, count, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
 }
 

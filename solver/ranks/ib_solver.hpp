@@ -1,0 +1,137 @@
+// The solver as a run sees it: the step (solver/step/ib.hpp) on this process's part of the
+// lattice, and the whole lattice and every fiber readable for what a run writes. One process:
+// the step's own. Under mpirun the lattice is split over the ranks as z-slabs (slab_partition):
+// each rank steps its slab and its fibers, and these calls, collective, move only what an output
+// asks for (a plane at a time to rank 0, the fibers' positions to rank 0).
+#pragma once
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "solver/ranks/fiber_outputs.hpp"
+#include "solver/ranks/slab_partition.hpp"
+#include "solver/ranks/slabs.hpp"
+#include "solver/step/ib.hpp"
+
+namespace ff {
+
+namespace ranks_detail {
+// The partition a solver steps on, made before the step (a base of ib_solver).
+template <class T>
+struct slab_part {
+  std::unique_ptr<slab_partition<T>> part;
+  slab_part(slabs* w, const step_config& cfg, const store_options& so) {
+    if (!w || w->size() < 2) return;
+    if (cfg.streamed || so.files)
+      throw input_error(
+          "the streamed schedule (and --central-memory) runs in one process: "
+          "run it without mpirun, or drop --schedule streamed");
+    const int nt = cfg.threads > 0 ? cfg.threads : omp_get_max_threads();
+    if (w->single_threaded() && nt > 1)
+      throw input_error(
+          "MPI gives no thread support here (MPI_THREAD_FUNNELED): run with --threads 1");
+    part = std::make_unique<slab_partition<T>>(*w, cfg.n);
+  }
+};
+}  // namespace ranks_detail
+
+template <class T>
+class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
+  using S = ib_step<T>;
+  using P = ranks_detail::slab_part<T>;
+
+ public:
+  // ranks: the MPI ranks the lattice is split over (nullptr, or one rank: one process).
+  ib_solver(const step_config& cfg, const std::vector<group_init>& init,
+            const store_options& so = {}, slabs* ranks = nullptr)
+      : P(ranks, cfg, so), S(cfg, init, so, P::part.get()), w_(P::part ? ranks : nullptr) {
+    for (const group_init& gi : init) {  // the groups' shapes, for the fibers' outputs
+      shapes_.emplace_back();
+      shapes_.back().nf = gi.nf, shapes_.back().np = gi.np;
+    }
+    if (w_ && w_->rank() == 0)  // the whole groups, for the outputs (gather_fibers)
+      for (const group_init& gi : init) {
+        whole_.push_back(fiber_markers<T>::group_of(gi));
+        whole_.back().X0 = {};  // positions and forces only (and the corrections d)
+        if (S::corrections()) whole_.back().d = fiber_block<T>(gi.nf, gi.np);
+      }
+  }
+
+  // The MPI ranks the lattice is split over (nullptr: one process), and their count.
+  slabs* mpi() const { return w_; }
+  int ranks() const { return w_ ? w_->size() : 1; }
+
+  // fn() with the whole lattice readable (read_plane, each_plane) on rank 0: under MPI the
+  // other ranks serve their planes meanwhile (one plane moves at a time: no rank gathers the
+  // lattice) and skip fn. A collective call: every rank makes it. One process: fn().
+  template <class F>
+  void with_planes(F&& fn) {
+    if (!w_) return fn();
+    gather_fibers(true);
+    const T* p = S::pressure();  // (collective: the divergence-free pair's is made on a read)
+    if (w_->rank() != 0) {
+      const vec_view<T> u = S::velocity();
+      const T* f[4] = {u.c[0], u.c[1], u.c[2], p};
+      return w_->serve_planes(S::shape(), f, 4);
+    }
+    serving_ = true;
+    struct done {
+      ib_solver* s;
+      ~done() { s->serving_ = false, s->w_->end_serving(); }
+    } d{this};
+    fn();
+  }
+  // Plane k of velocity component c (c = 3: the pressure) into out (shape().sz values). Under
+  // MPI: a plane this rank owns, or any plane on rank 0 inside with_planes.
+  void read_plane(int c, int k, T* out) {
+    if (w_ && !S::holds(k)) {
+      if (!serving_) throw std::logic_error("read_plane of another rank's plane");
+      return w_->fetch_plane(c, k, out, S::shape().sz);
+    }
+    S::read_local_plane(c, k, out);
+  }
+  // fn(k, q) for each plane k of the state in turn, q[c] its velocity components and q[3] its
+  // pressure (shape().sz values each, addressed i + sy j).
+  template <class F>
+  void each_plane(F&& fn) {
+    const grid_shape& g = S::shape();
+    std::vector<T> b(4 * g.sz);
+    const T* q[4] = {b.data(), b.data() + g.sz, b.data() + 2 * g.sz, b.data() + 3 * g.sz};
+    for (int k = 0; k < g.n; ++k) {
+      for (int c = 0; c < 4; ++c) read_plane(c, k, b.data() + c * g.sz);
+      fn(k, q);
+    }
+  }
+
+  // The fiber groups, their positions X^n brought up to date from the markers. Under MPI: on
+  // rank 0 every group as the last gather_fibers() left it (with_planes makes one), elsewhere
+  // this rank's own fibers.
+  const std::vector<fiber_group<T>>& fibers() {
+    if (w_ && w_->rank() == 0) return whole_;
+    return S::own_fibers();
+  }
+  // Under MPI: every rank's fibers to rank 0 (X, and with_f the forces f*). Collective.
+  void gather_fibers(bool with_f) {
+    if (w_)
+      gather_to_root(*w_, S::own_fibers(), S::shares(), whole_, shapes_, S::corrections(), with_f);
+  }
+  // Whether rank r owns any fibers.
+  bool owns_fibers(int r) const { return !w_ || !S::shares().of[r].empty(); }
+
+  // The markers' state alone (a checkpoint's: every point; under MPI rank 0's, after
+  // gather_fibers(true), and every rank restores its own points).
+  void save_markers(marker_state<T>& m) { w_ ? save_whole(whole_, m) : S::save_own_markers(m); }
+  void restore_markers(const marker_state<T>& m) {
+    if (!w_) return S::restore_own_markers(m);
+    S::restore_own_markers(own_part(S::shares(), w_->rank(), S::corrections(), shapes_, m));
+    this->fibers_of_step().markers().fiber_major();
+  }
+
+ private:
+  slabs* w_;
+  bool serving_ = false;               // rank 0 inside with_planes
+  std::vector<group_init> shapes_;     // the groups' fibers and points (nf, np)
+  std::vector<fiber_group<T>> whole_;  // rank 0 under MPI: every group (gather_fibers)
+};
+
+}  // namespace ff
