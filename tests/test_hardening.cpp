@@ -159,16 +159,12 @@ TEST(Hardening, KillNineAtRandomMomentsAlwaysLeavesTheNewestCheckpointReadable) 
         "--quiet --checkpoint-every 1 --out " + out.string() + " " + (d / "t.toml").string(), d);
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
     kill(pid, SIGKILL), wait_status(pid), ++kills;
-    for (const fs::path& c : checkpoints(out)) {
-      std::string payload;
-      EXPECT_NO_THROW(ff::open_checkpoint(c, payload)) << c;
-    }
+    for (const fs::path& c : checkpoints(out)) EXPECT_NO_THROW(ff::verify_checkpoint(c)) << c;
     for (const auto& e : fs::directory_iterator(fs::exists(out) ? out : d))
       if (e.path().filename().string()[0] == '.') {
-        std::string payload;
         ++temporaries;
         try {
-          ff::open_checkpoint(e.path(), payload);  // killed between the last byte and rename
+          ff::verify_checkpoint(e.path());  // killed between the last byte and rename
         } catch (const ff::input_error&) {
           ++refused;
         }

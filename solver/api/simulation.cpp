@@ -10,6 +10,7 @@
 
 #include "solver/commands/run.hpp"
 #include "solver/output/checkpoint.hpp"
+#include "solver/output/checkpoint_read.hpp"
 #include "solver/output/diagnostics.hpp"
 #include "solver/output/vtk.hpp"
 
@@ -102,7 +103,9 @@ struct solver_of final : simulation::impl {
   void write(const std::string& file, const nlohmann::json& header) override {
     write_checkpoint<T>(file, header, *s);
   }
-  void read(const resume_point& rp) override { read_state<T>(rp.header, rp.payload, *s); }
+  void read(const resume_point& rp) override {
+    read_state<T>(*rp.src, rp.header, rp.payload_at, *s);
+  }
 };
 
 // One call at a time. A step or checkpoint (the GIL released in Python) waits for a read under

@@ -19,6 +19,7 @@
 #include "solver/commands/progress.hpp"
 #include "solver/commands/run.hpp"
 #include "solver/output/checkpoint.hpp"
+#include "solver/output/checkpoint_read.hpp"
 #include "solver/output/diagnostics.hpp"
 #include "solver/output/frames.hpp"
 #include "solver/output/summary.hpp"
@@ -109,7 +110,7 @@ struct runner {
 
   // The state and step of a checkpoint; volume changes stay relative to the first run's start.
   void resume(const resume_point& rp) {
-    read_state<T>(rp.header, rp.payload, s);
+    read_state<T>(*rp.src, rp.header, rp.payload_at, s);
     n0 = done = checkpoint_step(rp.header);
   }
 

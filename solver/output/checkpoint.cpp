@@ -1,6 +1,10 @@
 // Checkpoint files: atomic writes, the envelope (magic, version, checksum) and its checks.
 #include "solver/output/checkpoint.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -109,40 +113,89 @@ std::string checkpoint_bytes(const nlohmann::json& header, const std::string& pa
   return out;
 }
 
-nlohmann::json open_checkpoint(const fs::path& file, std::string& payload) {
-  const std::string name = "checkpoint '" + file.string() + "'";
+checkpoint_source::checkpoint_source(const fs::path& file)
+    : name_("checkpoint '" + file.string() + "'") {
   const std::string bad = unreadable_file(file.string(), "checkpoint");
   if (!bad.empty()) throw input_error("checkpoint " + bad);
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw input_error(name + " cannot be read");
-  std::string b(std::size_t(in.tellg()), '\0');  // read once, at its size: no regrowth
-  in.seekg(0).read(b.data(), std::streamsize(b.size()));
-  if (!in) throw input_error(name + " cannot be read");
-  return parse_checkpoint(std::move(b), name, payload);  // the payload keeps b's memory
+  fd_ = ::open(file.c_str(), O_RDONLY);
+  struct stat st {};
+  if (fd_ < 0 || ::fstat(fd_, &st) != 0) throw input_error(name_ + " cannot be read");
+  size_ = std::uint64_t(st.st_size);
 }
 
-nlohmann::json parse_checkpoint(std::string b, const std::string& name, std::string& payload) {
-  if (b.size() < 20 || b.compare(0, 8, std::string(magic, 8)) != 0)
+checkpoint_source::checkpoint_source(std::string bytes, std::string name)
+    : bytes_(std::move(bytes)), name_(std::move(name)), size_(bytes_.size()) {}
+
+checkpoint_source::~checkpoint_source() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool checkpoint_source::read(void* p, std::size_t bytes, std::uint64_t at) const {
+  if (at > size_ || bytes > size_ - at) return false;
+  if (fd_ < 0) return std::memcpy(p, bytes_.data() + at, bytes), true;
+  char* c = static_cast<char*>(p);
+  while (bytes > 0) {
+    const ssize_t k = ::pread(fd_, c, bytes, off_t(at));
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return false;
+    c += k, bytes -= std::size_t(k), at += std::uint64_t(k);
+  }
+  return true;
+}
+
+bool checkpoint_source::checksum_ok() const {
+  if (size_ < 28) return false;
+  checksum c;
+  std::vector<char> chunk(1 << 20);
+  for (std::uint64_t at = 0; at < size_ - 8; at += chunk.size()) {
+    const std::size_t n = std::size_t(std::min<std::uint64_t>(chunk.size(), size_ - 8 - at));
+    if (!read(chunk.data(), n, at)) return false;
+    c.add(chunk.data(), n);
+  }
+  std::uint64_t sum = 0;
+  return read(&sum, 8, size_ - 8) && sum == c.h;
+}
+
+void checkpoint_refused(const checkpoint_source& src, const std::string& why) {
+  if (!src.checksum_ok())
+    throw input_error(src.name() + " is corrupted or truncated (checksum mismatch)");
+  throw input_error(why);
+}
+
+nlohmann::json read_checkpoint_header(const checkpoint_source& src, std::uint64_t& payload_at) {
+  const std::string& name = src.name();
+  char lead[20];
+  if (!src.read(lead, 20, 0) || std::memcmp(lead, magic, 8) != 0)
     throw input_error(
         name + " is not a fiberflow checkpoint" +
-        (b.size() < 20 ? " (truncated: " + std::to_string(b.size()) + " bytes)" : ""));
+        (src.size() < 20 ? " (truncated: " + std::to_string(src.size()) + " bytes)" : ""));
   std::uint32_t v;
   std::uint64_t len;
-  std::memcpy(&v, b.data() + 8, 4), std::memcpy(&len, b.data() + 12, 8);
+  std::memcpy(&v, lead + 8, 4), std::memcpy(&len, lead + 12, 8);
   if (v != checkpoint_version)
     throw input_error(name + " has format version " + std::to_string(v) +
                       "; this fiberflow reads " + std::to_string(checkpoint_version));
-  if (len > b.size() || 20 + len + 8 > b.size())
-    throw input_error(name + " is truncated (" + std::to_string(b.size()) + " bytes)");
-  std::uint64_t sum;
-  std::memcpy(&sum, b.data() + b.size() - 8, 8);
-  if (sum != fnv(b, b.size() - 8))
-    throw input_error(name + " is corrupted or truncated (checksum mismatch)");
-  const nlohmann::json h = nlohmann::json::parse(b.substr(20, len), nullptr, false);
-  if (!h.is_object()) throw input_error(name + " has an unreadable header");
-  check_header(h, name);
-  b.resize(b.size() - 8), b.erase(0, 20 + len);  // in place: one copy of a large lattice
-  payload = std::move(b);
+  if (len > src.size() || 20 + len + 8 > src.size())
+    throw input_error(name + " is truncated (" + std::to_string(src.size()) + " bytes)");
+  std::string text(len, '\0');
+  if (!src.read(text.data(), len, 20)) checkpoint_refused(src, name + " cannot be read");
+  const nlohmann::json h = nlohmann::json::parse(text, nullptr, false);
+  try {
+    if (!h.is_object()) throw input_error(name + " has an unreadable header");
+    check_header(h, name);
+  } catch (const input_error& e) {
+    checkpoint_refused(src, e.what());
+  }
+  payload_at = 20 + len;
+  return h;
+}
+
+nlohmann::json verify_checkpoint(const fs::path& file) {
+  const checkpoint_source src(file);
+  std::uint64_t at = 0;
+  const nlohmann::json h = read_checkpoint_header(src, at);
+  if (!src.checksum_ok())
+    throw input_error(src.name() + " is corrupted or truncated (checksum mismatch)");
   return h;
 }
 
@@ -191,6 +244,8 @@ nlohmann::json checkpoint_header(const scene& sc, const step_config& cfg,
   return h;
 }
 
+void check_origin(const nlohmann::json& h, run_options& o);
+
 // --restart FILE: the scene, its overrides, precision and kernels from the checkpoint, which
 // must belong to the scene file as it is now.
 resume_point open_restart(run_options& o) {
@@ -204,8 +259,19 @@ resume_point open_restart(run_options& o) {
         "--tolerance picks a configuration to run from the start, --restart "
         "continues the checkpoint's: not both");
   resume_point rp;
-  rp.header = open_checkpoint(o.restart, rp.payload);
-  const auto& h = rp.header;
+  rp.src = std::make_shared<checkpoint_source>(fs::path(o.restart));
+  rp.header = read_checkpoint_header(*rp.src, rp.payload_at);
+  try {
+    check_origin(rp.header, o);
+  } catch (const input_error& e) {
+    checkpoint_refused(*rp.src, e.what());  // (a bit flipped in the header says so)
+  }
+  return rp;
+}
+
+// The checkpoint's scene, which must be the scene file as it is now, and its overrides,
+// precision and kernels into o.
+void check_origin(const nlohmann::json& h, run_options& o) {
   const std::string path = h.value("scene_path", "");
   std::error_code ec;  // a path a header makes up (too long, ...) is bad input, not an I/O error
   if (!o.scene.empty() && fs::weakly_canonical(o.scene, ec).string() != path)
@@ -218,7 +284,6 @@ resume_point open_restart(run_options& o) {
   o.sets = h.value("sets", std::vector<std::string>{});
   o.precision = h.value("precision", "");
   o.kernels = h.value("kernels", "simd");
-  return rp;
 }
 
 }  // namespace ff

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -43,12 +44,41 @@ class checkpoint_writer {
 std::string checkpoint_lead(const nlohmann::json& header);
 // The bytes of a checkpoint around its header and payload (magic, version, checksum).
 std::string checkpoint_bytes(const nlohmann::json& header, const std::string& payload);
-// Checks magic, version, length and checksum; returns the header, the payload into `payload`.
-// Throws input_error with the reason ("truncated", "corrupted", "format version").
-nlohmann::json open_checkpoint(const std::filesystem::path& file, std::string& payload);
-// The same from the file's bytes (name: the checkpoint's, for messages); the payload takes
-// over their memory.
-nlohmann::json parse_checkpoint(std::string bytes, const std::string& name, std::string& payload);
+
+// A checkpoint's bytes read by offset, never whole: a file (pread; every MPI rank opens it and
+// reads its part), or bytes in memory (the fuzz target's). name: the checkpoint's, for messages.
+class checkpoint_source {
+ public:
+  explicit checkpoint_source(const std::filesystem::path& file);  // input_error if unreadable
+  checkpoint_source(std::string bytes, std::string name);
+  ~checkpoint_source();
+  checkpoint_source(const checkpoint_source&) = delete;
+  checkpoint_source& operator=(const checkpoint_source&) = delete;
+  std::uint64_t size() const { return size_; }
+  // `bytes` bytes from offset `at` into p; false if the checkpoint has fewer (or a read fails).
+  bool read(void* p, std::size_t bytes, std::uint64_t at) const;
+  const std::string& name() const { return name_; }
+  // Whether the checksum at the end is the FNV-1a of all before it (reads every byte once, a
+  // chunk at a time).
+  bool checksum_ok() const;
+
+ private:
+  int fd_ = -1;
+  std::string bytes_, name_;
+  std::uint64_t size_ = 0;
+};
+
+// Checks magic, version, the header's length and the header; returns the header, and where the
+// payload starts into payload_at. Throws input_error with the reason ("truncated", "corrupted",
+// "format version"); a header that does not read is refused as corrupted if the checksum says
+// so (the payload's checksum is checked as it is read: read_state).
+nlohmann::json read_checkpoint_header(const checkpoint_source& src, std::uint64_t& payload_at);
+// The same, the checksum checked too (the whole file read once): the header of a checkpoint
+// that a restart can read.
+nlohmann::json verify_checkpoint(const std::filesystem::path& file);
+// An error in a checkpoint's contents: the checksum mismatch it comes from if the checksum is
+// wrong (a bit flipped, a file cut), else `why`.
+[[noreturn]] void checkpoint_refused(const checkpoint_source& src, const std::string& why);
 
 // The header's step, and a torus layer's volume at the first run's start (NaN if none).
 int checkpoint_step(const nlohmann::json& header);
@@ -66,10 +96,12 @@ struct checkpoint_origin {
 nlohmann::json checkpoint_header(const scene& sc, const step_config& cfg,
                                  const checkpoint_origin& from, int step, double vout, double vin);
 
-// A checkpoint to resume from (run --restart): its header and payload.
+// A checkpoint to resume from (run --restart): its header, its bytes and where its payload
+// starts.
 struct resume_point {
   nlohmann::json header;
-  std::string payload;
+  std::shared_ptr<checkpoint_source> src;
+  std::uint64_t payload_at = 0;
 };
 
 // --restart FILE: opens the checkpoint and takes from it the scene, its overrides, precision and
@@ -78,18 +110,6 @@ resume_point open_restart(run_options& o);
 
 // FNV-1a of a file's bytes, hex (the scene's fingerprint).
 std::string file_fingerprint(const std::filesystem::path& file);
-
-template <class A>
-void append_array(std::string& out, const A& a) {
-  out.append(reinterpret_cast<const char*>(a.data()), a.size() * sizeof(a[0]));
-}
-template <class A>
-void take_array(const std::string& in, size_t& at, A& a, size_t count) {
-  if (at + count * sizeof(a[0]) > in.size()) throw input_error("checkpoint: payload too short");
-  a.resize(count);
-  std::memcpy(a.data(), in.data() + at, count * sizeof(a[0]));
-  at += count * sizeof(a[0]);
-}
 
 // The state of `s` and `header` (scene, parameters, step...) as a checkpoint file: the
 // velocity plane by plane (from memory or the plane store), then the markers'.
@@ -160,52 +180,6 @@ void write_checkpoint_ranks(const std::filesystem::path& file, nlohmann::json he
     f.write(&sum.h, 8, to);
   }
   f.commit();
-}
-
-// The state of a checkpoint into the solver it is for, checked against it (sizes, precision).
-template <class T>
-void read_state(const nlohmann::json& header, const std::string& payload, ib_solver<T>& s) {
-  typename ib_solver<T>::state st;
-  const std::string prec = sizeof(T) == 8 ? "double" : "float";
-  if (header.value("precision", "") != prec)
-    throw input_error("checkpoint is " + header.value("precision", "?") + ", not " + prec);
-  if (header.value("lattice_size", size_t(0)) != size_t(s.shape().sz) * s.shape().n ||
-      header.value("points", size_t(0)) != size_t(s.points()) ||
-      header.value("f_size", size_t(0)) != s.marker_f_size())
-    throw input_error("checkpoint does not fit the scene's lattice or fibers");
-  size_t at = 0;
-  const grid_shape& g = s.shape();
-  std::vector<T> plane;
-  const auto finite = [](const std::vector<T>& v, std::size_t from, std::size_t to, T bound) {
-    for (std::size_t q = from; q < to; ++q)
-      if (!(std::abs(v[q]) <= bound)) return false;  // NaN fails too
-    return true;
-  };
-  const T huge = std::numeric_limits<T>::max();
-  for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < g.n; ++k) {
-      take_array(payload, at, plane, size_t(g.sz));
-      for (int j = 0; j < g.n; ++j)
-        if (!finite(plane, size_t(g.sy) * j, size_t(g.sy) * j + g.n, huge))
-          throw input_error("checkpoint velocity is not finite (plane " + std::to_string(k) + ")");
-      s.set_plane(c, k, plane.data());
-    }
-  for (auto* a : {&st.markers.x, &st.markers.y, &st.markers.z}) {
-    take_array(payload, at, *a, size_t(s.points()));
-    if (!finite(*a, 0, a->size(), T(1000)))  // markers wander periodically, never this far
-      throw input_error("checkpoint marker positions are not finite or beyond |x| <= 1000");
-  }
-  take_array(payload, at, st.markers.point, size_t(s.points()));
-  take_array(payload, at, st.markers.f, s.marker_f_size());
-  if (!finite(st.markers.f, 0, st.markers.f.size(), huge))
-    throw input_error("checkpoint fiber forces are not finite");
-  if (at != payload.size()) throw input_error("checkpoint payload has trailing bytes");
-  std::vector<char> seen(st.markers.point.size(), 0);
-  for (int p : st.markers.point)
-    if (p < 0 || p >= s.points() || seen[p]++)
-      throw input_error("checkpoint marker order is not a permutation");
-  s.restore_markers(st.markers);
-  s.set_steps(checkpoint_step(header));  // the time of contractile laws and moving tethers
 }
 
 }  // namespace ff

@@ -50,16 +50,23 @@ void say_error(const std::string& line);
 
 // body(), whose errors are every rank's at once (body makes no collective call): the ranks
 // agree() on its outcome, and if any failed every rank throws the agreed_error.
+// One process: body's own error, as it was thrown.
 template <class F>
 void all_or_none(F&& body) {
   int status = 0;
   std::string line;
+  std::exception_ptr error;
   try {
     body();
   } catch (const std::exception& e) {
-    status = error_status(e, line);
+    status = error_status(e, line), error = std::current_exception();
   }
-  agree(slabs::world(), line.empty() ? 0 : status, line);
+  slabs* w = slabs::world();
+  if (!w || w->size() < 2) {
+    if (error) std::rethrow_exception(error);
+    return;
+  }
+  agree(w, error ? status : 0, line);
 }
 
 // body(), whose errors may be this rank's alone: said, and under MPI the job ends with the
@@ -76,6 +83,7 @@ int on_this_rank(F&& body, std::string* said = nullptr) {
     std::string line;
     const int status = error_status(e, line);
     say_error(line);
+    if (said) *said = line;
     slabs::abort(status);
     return status;
   }

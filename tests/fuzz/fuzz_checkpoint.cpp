@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "solver/output/checkpoint.hpp"
+#include "solver/output/checkpoint_read.hpp"
 #include "solver/output/summary.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
@@ -20,12 +21,13 @@ ib_solver<T>& solver() {
 }
 
 void restore(const std::string& bytes) {
-  std::string payload;
-  const nlohmann::json h = parse_checkpoint(bytes, "checkpoint 'fuzz.ck'", payload);
+  const checkpoint_source src(bytes, "checkpoint 'fuzz.ck'");
+  std::uint64_t at = 0;
+  const nlohmann::json h = read_checkpoint_header(src, at);
   if (h.at("precision") == "float")
-    read_state<float>(h, payload, solver<float>());
+    read_state<float>(src, h, at, solver<float>());
   else
-    read_state<double>(h, payload, solver<double>());
+    read_state<double>(src, h, at, solver<double>());
   checkpoint_step(h), initial_volume(h, "outer"), initial_volume(h, "inner");
 }
 
