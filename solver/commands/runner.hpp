@@ -165,11 +165,10 @@ struct runner {
       write_vtk_pieces(fdir, n, n * cfg.dt, s, vtk);
     }
     if (!planes && pieces) return;
-    s.with_planes([&] {
-      make_directory(fdir);
-      if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);
-      if (vtk_due && !pieces) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
-    });
+    if (root()) make_directory(fdir);
+    if (s.mpi()) s.mpi()->any(false);                         // the directory is there
+    if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);  // (collective)
+    if (vtk_due && !pieces) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
   }
 
   // Step n; false (status, message, failed set) when it blew up.
@@ -351,7 +350,7 @@ struct runner {
     j["newton_iterations_max"] = its_max;
     const auto period = sc.kind == "torus" ? estimate_period(ts, bumps) : std::nullopt;
     j["period"] = period ? nlohmann::json(*period) : nlohmann::json(nullptr);
-    s.with_planes([&] { j["state_checksum"] = state_checksum(s); });
+    j["state_checksum"] = state_checksum(s);  // (collective)
     j["seconds_per_step"] = {
         {"median", median(times)},
         {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};

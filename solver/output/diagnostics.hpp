@@ -116,16 +116,29 @@ inline void write_row(std::ofstream& f, const diag_row& r, bool flux) {
 
 inline double rel_change(double a, double b) { return (b - a) / a; }
 
+// FNV-1a of the velocity (component after component, plane after plane, the rows without their
+// padding) and the fibers' positions. Under MPI the hash passes through the ranks in that order,
+// each hashing its own planes (no plane moves), then rank 0 the gathered fibers: the same value
+// as one process, on rank 0. A collective call.
 template <class T>
 std::string state_checksum(ib_solver<T>& s) {
   checksum c;
   const grid_shape& g = s.shape();
+  slabs* w = s.mpi();
+  const int r = w ? w->rank() : 0, P = w ? w->size() : 1;
   std::vector<T> plane(g.sz);
-  for (int comp = 0; comp < 3; ++comp)
+  for (int comp = 0; comp < 3; ++comp) {
+    if (P > 1 && (r != 0 || comp != 0)) c.h = w->recv_word((r + P - 1) % P);
     for (int k = 0; k < g.n; ++k) {
-      s.read_plane(comp, k, plane.data());
+      if (!s.holds(k)) continue;
+      s.read_local_plane(comp, k, plane.data());
       for (int j = 0; j < g.n; ++j) c.add(plane.data() + g.sy * j, sizeof(T) * g.n);
     }
+    if (P > 1) w->send_word(c.h, (r + 1) % P);
+  }
+  if (P > 1 && r == 0) c.h = w->recv_word(P - 1);
+  s.gather_fibers(false);
+  if (r != 0) return "";
   for (const auto& fg : s.fibers())
     for (const auto* a : {&fg.X.x, &fg.X.y, &fg.X.z})
       for (int k = 0; k < fg.X.np; ++k) c.add(a->data() + size_t(k) * fg.X.ld, sizeof(T) * fg.X.nf);

@@ -43,22 +43,46 @@ void write_velocity(const std::filesystem::path& file, ib_solver<T>& s) {
 }
 
 // Shape (3, 4, N, N): the planes z = c ([a][b] = [y][x]), y = c ([z][x]) and x = c ([z][y]),
-// c = N/2 (the box centre), each with the fields u, v, w, p.
+// c = N/2 (the box centre), each with the fields u, v, w, p. Each rank takes its planes' rows
+// (and plane z = c from its owner) and rank 0, which writes the file, gathers them: what moves is
+// what the file holds. A collective call under MPI.
 template <class T>
 void write_planes(const std::filesystem::path& file, ib_solver<T>& s) {
   const grid_shape& g = s.shape();
   const int n = g.n, c = n / 2;
   std::vector<double> planes(size_t(3) * 4 * n * n);
-  s.each_plane([&](int k, const T* const* q) {  // z = c ([a][b] = [y][x]); y = c, x = c at a = k
-    auto put = [&](int plane, int a, int b, index_t at) {
-      for (int f = 0; f < 4; ++f)
-        planes[((size_t(plane) * 4 + f) * n + a) * n + b] = double(q[f][at]);
-    };
-    for (int a = 0; a < n; ++a)
+  const auto at = [&](int plane, int f, int a, int b) -> double& {
+    return planes[((size_t(plane) * 4 + f) * n + a) * n + b];
+  };
+  s.each_own_plane([&](int k, const T* const* q) {  // z = c; y = c, x = c at a = k
+    for (int f = 0; f < 4; ++f) {
+      for (int a = 0; a < n && k == c; ++a)
+        for (int b = 0; b < n; ++b) at(0, f, a, b) = double(q[f][b + g.sy * a]);
       for (int b = 0; b < n; ++b)
-        if (k == c) put(0, a, b, b + g.sy * a);
-    for (int b = 0; b < n; ++b) put(1, k, b, b + g.sy * c), put(2, k, b, c + g.sy * b);
+        at(1, f, k, b) = double(q[f][b + g.sy * c]), at(2, f, k, b) = double(q[f][c + g.sy * b]);
+    }
   });
+  if (slabs* w = s.mpi()) {                    // each rank's rows, in rank order, to rank 0
+    const auto part = [&](int r, auto&& fn) {  // fn(value's place) in the order they go
+      for (int k = w->cut()[r]; k < w->cut()[r + 1]; ++k)
+        for (int p = 1; p < 3; ++p)
+          for (int f = 0; f < 4; ++f)
+            for (int b = 0; b < n; ++b) fn(at(p, f, k, b));
+      if (w->owner(c) == r)
+        for (int f = 0; f < 4; ++f)
+          for (int a = 0; a < n; ++a)
+            for (int b = 0; b < n; ++b) fn(at(0, f, a, b));
+    };
+    std::vector<double> mine, all;
+    std::vector<int> counts(w->size(), 0);
+    for (int r = 0; r < w->size(); ++r) part(r, [&](double&) { ++counts[r]; });
+    part(w->rank(), [&](double& v) { mine.push_back(v); });
+    all.resize(w->rank() == 0 ? planes.size() : 0);
+    w->gather(mine.data(), int(mine.size()), all.data(), counts);
+    if (w->rank() != 0) return;
+    std::size_t i = 0;
+    for (int r = 0; r < w->size(); ++r) part(r, [&](double& v) { v = all[i++]; });
+  }
   write_npy(file, {3, 4, n, n}, planes.data());
 }
 
@@ -83,7 +107,7 @@ nlohmann::json write_fiber_points(const std::filesystem::path& file, ib_solver<T
 }
 
 // A run's frame: DIR/planes_<step>.npy and DIR/fibers_<step>.npy, listed in `index`
-// (written out as DIR/index.json by the run).
+// (written out as DIR/index.json by the run). A collective call under MPI; rank 0 writes.
 template <class T>
 void write_frame(const std::filesystem::path& dir, int step, double t, ib_solver<T>& s,
                  nlohmann::json& index) {
@@ -92,6 +116,8 @@ void write_frame(const std::filesystem::path& dir, int step, double t, ib_solver
   const std::string pf = std::string("planes_") + tag + ".npy";
   const std::string ff = std::string("fibers_") + tag + ".npy";
   write_planes(dir / pf, s);
+  s.gather_fibers(false);
+  if (s.mpi() && s.mpi()->rank() != 0) return;
   index["groups"] = write_fiber_points(dir / ff, s);
   index["frames"].push_back({{"step", step}, {"t", t}, {"planes", pf}, {"fibers", ff}});
 }

@@ -103,6 +103,20 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
     }
   }
 
+  // fn(k, q) as each_plane for each plane k this rank holds (every plane in one process). A
+  // collective call under MPI (the divergence-free pair's pressure is made on a read).
+  template <class F>
+  void each_own_plane(F&& fn) {
+    S::pressure();
+    const grid_shape& g = S::shape();
+    std::vector<T> b(4 * g.sz);
+    const T* q[4] = {b.data(), b.data() + g.sz, b.data() + 2 * g.sz, b.data() + 3 * g.sz};
+    for (int k = S::parts().k0(); k < S::parts().k1(); ++k) {
+      for (int c = 0; c < 4; ++c) S::read_local_plane(c, k, b.data() + c * g.sz);
+      fn(k, q);
+    }
+  }
+
   // The fiber groups, their positions X^n brought up to date from the markers. Under MPI: on
   // rank 0 every group as the last gather_fibers() left it (with_planes makes one), elsewhere
   // this rank's own fibers.

@@ -1,6 +1,8 @@
 // The fiber points in two orders: the groups (fiber index innermost: fiber forces, Newton) and
 // the markers (counting-sorted by plane index and row every step: interpolation, spreading by
-// plane owners). The markers hold X^n; the groups' X are brought up to date on demand.
+// plane owners). The markers hold X^n; the groups' X are brought up to date on demand. The points
+// are numbered fiber-major (group after group, fiber after fiber, point k innermost); a
+// checkpoint names them by their id k nf + l in their group, as the CSV and the outputs do.
 #pragma once
 #include <omp.h>
 
@@ -23,7 +25,7 @@ struct fiber_group {
   fiber_block<T> d;  // the implicit coupling's last correction (its next guess; else empty)
   tension_law<T> law;
   T ds, dq;
-  int offset = 0;  // its first fiber point in the solver's numbering (k * nf + l within)
+  int offset = 0;  // its first fiber point in the solver's numbering (l * np + k within)
   bool open = false;
   // Contractile: law = the passive law (rest stretch t0) at the activation a of its time.
   activation_spec activation;
@@ -55,8 +57,10 @@ class fiber_markers {
     for (const auto& gi : init) add_group(gi, simd);
     mk.resize(points_);
     x2_ = y2_ = z2_ = u2_ = mk.x;
-    plane2_.resize(points_), from_.resize(points_);
+    plane2_.resize(points_);
     mpoint_.resize(points_), mpoint2_.resize(points_), pslot_.resize(points_);
+    point_of_.resize(points_);
+    for (int p = 0; p < points_; ++p) point_of_[id_[p]] = p;
     for (int p = 0; p < points_; ++p) {  // markers start in point order
       const fiber_group<T>& fg = groups[pg_[p]];
       mk.x[p] = fg.X.x[pq_[p]], mk.y[p] = fg.X.y[pq_[p]], mk.z[p] = fg.X.z[pq_[p]];
@@ -78,8 +82,9 @@ class fiber_markers {
   }
 
   // fn(group, its element q, the point's marker m) for every fiber point, in parallel over
-  // blocks of rows (points k .. k + 7 of every fiber) of the groups, fiber by fiber within a
-  // block: the group's rows and fiber-major markers (fiber_major()) are both read in cache lines.
+  // blocks of rows (points k .. k + 7 of every fiber) of the groups: row by row when the
+  // markers are sorted (the group's rows read in cache lines), fiber by fiber within a block
+  // when they are fiber-major (fiber_major(): the markers read in cache lines too).
   template <class F>
   void for_points(F&& fn) {
     const int nr = int(rows_.size());
@@ -87,9 +92,13 @@ class fiber_markers {
     for (int r = 0; r < nr; ++r) {
       fiber_group<T>& fg = groups[rows_[r].group];
       const int k0 = rows_[r].k, k1 = std::min(k0 + row_block, fg.X.np), nf = fg.X.nf;
-      for (int l = 0; l < nf; ++l)
+      const int *slot = pslot_.data() + fg.offset, np = fg.X.np;
+      if (fiber_major_)
+        for (int l = 0; l < nf; ++l)
+          for (int k = k0; k < k1; ++k) fn(fg, index_t(k) * fg.X.ld + l, slot[l * np + k]);
+      else
         for (int k = k0; k < k1; ++k)
-          fn(fg, index_t(k) * fg.X.ld + l, pslot_[fg.offset + k * nf + l]);
+          for (int l = 0; l < nf; ++l) fn(fg, index_t(k) * fg.X.ld + l, slot[l * np + k]);
     }
   }
   // fn(group, element q, marker m) for every point, in the markers' own order: sorted (each
@@ -109,9 +118,9 @@ class fiber_markers {
     }
   }
   // The markers hold X^n (in their order); every step they are counting-sorted again by plane
-  // index K and row J (the paper's sort by plane), ties in fiber-major point order (fiber after
-  // fiber, point k innermost: order_of()): a plane's markers are contiguous, neighbours in the
-  // list are neighbours on the lattice, and the order depends on the positions alone (not on
+  // index K and row J (the paper's sort by plane), ties in point order (the points numbered fiber
+  // after fiber, point k innermost: fiber-major): a plane's markers are contiguous, neighbours in
+  // the list are neighbours on the lattice, and the order depends on the positions alone (not on
   // the last step's order, nor on how the points are split among threads or the lattice's parts).
   // carry_u: the markers' velocities U follow them (the streamed step interpolated U^n at X^n
   // before this sort, in the last step's pass).
@@ -121,28 +130,27 @@ class fiber_markers {
     {
       const int t = omp_get_thread_num();
       const auto [s0, s1] = share(points_, t, omp_get_num_threads());
-      for (int q = s0; q < s1; ++q) {  // plane K in fiber-major order, then the key
-        const int m = pslot_[order_[q]];
-        plane2_[q] = ref::plane_index(mk.z[m], h, n);
-        sorted.key[q] = sorted.cell(plane2_[q], ref::plane_index(mk.y[m], h, n));
+      for (int m = s0; m < s1; ++m) {  // plane K and the key, in the markers' order
+        plane2_[m] = ref::plane_index(mk.z[m], h, n);
+        sorted.key[m] = sorted.cell(plane2_[m], ref::plane_index(mk.y[m], h, n));
       }
       sorted.count(t, s0, s1);
 #pragma omp barrier
 #pragma omp single
       sorted.prefix(omp_get_num_threads());
-      sorted.place(t, s0, s1);
+      sorted.place(t, s0, s1);  // stable in the markers' order: sorted.point[new] = old place
+#pragma omp barrier
+      point_order_ties(s0, s1);
 #pragma omp barrier
       for (int m = s0; m < s1; ++m) {  // the same share, now of the new places
-        const int q = sorted.point[m], p = order_[q], o = pslot_[p];
+        const int o = sorted.point[m], p = mpoint_[o];
         x2_[m] = mk.x[o], y2_[m] = mk.y[o], z2_[m] = mk.z[o];
-        mpoint2_[m] = p, from_[m] = o;
-        mk.plane[m] = plane2_[q];
+        mpoint2_[m] = p, pslot_[p] = m, mk.plane[m] = plane2_[o];
       }
-#pragma omp barrier
-      for (int m = s0; m < s1; ++m) pslot_[mpoint2_[m]] = m;
       if (carry_u)
         for (int c = 0; c < 3; ++c) {
-          for (int m = s0; m < s1; ++m) u2_[m] = mk.u[c][from_[m]];
+#pragma omp barrier
+          for (int m = s0; m < s1; ++m) u2_[m] = mk.u[c][sorted.point[m]];
 #pragma omp barrier
           for (int m = s0; m < s1; ++m) mk.u[c][m] = u2_[m];
 #pragma omp barrier
@@ -151,9 +159,23 @@ class fiber_markers {
     std::swap(mk.x, x2_), std::swap(mk.y, y2_), std::swap(mk.z, z2_);
     std::swap(mpoint_, mpoint2_);
   }
-  // The points in fiber-major order: group after group, fiber after fiber, point k innermost
-  // (point ids, k nf + l within a group): the sort's ties, and the parts' shares (fiber_share).
-  const std::vector<int>& order_of() const { return order_; }
+  // The ties of the stable sort by cell put in point order: within each cell that starts at a
+  // place in [s0, s1), an insertion sort of its old places by their points (the last step's
+  // order has them so, but for the points that changed cells: about one in six, moved back a
+  // few places).
+  void point_order_ties(int s0, int s1) {
+    const std::vector<int>& b = sorted.begin;
+    const int cells = int(b.size()) - 1;
+    int* pt = sorted.point.data();
+    for (int c = int(std::lower_bound(b.begin(), b.begin() + cells, s0) - b.begin());
+         c < cells && b[c] < s1; ++c)
+      for (int i = b[c] + 1; i < b[c + 1]; ++i) {
+        const int v = pt[i], p = mpoint_[v];
+        int j = i - 1;
+        for (; j >= b[c] && mpoint_[pt[j]] > p; --j) pt[j + 1] = pt[j];
+        pt[j + 1] = v;
+      }
+  }
   // The markers m0 <= m < m0 + count.
   point_view<T> markers(int m0, int count) const {
     return {mk.x.data() + m0, mk.y.data() + m0, mk.z.data() + m0, count};
@@ -178,18 +200,18 @@ class fiber_markers {
   // (partition.hpp's routes); these markers stay in fiber-major order.
   void drop_sort() {
     for (auto* a : {&x2_, &y2_, &z2_, &u2_}) aligned_vector<T>().swap(*a);
-    for (auto* a : {&plane2_, &from_, &mpoint2_}) std::vector<int>().swap(*a);
+    for (auto* a : {&plane2_, &mpoint2_}) std::vector<int>().swap(*a);
     sorted = marker_sort();
     fiber_major();
   }
-  // Marker q becomes point order_of()[q] (X^n moves with it): the markers are read and written
+  // Marker q becomes point q (X^n moves with it), fiber-major: the markers are read and written
   // in the order they are routed in (marker_exchange), contiguously.
   void fiber_major() {
     for (auto* a : {&mk.x, &mk.y, &mk.z}) {
       const aligned_vector<T> old(a->begin(), a->begin() + points_);
-      for (int q = 0; q < points_; ++q) (*a)[q] = old[pslot_[order_[q]]];
+      for (int q = 0; q < points_; ++q) (*a)[q] = old[pslot_[q]];
     }
-    for (int q = 0; q < points_; ++q) mpoint_[q] = order_[q], pslot_[order_[q]] = q;
+    for (int q = 0; q < points_; ++q) mpoint_[q] = pslot_[q] = q;
     stale_ = fiber_major_ = true;
   }
 
@@ -198,7 +220,8 @@ class fiber_markers {
     s.x.assign(mk.x.begin(), mk.x.begin() + points_);
     s.y.assign(mk.y.begin(), mk.y.begin() + points_);
     s.z.assign(mk.z.begin(), mk.z.begin() + points_);
-    s.point = mpoint_;
+    s.point.resize(points_);
+    for (int m = 0; m < points_; ++m) s.point[m] = id_[mpoint_[m]];
     s.f.clear();
     for (const auto& fg : groups)
       for (const auto* a : {&fg.f.x, &fg.f.y, &fg.f.z, &fg.d.x, &fg.d.y, &fg.d.z})
@@ -216,8 +239,7 @@ class fiber_markers {
     std::copy(s.x.begin(), s.x.end(), mk.x.begin());
     std::copy(s.y.begin(), s.y.end(), mk.y.begin());
     std::copy(s.z.begin(), s.z.end(), mk.z.begin());
-    mpoint_ = s.point;
-    for (int m = 0; m < points_; ++m) pslot_[mpoint_[m]] = m;
+    for (int m = 0; m < points_; ++m) mpoint_[m] = point_of_[s.point[m]], pslot_[mpoint_[m]] = m;
     auto src = s.f.begin();
     for (auto& fg : groups)
       for (auto* a : {&fg.f.x, &fg.f.y, &fg.f.z, &fg.d.x, &fg.d.y, &fg.d.z})
@@ -232,12 +254,12 @@ class fiber_markers {
  private:
   void add_group(const group_init& gi, bool simd) {
     fiber_group<T> fg = group_of(gi);
-    for (int k = 0; k < gi.np; ++k)
-      for (int l = 0; l < gi.nf; ++l)
-        pg_.push_back(int(groups.size())), pq_.push_back(fg.X.view().at(k, l));
     fg.offset = points_;
-    for (int l = 0; l < gi.nf; ++l)
-      for (int k = 0; k < gi.np; ++k) order_.push_back(points_ + k * gi.nf + l);
+    for (int l = 0; l < gi.nf; ++l)  // fiber after fiber, point k innermost
+      for (int k = 0; k < gi.np; ++k) {
+        pg_.push_back(int(groups.size())), pq_.push_back(fg.X.view().at(k, l));
+        id_.push_back(points_ + k * gi.nf + l);
+      }
     points_ += gi.nf * gi.np;
     for (int k = 0; k < gi.np; k += row_block) rows_.push_back({int(groups.size()), k});
     if (simd)  // only the workspaces of the kernels in use
@@ -296,8 +318,7 @@ class fiber_markers {
   aligned_vector<T> x2_, y2_, z2_, u2_;  // the markers' positions (a velocity) while re-sorted
   std::vector<int> mpoint_, mpoint2_;    // the fiber point of each marker (and while re-sorted)
   std::vector<int> plane2_;              // the plane indices K while re-sorted (fiber-major)
-  std::vector<int> from_;                // each new place's old place, while re-sorted
-  std::vector<int> order_;               // the points in fiber-major order
+  std::vector<int> id_, point_of_;       // each point's id (k nf + l in its group), and back
   std::vector<int> pslot_;               // the marker of each fiber point
   bool stale_ = false;                   // the groups' X behind the markers
   bool fiber_major_ = false;             // the markers in fiber-major order (not sorted)
