@@ -205,6 +205,82 @@ TEST(Mpi, EachRankAllocatesItsSlabNotTheLattice) {
   }
 }
 
+// The operations a step applies, counted where they run: the same in one process and on 3
+// ranks for both interactions and both couplings, and what the method says. The paper's
+// coupling: two interpolations ((45), (54)), a spreading and a Poisson solve a step; the
+// divergence-free pair applies M twice (to g before the sweeps; to u^{n+1}, for (54) and the
+// next step's (45)), and once more in the first step (its (45) has no (54) before it). The
+// implicit coupling adds per Krylov iteration a product: a spreading, a fluid solve and an
+// interpolation (and the pair's two M), and its solve changes u after (54): the pair's (45)
+// applies M anew each step.
+TEST(Mpi, OperationsPerStepAreTheOneProcessesAndTheMethods) {
+  const fs::path d = scratch("mpi_operations");
+  const std::string sc = std::string(FF_SOURCE_DIR) + "/scenes/";
+  const struct {
+    const char* name;
+    std::string args;
+    bool divfree, implicit;
+  } cases[] = {
+      {"divfree", sc + "torus_tight.toml --set grid=32 --set dt=0.0005", true, false},
+      {"paper", sc + "torus_tight.toml --set grid=32 --set dt=0.0005 --set interaction=paper",
+       false, false},
+      {"divfree_implicit", sc + "torus_tight_implicit.toml --set grid=32", true, true},
+      {"paper_implicit", sc + "torus_tight_implicit.toml --set grid=32 --set interaction=paper",
+       false, true},
+  };
+  for (const auto& c : cases) {
+    const std::string a = c.args + " --steps 3 --threads 1 --quiet --out ";
+    const fs::path one = d / (std::string(c.name) + "_1"), three = d / (std::string(c.name) + "_3");
+    ASSERT_EQ(mpi_run(0, a + one.string(), d).status, 0) << c.name;
+    ASSERT_EQ(mpi_run(3, a + three.string(), d).status, 0) << c.name;
+    const auto ops = summary(one)["operations_per_step"];
+    EXPECT_EQ(summary(three)["operations_per_step"], ops) << c.name;
+    const double k = c.implicit ? summary(one)["krylov_iterations"]["mean"].get<double>() : 0.0;
+    EXPECT_EQ(ops["interpolations"], 2 + k) << c.name;
+    EXPECT_EQ(ops["spreadings"], 1 + k) << c.name;
+    EXPECT_EQ(ops["poisson_solves"], 1 + k) << c.name;
+    const double m = c.implicit ? 3 + 2 * k : 2 + 1.0 / 3;  // (3 steps)
+    EXPECT_NEAR(ops["vector_potential"].get<double>(), c.divfree ? m : 0.0, 1e-12) << c.name;
+    if (c.implicit) EXPECT_GT(k, 0) << c.name;
+  }
+}
+
+// Every path as distributed as the step: each rank's heap peak (allocations, not a resident
+// size) on a restart, a relaxed torus and a run with frames, against a fresh run's on as many
+// ranks. A restart reads its planes one at a time and a relaxation runs on the ranks: each adds
+// less than a tenth of one process's lattice (a checkpoint read whole would add 3/8 of it, a
+// relaxation in one process all of it). Frames add a rank's own piece (4 fields of its planes
+// and the next rank's first) and the planes frame, no more.
+TEST(Mpi, EveryPathHoldsARanksPartNotTheLattice) {
+  const fs::path d = scratch("mpi_paths");
+  const int n = 64;
+  const std::string a = " --set grid=64 --steps 2 --threads 1 --quiet --out ";
+  const std::string relaxed = std::string(FF_SOURCE_DIR) + "/scenes/torus_relaxed.toml";
+  ASSERT_EQ(mpi_run(0, torus + a + (d / "one").string(), d).status, 0);
+  ASSERT_EQ(mpi_run(2, torus + a + (d / "fresh").string() + " --checkpoint-every 2", d).status, 0);
+  ASSERT_EQ(mpi_run(2,
+                    "--restart " + (d / "fresh" / "checkpoint_2.ck").string() +
+                        " --steps 1 --threads 1 --quiet --out " + (d / "restart").string(),
+                    d)
+                .status,
+            0);
+  ASSERT_EQ(mpi_run(2, relaxed + a + (d / "relaxed").string(), d).status, 0);
+  ASSERT_EQ(mpi_run(2, torus + a + (d / "frames").string() + " --frames 1 --planes 1", d).status,
+            0);
+  const double one = summary(d / "one")["lattice_bytes_per_rank"][0];
+  const auto peak = [&](const char* run, int r) {
+    return double(summary(d / run)["heap_peak_bytes_per_rank"][r]);
+  };
+  const double plane = double(n) * n * sizeof(double);
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_LT(peak("restart", r) - peak("fresh", r), 0.1 * one) << "rank " << r;
+    EXPECT_LT(peak("relaxed", r) - peak("fresh", r), 0.1 * one) << "rank " << r;
+    EXPECT_LT(peak("frames", r) - peak("fresh", r),
+              4 * (n / 2 + 1) * plane + 12 * plane + 0.05 * one)
+        << "rank " << r;
+  }
+}
+
 // The fibers' work is split: each rank owns a share of the points (its Newton items), and the
 // plane owners hold the markers of their planes. At 4 ranks the torus (z in [0.3, 0.7]) lies
 // in ranks 1 and 2's planes: rank 0 owns fibers whose points are all in other ranks' planes.

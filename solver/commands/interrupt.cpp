@@ -25,12 +25,16 @@ void catch_interrupts() {
   sa.sa_flags = SA_RESTART;  // a write under way goes on; the loop looks at the flag
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGUSR1, &sa, nullptr);  // (mpirun passes it on to every rank and waits for them)
 }
 
 int interrupt_signal() { return caught.load(); }
 
 const char* signal_name(int sig) {
-  return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";
+  return sig == SIGINT    ? "SIGINT"
+         : sig == SIGTERM ? "SIGTERM"
+         : sig == SIGUSR1 ? "SIGUSR1"
+                          : "a signal";
 }
 
 }  // namespace ff

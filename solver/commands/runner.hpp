@@ -77,6 +77,7 @@ struct runner {
         s(cfg, init_, so, slabs::world()),
         probe{sc_, init_, {}, {}, {}} {
     fingerprint = file_fingerprint(o.scene);
+    note_heap();  // the solver made
     frames = {{"grid", sc.grid},
               {"dt", cfg.dt},
               {"centre_index", sc.grid / 2},
@@ -112,6 +113,7 @@ struct runner {
   void resume(const resume_point& rp) {
     read_state<T>(*rp.src, rp.header, rp.payload_at, s);
     n0 = done = checkpoint_step(rp.header);
+    note_heap();
   }
 
   nlohmann::json header(int step) const {
@@ -127,6 +129,7 @@ struct runner {
       write_checkpoint_ranks<T>(out / name, header(step), s);
     else
       write_checkpoint<T>(out / name, header(step), s);
+    note_heap();
     if (!root()) return checkpoints.back();
     std::vector<fs::path> all;
     std::error_code ec;
@@ -169,6 +172,7 @@ struct runner {
     if (s.mpi()) s.mpi()->any(false);                         // the directory is there
     if (planes) write_frame(fdir, n, n * cfg.dt, s, frames);  // (collective)
     if (vtk_due && !pieces) write_vtk_frame(fdir, n, n * cfg.dt, s, vtk);
+    note_heap();
   }
 
   // Step n; false (status, message, failed set) when it blew up.
@@ -360,6 +364,10 @@ struct runner {
       return s.mpi() ? s.mpi()->all_values(v) : std::vector<double>{v};
     };
     const std::vector<double> rss = per_rank(peak_rss_mb());
+    note_heap();
+    // the heap's largest allocation at the noted points (bytes, not a resident size): the
+    // lattice, the fibers, and what a restart, a frame or a checkpoint held besides
+    j["heap_peak_bytes_per_rank"] = per_rank(double(heap_peak()));
     j["peak_rss_mb"] = max_of(rss);  // the largest rank's
     j["peak_rss_mb_per_rank"] = rss;
     // allocated for the lattice (not a resident size); the fiber points each rank owns and

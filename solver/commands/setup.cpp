@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "solver/commands/run.hpp"
+#include "solver/output/summary.hpp"
 #include "solver/ranks/ib_solver.hpp"
 
 namespace ff {
@@ -69,6 +70,7 @@ std::vector<group_init> relaxed_torus(const scene& sc, slabs* ranks) {
   std::vector<group_init> init = build_torus(flat, sc.grid);
   {
     ib_solver<double> s(scene_config(sc, true), init, {}, ranks);
+    note_heap();
     const int steps = int(std::lround(sc.torus.relax_time / sc.dt_or_default()));
     for (int i = 0; i < steps; ++i) {
       double ke = 0, umax = 0;

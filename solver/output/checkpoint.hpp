@@ -130,6 +130,7 @@ void write_checkpoint(const std::filesystem::path& file, nlohmann::json header, 
       s.read_plane(c, k, plane.data()), w.put(plane.data(), g.sz * sizeof(T));
   auto put = [&](const auto& a) { w.put(a.data(), a.size() * sizeof(a[0])); };
   put(m.x), put(m.y), put(m.z), put(m.point), put(m.f);
+  note_heap();
   w.close();
 }
 
@@ -179,6 +180,7 @@ void write_checkpoint_ranks(const std::filesystem::path& file, nlohmann::json he
     put(m.x), put(m.y), put(m.z), put(m.point), put(m.f);
     f.write(&sum.h, 8, to);
   }
+  note_heap();
   f.commit();
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "solver/output/checkpoint.hpp"
+#include "solver/output/summary.hpp"
 #include "solver/ranks/errors.hpp"
 #include "solver/ranks/ib_solver.hpp"
 
@@ -104,6 +105,7 @@ void read_state(const checkpoint_source& src, const nlohmann::json& h, std::uint
     if (P > 1) w->send_word(sum.h, (r + 1) % P);
   }
   if (P > 1 && r == 0) sum.h = w->recv_word(P - 1);
+  note_heap();  // (the planes read: none is held beyond the one in `plane`)
   marker_state<T> m;
   read_markers(src, at + 3 * std::uint64_t(g.n) * pb, s.points(), s.marker_f_size(), m,
                r == 0 ? &sum : nullptr, why);

@@ -9,6 +9,7 @@
 
 #include "solver/output/atomic_file.hpp"
 #include "solver/output/field.hpp"
+#include "solver/output/summary.hpp"
 #include "solver/ranks/ib_solver.hpp"
 
 namespace ff {
@@ -79,10 +80,12 @@ void write_planes(const std::filesystem::path& file, ib_solver<T>& s) {
     part(w->rank(), [&](double& v) { mine.push_back(v); });
     all.resize(w->rank() == 0 ? planes.size() : 0);
     w->gather(mine.data(), int(mine.size()), all.data(), counts);
+    note_heap();
     if (w->rank() != 0) return;
     std::size_t i = 0;
     for (int r = 0; r < w->size(); ++r) part(r, [&](double& v) { v = all[i++]; });
   }
+  note_heap();
   write_npy(file, {3, 4, n, n}, planes.data());
 }
 

@@ -1,5 +1,6 @@
 #include "solver/output/summary.hpp"
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -108,6 +109,17 @@ double peak_rss_mb() {
   getrusage(RUSAGE_SELF, &r);
   return r.ru_maxrss / 1024.0;
 }
+
+namespace {
+std::size_t heap_peak_ = 0;
+}
+std::size_t note_heap() {
+  const struct mallinfo2 m = mallinfo2();
+  const std::size_t now = m.uordblks + m.hblkhd;  // small blocks, and mmapped ones (the arrays)
+  heap_peak_ = std::max(heap_peak_, now);
+  return now;
+}
+std::size_t heap_peak() { return heap_peak_; }
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0;

@@ -21,6 +21,11 @@ struct checksum {
 };
 
 double peak_rss_mb();
+// The bytes this process's heap holds now (allocated, not resident), kept in a running peak; and
+// that peak: the largest of the notes so far (at the points a run notes them: its solvers made,
+// a checkpoint read or written, each frame, the end).
+std::size_t note_heap();
+std::size_t heap_peak();
 // fiberflow's version (CMake's project version): --version and every summary.json.
 std::string version();
 double median(std::vector<double> v);

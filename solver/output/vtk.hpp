@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "solver/output/atomic_file.hpp"
+#include "solver/output/summary.hpp"
 #include "solver/ranks/ib_solver.hpp"
 
 namespace ff {
@@ -53,6 +54,7 @@ void write_vti_planes(const std::filesystem::path& file, const grid_shape& g, in
         p[q] = u[3][i + g.sy * j];
       }
   });
+  note_heap();
   vtk_appended a;
   const std::size_t ov = a.add(vel.data(), vel.size() * sizeof(T));
   const std::size_t op = a.add(p.data(), p.size() * sizeof(T));
