@@ -83,6 +83,7 @@ add_library(ffcore STATIC
   solver/commands/bench_step.cpp
   solver/commands/converge.cpp
   solver/commands/interrupt.cpp
+  solver/commands/restart.cpp
   solver/commands/run.cpp
   solver/commands/setup.cpp
   solver/commands/stability.cpp
@@ -128,7 +129,7 @@ if(FF_MPI AND NOT FF_FUZZ)
   endif()
 endif()
 if(FF_WITH_MPI)
-  add_library(ffmpi OBJECT solver/ranks/slabs.cpp)
+  add_library(ffmpi OBJECT solver/ranks/slabs.cpp solver/ranks/mpi_fft3d.cpp)
   target_link_libraries(ffmpi PRIVATE ffcore MPI::MPI_CXX)
   target_link_libraries(fiberflow PRIVATE ffmpi ${FFTW_MPI} ${FFTWF_MPI} MPI::MPI_CXX)
 endif()

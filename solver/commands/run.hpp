@@ -50,6 +50,11 @@ store_options store_for(const run_options& o, const std::filesystem::path& out, 
 
 int run_command(const run_options& o);
 
+struct resume_point;  // solver/output/checkpoint.hpp
+// --restart FILE: opens the checkpoint and takes from it the scene, its overrides, precision and
+// kernels into `o`; the checkpoint must belong to the scene file as it is now (input_error).
+resume_point open_restart(run_options& o);
+
 // The scene's fibers (relax: the torus relaxed, on `ranks` if given: a collective call), the
 // step configuration it implies, and the check that one rank's part fits in memory with the
 // other ranks of its machine (input_error otherwise; `copies` solvers at once; lattice = false:

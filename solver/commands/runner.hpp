@@ -40,6 +40,15 @@ inline void make_directory(const fs::path& dir) {
                        "': " + (ec ? ec.message() : std::string("not a directory")));
 }
 
+template <class T>
+struct runner;
+// What a run is and how it went, without a measurement (no collective call); and the summary:
+// that and what was measured (a collective call under MPI). solver/commands/run_summary.hpp.
+template <class T>
+nlohmann::json run_head(const runner<T>& r, const resume_point* rp);
+template <class T>
+nlohmann::json run_summary(runner<T>& r, const resume_point* rp);
+
 // One run: the loop of steps and everything it writes, in pieces.
 template <class T>
 struct runner {
@@ -230,7 +239,7 @@ struct runner {
              // other ranks are elsewhere; the measurements need them)
         if (root())
           write_atomically(out / "summary.json",
-                           (s.mpi() ? head(rp) : summary(rp))
+                           (s.mpi() ? run_head(*this, rp) : run_summary(*this, rp))
                                    .dump(2, ' ', false, nlohmann::json::error_handler_t::replace) +
                                "\n");
       } catch (const output_error&) {
@@ -281,7 +290,7 @@ struct runner {
 
   // The files written once at the end: diagnostics, frame indexes, velocity, summary.
   void finish(const resume_point* rp) {
-    const nlohmann::json sum = summary(rp);  // collective under MPI (the energy's planes)
+    const nlohmann::json sum = run_summary(*this, rp);  // collective under MPI
     if (o.save_velocity) s.with_planes([&] { write_velocity(out / "velocity.npy", s); });
     if (!root()) return;
     csv.flush();
@@ -293,102 +302,9 @@ struct runner {
     write_atomically(out / "summary.json",
                      sum.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   }
-
-  // What a run is and how it went, without a measurement (no collective call).
-  nlohmann::json head(const resume_point* rp) const {
-    nlohmann::json j;
-    j["scene"] = sc.name, j["kind"] = sc.kind, j["grid"] = sc.grid, j["steps"] = steps;
-    j["steps_completed"] = done, j["dt"] = cfg.dt, j["beta"] = cfg.beta, j["t_end"] = done * cfg.dt;
-    j["rho"] = sc.rho, j["mu"] = sc.mu, j["kernel"] = kernel_name(sc.kernel);
-    j["interaction"] = interaction_name(sc.interaction);
-    j["coupling"] = coupling_name(sc.coupling), j["convection"] = sc.convection;
-    if (sc.coupling == coupling_kind::implicit) {
-      const implicit_config& im = sc.implicit;
-      j["implicit"] = {{"tol", im.tol},         {"rtol", im.rtol}, {"max_iter", im.max_iter},
-                       {"restart", im.restart}, {"beta", im.beta}, {"guess", im.guess}};
-      j["krylov_iterations"] = {{"mean", krylov_runs ? double(krylov_sum) / krylov_runs : 0.0},
-                                {"max", krylov_max}};
-    }
-    j["threads"] = omp_get_max_threads(), j["kernels"] = o.kernels;
-    j["schedule"] = s.streamed() ? "streamed" : "phases";
-    j["ranks"] = s.ranks();
-    j["version"] = version();
-    j["precision"] = sizeof(T) == 8 ? "double" : "float";
-    int fibers = 0, points = 0;
-    for (const auto& gi : init) fibers += gi.nf, points += gi.nf * gi.np;
-    j["fibers"] = fibers, j["fiber_points"] = points;
-    j["status"] = status;
-    if (!message.empty()) j["message"] = message;
-    if (failed) j["failed_step"] = failed;
-    if (rp) j["restarted_from"] = o.restart, j["first_step"] = n0;
-    if (!checkpoints.empty()) j["checkpoints"] = checkpoints;
-    return j;
-  }
-
-  // The summary: the head, and what was measured (a collective call under MPI).
-  nlohmann::json summary(const resume_point* rp) {
-    nlohmann::json j = head(rp);
-    const int ran_steps = std::max(1, done - n0);
-    const double central = double(s.central_bytes());  // the largest rank's
-    j["central_memory_bytes"] =
-        s.mpi() ? std::size_t(max_of(s.mpi()->all_values(central))) : s.central_bytes();
-    j["store_bytes_read"] = s.store() ? double(s.store()->bytes_read() - io0[0]) / ran_steps : 0.0;
-    j["store_bytes_written"] =
-        s.store() ? double(s.store()->bytes_written() - io0[1]) / ran_steps : 0.0;
-    if (s.store() && s.store()->files())
-      j["store_ring_planes"] = s.store()->ring(),
-      j["store_wait_seconds_per_step"] = (s.store()->wait_seconds() - wait0) / ran_steps;
-    j["volume_change"] = nlohmann::json::object();
-    if (sc.kind == "torus") {
-      j["volume_change"] = {{"outer", rel_change(first.vout, last.vout)},
-                            {"inner", rel_change(first.vin, last.vin)},
-                            {"between", rel_change(first.vout - first.vin, last.vout - last.vin)}};
-      j["volumes_initial"] = {
-          {"outer", first.vout}, {"inner", first.vin}, {"between", first.vout - first.vin}};
-      j["stiffness"] = sc.torus.stiffness, j["rest_length"] = sc.torus.rest_length;
-    }
-    double ke, umax;
-    s.energy(ke, umax);
-    j["max_divergence"] = umax > 0 ? s.max_divergence() * s.h() / umax : 0.0;
-    j["kinetic_energy"] = ke;
-    j["newton_iterations_max"] = its_max;
-    const auto period = sc.kind == "torus" ? estimate_period(ts, bumps) : std::nullopt;
-    j["period"] = period ? nlohmann::json(*period) : nlohmann::json(nullptr);
-    j["state_checksum"] = state_checksum(s);  // (collective)
-    j["seconds_per_step"] = {
-        {"median", median(times)},
-        {"min", times.empty() ? 0.0 : *std::min_element(times.begin(), times.end())}};
-    if (!o.chosen.empty()) j["tolerance_choice"] = o.chosen;
-    j["wall_seconds"] = std::accumulate(times.begin(), times.end(), 0.0);
-    const auto per_rank = [&](double v) {  // every rank's (a collective call under MPI)
-      return s.mpi() ? s.mpi()->all_values(v) : std::vector<double>{v};
-    };
-    const std::vector<double> rss = per_rank(peak_rss_mb());
-    note_heap();
-    // the heap's largest allocation at the noted points (bytes, not a resident size): the
-    // lattice, the fibers, and what a restart, a frame or a checkpoint held besides
-    j["heap_peak_bytes_per_rank"] = per_rank(double(heap_peak()));
-    j["peak_rss_mb"] = max_of(rss);  // the largest rank's
-    j["peak_rss_mb_per_rank"] = rss;
-    // allocated for the lattice (not a resident size); the fiber points each rank owns and
-    // the markers it holds for its planes at the end
-    j["lattice_bytes_per_rank"] = per_rank(double(s.lattice_bytes()));
-    j["fiber_points_per_rank"] = per_rank(s.owned_points());
-    j["markers_per_rank"] = per_rank(s.lattice_markers());
-    j["operations_per_step"] = operations_per_step(s.operations(), ops0, ran_steps);
-    if (s.mpi()) {  // this rank's (rank 0's in the file), by exchange
-      nlohmann::json b;
-      for (int c = 0; c < ex_kinds; ++c)
-        b[exchange_name(c)] = (s.mpi()->bytes[c] - sent0[c]) / ran_steps;
-      j["bytes_sent_per_step"] = b;
-    }
-    nlohmann::json phases;
-    const int ran = done - n0;
-    for (int p = 0; p < ph_count; ++p) phases[phase_name(p)] = ran ? s.phase_seconds[p] / ran : 0.0;
-    j["phase_seconds_per_step"] = phases;
-    return j;
-  }
 };
 
 }  // namespace run_detail
 }  // namespace ff
+
+#include "solver/commands/run_summary.hpp"

@@ -14,12 +14,12 @@
 #include <string>
 #include <vector>
 
-#include "solver/commands/run.hpp"
 #include "solver/output/atomic_file.hpp"
 #include "solver/output/shared_file.hpp"
 #include "solver/output/summary.hpp"
 #include "solver/ranks/ib_solver.hpp"
 #include "solver/scene/scene.hpp"
+#include "solver/step/phases.hpp"
 #include "solver/store/plane_store.hpp"
 
 namespace ff {
@@ -103,10 +103,6 @@ struct resume_point {
   std::shared_ptr<checkpoint_source> src;
   std::uint64_t payload_at = 0;
 };
-
-// --restart FILE: opens the checkpoint and takes from it the scene, its overrides, precision and
-// kernels into `o`; the checkpoint must belong to the scene file as it is now (input_error).
-resume_point open_restart(run_options& o);
 
 // FNV-1a of a file's bytes, hex (the scene's fingerprint).
 std::string file_fingerprint(const std::filesystem::path& file);

@@ -79,7 +79,7 @@ void write_planes(const std::filesystem::path& file, ib_solver<T>& s) {
     for (int r = 0; r < w->size(); ++r) part(r, [&](double&) { ++counts[r]; });
     part(w->rank(), [&](double& v) { mine.push_back(v); });
     all.resize(w->rank() == 0 ? planes.size() : 0);
-    w->gather(mine.data(), int(mine.size()), all.data(), counts);
+    w->gather(mine.data(), mpi_count(mine.size()), all.data(), counts);
     note_heap();
     if (w->rank() != 0) return;
     std::size_t i = 0;

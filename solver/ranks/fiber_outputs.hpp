@@ -45,7 +45,7 @@ void gather_to_root(slabs& mp, const std::vector<fiber_group<T>>& mine, const fi
         counts[r] += init[p.group].np * (f ? ranks_detail::padded(p.l1 - p.l0) : p.l1 - p.l0);
     }
     all.resize(mp.rank() == 0 ? size_t(std::accumulate(counts.begin(), counts.end(), 0L)) : 0);
-    mp.gather(out.data(), int(out.size()), all.data(), counts);
+    mp.gather(out.data(), mpi_count(out.size()), all.data(), counts);
     if (mp.rank() != 0) continue;
     size_t at = 0;
     for (int r = 0; r < mp.size(); ++r)
@@ -132,7 +132,7 @@ void gather_positions(slabs& mp, const std::vector<fiber_group<T>>& mine, const 
           const std::size_t q = std::size_t(k) * fg.X.ld + l;
           out.push_back(double(c == 0 ? fg.X.x[q] : c == 1 ? fg.X.y[q] : fg.X.z[q]));
         }
-    mp.all_gather(out.data(), int(out.size()), all.data(), counts);
+    mp.all_gather(out.data(), mpi_count(out.size()), all.data(), counts);
     std::size_t at = 0;
     for (int r = 0; r < mp.size(); ++r)
       for (const auto& p : sh.of[r]) {

@@ -2,15 +2,13 @@
 // point-to-point messages of whole rows straight between the ranks' lattice arrays (no packing).
 #include "solver/ranks/slabs.hpp"
 
-#include <fftw3-mpi.h>
 #include <mpi.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
 
-#include "kernels/fftw.hpp"
 #include "solver/scene/scene.hpp"
 #include "solver/step/markers.hpp"
 
@@ -36,6 +34,9 @@ bool under_mpirun() {
   return false;
 }
 
+// An MPI count of n elements (mpi_count).
+int count_of(std::int64_t n) { return mpi_count(std::size_t(std::max<std::int64_t>(n, 0))); }
+
 // A block of `count` runs of `len` bytes, `stride` bytes apart, from byte address `at`.
 struct block {
   char* at;
@@ -54,10 +55,10 @@ double exchange(int me, int size, S&& send, R&& recv) {
     if (r == me) continue;
     const block s = send(r), v = recv(r);
     for (std::int64_t i = 0; v.len > 0 && i < v.count; ++i)
-      MPI_Irecv(v.at + i * v.stride, int(v.len), MPI_BYTE, r, int(i), MPI_COMM_WORLD,
+      MPI_Irecv(v.at + i * v.stride, count_of(v.len), MPI_BYTE, r, int(i), MPI_COMM_WORLD,
                 &req.emplace_back());
     for (std::int64_t i = 0; s.len > 0 && i < s.count; ++i)
-      MPI_Isend(s.at + i * s.stride, int(s.len), MPI_BYTE, r, int(i), MPI_COMM_WORLD,
+      MPI_Isend(s.at + i * s.stride, count_of(s.len), MPI_BYTE, r, int(i), MPI_COMM_WORLD,
                 &req.emplace_back());
     if (s.len > 0) sent += double(s.count) * s.len;
   }
@@ -150,10 +151,12 @@ void slabs::ghosts(const grid_shape& g, T* const* f, int nf, int below, int abov
       if (count <= 0) return;
       req.emplace_back();
       if (send)
-        MPI_Isend(b + at(k), int(count * plane), MPI_BYTE, peer, tag, MPI_COMM_WORLD, &req.back()),
+        MPI_Isend(b + at(k), count_of(count * plane), MPI_BYTE, peer, tag, MPI_COMM_WORLD,
+                  &req.back()),
             sent += double(count) * plane;
       else
-        MPI_Irecv(b + at(k), int(count * plane), MPI_BYTE, peer, tag, MPI_COMM_WORLD, &req.back());
+        MPI_Irecv(b + at(k), count_of(count * plane), MPI_BYTE, peer, tag, MPI_COMM_WORLD,
+                  &req.back());
     };
     const int t = 4 * a;
     post(false, k0() - below, below, lo, t), post(false, k1(), above, hi, t + 1);
@@ -171,7 +174,8 @@ void slabs::serve_planes(const grid_shape& g, const T* const* f, int nf) {
     MPI_Recv(req, 2, MPI_INT, 0, tag_request, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (req[0] < 0) return;
     if (req[0] >= nf || owner(req[1]) != rank_) std::abort();  // a request for no plane of mine
-    MPI_Send(f[req[0]] + g.slot(req[1]), int(g.sz), mpi_type<T>(), 0, tag_plane, MPI_COMM_WORLD);
+    MPI_Send(f[req[0]] + g.slot(req[1]), count_of(g.sz), mpi_type<T>(), 0, tag_plane,
+             MPI_COMM_WORLD);
     bytes[ex_outputs] += double(g.sz) * sizeof(T), messages[ex_outputs] += 1;
   }
 }
@@ -180,7 +184,7 @@ void slabs::fetch_plane(int c, int k, T* out, index_t count) {
   clocked t{seconds[ex_outputs]};
   const int req[2] = {c, k}, from = owner(k);
   MPI_Send(req, 2, MPI_INT, from, tag_request, MPI_COMM_WORLD);
-  MPI_Recv(out, int(count), mpi_type<T>(), from, tag_plane, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  MPI_Recv(out, count_of(count), mpi_type<T>(), from, tag_plane, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
 }
 void slabs::end_serving() {
   const int req[2] = {-1, -1};
@@ -194,10 +198,10 @@ std::vector<double> slabs::all_values(double mine) {
 void slabs::broadcast(double& v) { MPI_Bcast(&v, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD); }
 void slabs::broadcast(int& v, int from) { MPI_Bcast(&v, 1, MPI_INT, from, MPI_COMM_WORLD); }
 void slabs::broadcast(std::string& s, int from) {
-  std::uint64_t len = s.size();
-  MPI_Bcast(&len, 1, MPI_UINT64_T, from, MPI_COMM_WORLD);
+  int len = int(std::min<std::size_t>(s.size(), 4096));  // a message's line
+  MPI_Bcast(&len, 1, MPI_INT, from, MPI_COMM_WORLD);
   s.resize(len);
-  MPI_Bcast(s.data(), int(std::min<std::uint64_t>(len, 1u << 20)), MPI_CHAR, from, MPI_COMM_WORLD);
+  MPI_Bcast(s.data(), len, MPI_CHAR, from, MPI_COMM_WORLD);
 }
 int slabs::first_where(bool mine) {
   int in = mine ? rank_ : size_, out = size_;
@@ -213,7 +217,7 @@ void slabs::counts(const std::vector<int>& to, std::vector<int>& from) {
 namespace {
 std::vector<int>& displacements(const std::vector<int>& counts, std::vector<int>& d) {
   d.resize(counts.size());
-  for (size_t r = 0, at = 0; r < counts.size(); at += counts[r], ++r) d[r] = int(at);
+  for (size_t r = 0, at = 0; r < counts.size(); at += counts[r], ++r) d[r] = count_of(at);
   return d;
 }
 }  // namespace
@@ -273,7 +277,7 @@ std::vector<MPI_Request>& pending() {  // the sends of send_rows
 template <class T>
 void slabs::send_rows(int to, T* const* planes, int np, index_t sy, int j0, int j1, int tag,
                       int kind) {
-  const int len = int((j1 - j0) * sy * sizeof(T));
+  const int len = count_of((j1 - j0) * sy * std::int64_t(sizeof(T)));
   for (int p = 0; p < np; ++p)
     MPI_Isend(planes[p] + j0 * sy, len, MPI_BYTE, to, tag + p, MPI_COMM_WORLD,
               &pending().emplace_back());
@@ -281,7 +285,7 @@ void slabs::send_rows(int to, T* const* planes, int np, index_t sy, int j0, int 
 }
 template <class T>
 void slabs::recv_rows(int from, T* const* planes, int np, index_t sy, int j0, int j1, int tag) {
-  const int len = int((j1 - j0) * sy * sizeof(T));
+  const int len = count_of((j1 - j0) * sy * std::int64_t(sizeof(T)));
   MPI_Request req[16];
   for (int p = 0; p < np; ++p)
     MPI_Irecv(planes[p] + j0 * sy, len, MPI_BYTE, from, tag + p, MPI_COMM_WORLD, &req[p]);
@@ -303,51 +307,6 @@ void slabs::abort(int status) {
 
 FF_SLABS_INSTANTIATE(float)
 FF_SLABS_INSTANTIATE(double)
-
-// FFTW-MPI's 3D yardstick, double and float.
-template <class T>
-struct mpi_fft3d<T>::impl {
-  ptrdiff_t local = 0;
-  T* a = nullptr;
-  void *fwd = nullptr, *inv = nullptr;
-};
-#define FF_MPI_FFT(T, P)                                                                      \
-  template <>                                                                                 \
-  mpi_fft3d<T>::mpi_fft3d(int n, int threads) : p_(new impl) {                                \
-    static const bool ready = (P##_init_threads(), P##_mpi_init(), true);                     \
-    (void)ready;                                                                              \
-    P##_plan_with_nthreads(threads);                                                          \
-    ptrdiff_t n0 = 0, k0 = 0;                                                                 \
-    const ptrdiff_t alloc = P##_mpi_local_size_3d(n, n, n / 2 + 1, MPI_COMM_WORLD, &n0, &k0); \
-    p_->local = 2 * alloc;                                                                    \
-    p_->a = P##_alloc_real(2 * alloc);                                                        \
-    std::fill(p_->a, p_->a + 2 * alloc, T(0));                                                \
-    auto* c = reinterpret_cast<P##_complex*>(p_->a);                                          \
-    p_->fwd = P##_mpi_plan_dft_r2c_3d(n, n, n, p_->a, c, MPI_COMM_WORLD,                      \
-                                      FFTW_MEASURE | FFTW_MPI_TRANSPOSED_OUT);                \
-    p_->inv = P##_mpi_plan_dft_c2r_3d(n, n, n, c, p_->a, MPI_COMM_WORLD,                      \
-                                      FFTW_MEASURE | FFTW_MPI_TRANSPOSED_IN);                 \
-    P##_plan_with_nthreads(1);                                                                \
-    restore_shipped_wisdom<T>();                                                              \
-  }                                                                                           \
-  template <>                                                                                 \
-  mpi_fft3d<T>::~mpi_fft3d() {                                                                \
-    P##_destroy_plan(static_cast<P##_plan>(p_->fwd));                                         \
-    P##_destroy_plan(static_cast<P##_plan>(p_->inv));                                         \
-    P##_free(p_->a);                                                                          \
-    delete p_;                                                                                \
-  }                                                                                           \
-  template <>                                                                                 \
-  double mpi_fft3d<T>::seconds() {                                                            \
-    for (ptrdiff_t i = 0; i < p_->local; ++i) p_->a[i] = T(i % 7) - T(3);                     \
-    MPI_Barrier(MPI_COMM_WORLD);                                                              \
-    const auto t0 = std::chrono::steady_clock::now();                                         \
-    P##_execute(static_cast<P##_plan>(p_->fwd));                                              \
-    P##_execute(static_cast<P##_plan>(p_->inv));                                              \
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();      \
-  }
-FF_MPI_FFT(double, fftw)
-FF_MPI_FFT(float, fftwf)
 
 bool io_root() {
   const slabs* w = slabs::world();

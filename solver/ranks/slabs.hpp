@@ -7,11 +7,13 @@
 #include <array>
 #include <complex>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "kernels/poisson.hpp"
 #include "layout/grid.hpp"
+#include "solver/scene/scene.hpp"
 #include "solver/step/partition.hpp"
 
 namespace ff {
@@ -119,6 +121,14 @@ class slabs {
                                     const std::vector<int>&, int);                     \
   template void slabs::gather<T>(const T*, int, T*, const std::vector<int>&);          \
   template void slabs::all_gather<T>(const T*, int, T*, const std::vector<int>&);
+
+// n as an MPI count (an int): input_error beyond 2^31 - 1 (more ranks make each part smaller).
+inline int mpi_count(std::size_t n) {
+  if (n > std::size_t(std::numeric_limits<int>::max()))
+    throw input_error("an MPI message of " + std::to_string(n) +
+                      " values, more than 2^31 - 1: run on more ranks");
+  return int(n);
+}
 
 // Whether this process writes the outputs and prints (rank 0, or no MPI).
 bool io_root();

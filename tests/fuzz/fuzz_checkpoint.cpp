@@ -4,6 +4,7 @@
 // run --restart does (the seeds are checkpoints of that scene: tools/fuzz).
 #include <cstring>
 
+#include "solver/commands/run.hpp"
 #include "solver/output/checkpoint.hpp"
 #include "solver/output/checkpoint_read.hpp"
 #include "solver/output/summary.hpp"
