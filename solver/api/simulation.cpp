@@ -64,7 +64,7 @@ struct solver_of final : simulation::impl {
     cfg = scene_config(sc, o.kernels == "simd");
     cfg.threads = o.threads;
     s = std::make_unique<ib_solver<T>>(cfg, init);
-    probe.reset(new torus_probe<T>{sc, init, {}, {}, {}});
+    probe.reset(new torus_probe<T>{sc, init, {}});
   }
   diag_row measure(int its) override { return measure_row(*s, *probe, cfg, n, its, true); }
   int advance() override {  // as run's advance(): the state before the step is kept

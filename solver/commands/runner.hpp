@@ -84,7 +84,7 @@ struct runner {
         init(init_),
         cfg(scene_config(sc_, o_.kernels == "simd", streamed_schedule(o_.schedule) || so.files)),
         s(cfg, init_, so, slabs::world()),
-        probe{sc_, init_, {}, {}, {}} {
+        probe{sc_, init_, {}} {
     fingerprint = file_fingerprint(o.scene);
     note_heap();  // the solver made
     frames = {{"grid", sc.grid},

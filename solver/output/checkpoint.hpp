@@ -130,17 +130,39 @@ void write_checkpoint(const std::filesystem::path& file, nlohmann::json header, 
   w.close();
 }
 
+// The markers' section of a checkpoint in the one process's layout, put(bytes, count) in the
+// file's order: x, y and z of every point (point k of fiber l of a group at k nf + l, group after
+// group), the points' order (the identity: point order), the groups' f* (and d), padding lanes
+// included. Under MPI a group's component at a time moves to rank 0 (a collective call).
+template <class T, class Put>
+void write_fiber_section(ib_solver<T>& s, Put&& put) {
+  const std::vector<group_init>& gs = s.group_shapes();
+  std::vector<T> row;
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t g = 0; g < gs.size(); ++g) {
+      const T* x = s.component(int(g), c);
+      for (int k = 0; x && k < gs[g].np; ++k)
+        put(x + std::size_t(k) * s.group_ld(int(g)), gs[g].nf * sizeof(T));
+    }
+  std::vector<int> order(std::size_t(s.points()));
+  for (std::size_t p = 0; p < order.size(); ++p) order[p] = int(p);
+  put(order.data(), order.size() * sizeof(int));
+  for (std::size_t g = 0; g < gs.size(); ++g)
+    for (int c = 3; c < (s.corrections() ? 9 : 6); ++c) {
+      const T* f = s.component(int(g), c);
+      if (f) put(f, std::size_t(gs[g].np) * s.group_ld(int(g)) * sizeof(T));
+    }
+}
+
 // The same file under MPI (a collective call): every rank writes its planes of u at their
-// offsets (pwrite), rank 0 the header and the markers (every rank's fibers, gathered); then the
-// checksum runs through the ranks in the file's order, a plane in memory at a time.
+// offsets (pwrite), rank 0 the header and the markers (every rank's fibers gathered a group's
+// component at a time); the checksum runs through the ranks in the file's order, a plane in
+// memory at a time.
 template <class T>
 void write_checkpoint_ranks(const std::filesystem::path& file, nlohmann::json header,
                             ib_solver<T>& s) {
   slabs& w = *s.mpi();
   const grid_shape& g = s.shape();
-  s.gather_fibers(true);
-  marker_state<T> m;
-  if (w.rank() == 0) s.save_markers(m);
   header["format_version"] = checkpoint_version;
   header["precision"] = sizeof(T) == 8 ? "double" : "float";
   header["lattice_size"] = std::size_t(g.sz) * g.n;
@@ -166,16 +188,13 @@ void write_checkpoint_ranks(const std::filesystem::path& file, nlohmann::json he
       s.read_local_plane(c, k, plane.data()), sum.add(plane.data(), pb);
     w.send_word(sum.h, (r + 1) % P);
   }
-  if (r == 0) {
-    sum.h = w.recv_word(P - 1);
-    std::uint64_t to = markers;
-    const auto put = [&](const auto& a) {
-      const std::size_t b = a.size() * sizeof(a[0]);
-      f.write(a.data(), b, to), sum.add(a.data(), b), to += b;
-    };
-    put(m.x), put(m.y), put(m.z), put(m.point), put(m.f);
-    f.write(&sum.h, 8, to);
-  }
+  if (r == 0) sum.h = w.recv_word(P - 1);
+  std::uint64_t to = markers;
+  const auto put = [&](const void* a, std::size_t b) {  // rank 0 writes the markers' section
+    if (r == 0) f.write(a, b, to), sum.add(a, b), to += b;
+  };
+  write_fiber_section(s, put);  // (collective: a group's component at a time to rank 0)
+  if (r == 0) f.write(&sum.h, 8, to);
   note_heap();
   f.commit();
 }

@@ -33,31 +33,45 @@ inline nlohmann::json operations_per_step(const op_counts& now, const op_counts&
           {"interpolations", (now.interpolations - before.interpolations) / n}};
 }
 
-// The torus layers' volumes and the bump amplitude, from a solver's group positions.
+// The torus layers' volumes and the bump amplitude: each fiber's part on the rank that owns it,
+// summed in fiber order on rank 0 (the same bits for any rank count; scene/volume.cpp).
 template <class T>
 struct torus_probe {
   const scene& sc;
   const std::vector<group_init>& init;
-  std::vector<double> x, y, z;
-  void load(const fiber_group<T>& fg) {  // positions in double (no allocation after the first)
-    x.assign(fg.X.x.begin(), fg.X.x.end()), y.assign(fg.X.y.begin(), fg.X.y.end());
-    z.assign(fg.X.z.begin(), fg.X.z.end());
-  }
+  std::vector<double> v;  // the fibers' parts (kept: a row each step allocates nothing)
   // The bump every step (the period needs its whole series); the volumes on full rows only.
   void measure(ib_solver<T>& s, diag_row& r, bool full) {
     r.vout = r.vin = r.bump = NAN;
     if (full && sc.flux.normal >= 0) r.flux = s.flux(sc.flux.normal, sc.flux.plane, sc.flux.window);
     if (sc.kind != "torus") return;
-    s.gather_fibers(false);  // under MPI: every group to rank 0, which alone measures them
-    if (!io_root()) return;
-    const auto& groups = s.fibers();
-    const int ld0 = groups[0].X.ld, ld1 = groups[1].X.ld;
-    load(groups[0]);
-    r.bump = bump_amplitude(sc.torus, init[0], x.data(), y.data(), z.data(), ld0);
+    s.fiber_values(
+        0, 2,
+        [&](int, const double* a, const double*, int, double* out) {
+          fiber_bump(sc.torus, init[0].np, a, out[0], out[1]);
+        },
+        v);
+    if (io_root()) r.bump = bump(v);
     if (!full) return;
-    r.vout = layer_volume(init[0], x.data(), y.data(), z.data(), ld0);
-    load(groups[1]);
-    r.vin = layer_volume(init[1], x.data(), y.data(), z.data(), ld1);
+    for (int g = 0; g < 2; ++g) {
+      s.fiber_values(
+          g, 1,
+          [&](int, const double* a, const double* b, int shift, double* out) {
+            out[0] = fiber_volume6(init[g].np, a, b, shift);
+          },
+          v);
+      if (io_root()) (g ? r.vin : r.vout) = volume(v);
+    }
+  }
+  static double bump(const std::vector<double>& parts) {
+    double num = 0, den = 0;
+    for (std::size_t l = 0; l < parts.size(); l += 2) num += parts[l], den += parts[l + 1];
+    return den > 0 ? num / den : 0.0;
+  }
+  static double volume(const std::vector<double>& parts) {
+    double vol = 0;
+    for (double p : parts) vol += p;
+    return std::abs(vol) / 6;
   }
 };
 
@@ -137,11 +151,14 @@ std::string state_checksum(ib_solver<T>& s) {
     if (P > 1) w->send_word(c.h, (r + 1) % P);
   }
   if (P > 1 && r == 0) c.h = w->recv_word(P - 1);
-  s.gather_fibers(false);
+  const std::vector<group_init>& gs = s.group_shapes();
+  for (std::size_t g = 0; g < gs.size(); ++g)
+    for (int comp = 0; comp < 3; ++comp) {     // the fibers' X, a group's component at a time
+      const T* x = s.component(int(g), comp);  // (collective; rank 0's)
+      for (int k = 0; x && k < gs[g].np; ++k)
+        c.add(x + size_t(k) * s.group_ld(int(g)), sizeof(T) * gs[g].nf);
+    }
   if (r != 0) return "";
-  for (const auto& fg : s.fibers())
-    for (const auto* a : {&fg.X.x, &fg.X.y, &fg.X.z})
-      for (int k = 0; k < fg.X.np; ++k) c.add(a->data() + size_t(k) * fg.X.ld, sizeof(T) * fg.X.nf);
   return c.hex();
 }
 

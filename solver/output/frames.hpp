@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -90,22 +91,30 @@ void write_planes(const std::filesystem::path& file, ib_solver<T>& s) {
 }
 
 // Shape (3, points): the fiber points, group after group, point k of fiber l of a group at
-// k nf + l. Returns the groups' {fibers, points_per_fiber}.
+// k nf + l, written a group's component at a time (under MPI gathered so to rank 0, which
+// writes). Returns the groups' {fibers, points_per_fiber}. A collective call under MPI.
 template <class T>
 nlohmann::json write_fiber_points(const std::filesystem::path& file, ib_solver<T>& s) {
-  std::vector<double> xyz[3];
+  const std::vector<group_init>& gs = s.group_shapes();
   nlohmann::json groups = nlohmann::json::array();
-  for (const auto& fg : s.fibers()) {
-    groups.push_back({{"fibers", fg.X.nf}, {"points_per_fiber", fg.X.np}});
-    const decltype(fg.X.x)* a[3] = {&fg.X.x, &fg.X.y, &fg.X.z};
-    for (int d = 0; d < 3; ++d)
-      for (int k = 0; k < fg.X.np; ++k)
-        for (int l = 0; l < fg.X.nf; ++l)
-          xyz[d].push_back(double((*a[d])[size_t(k) * fg.X.ld + l]));
+  int points = 0;
+  for (const group_init& g : gs) {
+    groups.push_back({{"fibers", g.nf}, {"points_per_fiber", g.np}});
+    points += g.nf * g.np;
   }
-  const int np = int(xyz[0].size());
-  for (int d = 1; d < 3; ++d) xyz[0].insert(xyz[0].end(), xyz[d].begin(), xyz[d].end());
-  write_npy(file, {3, np}, xyz[0].data());
+  std::unique_ptr<atomic_file> o;
+  if (io_root()) o = std::make_unique<atomic_file>(file), o->put(npy_header({3, points}));
+  std::vector<double> row;
+  for (int d = 0; d < 3; ++d)
+    for (std::size_t g = 0; g < gs.size(); ++g) {
+      const T* x = s.component(int(g), d);  // (collective; rank 0's)
+      for (int k = 0; x && k < gs[g].np; ++k) {
+        row.assign(x + std::size_t(k) * s.group_ld(int(g)),
+                   x + std::size_t(k) * s.group_ld(int(g)) + gs[g].nf);
+        o->put(row.data(), row.size() * sizeof(double));
+      }
+    }
+  if (o) o->commit();
   return groups;
 }
 
@@ -119,9 +128,9 @@ void write_frame(const std::filesystem::path& dir, int step, double t, ib_solver
   const std::string pf = std::string("planes_") + tag + ".npy";
   const std::string ff = std::string("fibers_") + tag + ".npy";
   write_planes(dir / pf, s);
-  s.gather_fibers(false);
-  if (s.mpi() && s.mpi()->rank() != 0) return;
-  index["groups"] = write_fiber_points(dir / ff, s);
+  const nlohmann::json groups = write_fiber_points(dir / ff, s);
+  if (!io_root()) return;
+  index["groups"] = groups;
   index["frames"].push_back({{"step", step}, {"t", t}, {"planes", pf}, {"fibers", ff}});
 }
 

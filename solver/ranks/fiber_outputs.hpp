@@ -1,7 +1,7 @@
 // The fibers' outputs over MPI ranks: every rank owns some fibers of some groups (fiber_share);
-// rank 0 gathers their positions (and forces) into the whole groups for what it writes (frames,
-// the diagnostics' volumes, the checksum, checkpoints), and a checkpoint's markers, which hold
-// every point, restore each rank's own. The checkpoint format is the one process's.
+// rank 0 gathers what it writes (frames, the checksum, checkpoints) a group's component at a
+// time, the diagnostics are reduced fiber by fiber, and a checkpoint's markers, which hold every
+// point, restore each rank's own. The checkpoint format is the one process's.
 #pragma once
 #include <numeric>
 #include <vector>
@@ -16,67 +16,114 @@ namespace ranks_detail {
 inline int padded(int nf) { return (nf + lane_pad - 1) / lane_pad * lane_pad; }
 }  // namespace ranks_detail
 
-// Rank 0's whole groups up to date: X (and with_f, f* and the implicit coupling's corrections d)
-// of every rank's fibers, a component at a time (rank 0 holds one more component of the points,
-// not all). Collective.
-// mine: this rank's groups (X brought up to date); whole: rank 0's; corrections: the groups
-// carry d.
+// Component c of group g of every rank's fibers (c: 0..2 the positions X, 3..5 f*, 6..8 the
+// implicit coupling's corrections d) to rank 0, in the group's own layout (point k of fiber l at
+// k LD + l, LD the group's lane-padded width; f* and d with the padding lanes one process has),
+// into out (empty elsewhere): one group's component at a time, rank 0 holds no more. mine: this
+// rank's groups, the pieces of sh in order (X brought up to date). Collective.
 template <class T>
-void gather_to_root(slabs& mp, const std::vector<fiber_group<T>>& mine, const fiber_share& sh,
-                    std::vector<fiber_group<T>>& whole, const std::vector<group_init>& init,
-                    bool corrections, bool with_f) {
-  static std::vector<int> counts;  // kept: the torus's diagnostics gather every step
-  static std::vector<T> out, all;
-  counts.resize(mp.size());
-  for (int c = 0; c < (with_f ? (corrections ? 9 : 6) : 3); ++c) {
-    const bool f = c >= 3;  // f* (and d), with its padding lanes
-    const auto pick = [&](auto& fg) -> auto& {
-      auto& b = c >= 6 ? fg.d : f ? fg.f : fg.X;
-      return c % 3 == 0 ? b.x : c % 3 == 1 ? b.y : b.z;
-    };
-    out.clear();
-    for (const auto& fg : mine)
-      for (int k = 0; k < fg.X.np; ++k)
-        for (int l = 0; l < (f ? fg.f.ld : fg.X.nf); ++l)
-          out.push_back(pick(fg)[size_t(k) * fg.X.ld + l]);
-    for (int r = 0; r < mp.size(); ++r) {
-      counts[r] = 0;
-      for (const auto& p : sh.of[r])
-        counts[r] += init[p.group].np * (f ? ranks_detail::padded(p.l1 - p.l0) : p.l1 - p.l0);
-    }
-    all.resize(mp.rank() == 0 ? size_t(std::accumulate(counts.begin(), counts.end(), 0L)) : 0);
-    mp.gather(out.data(), mpi_count(out.size()), all.data(), counts);
-    if (mp.rank() != 0) continue;
-    size_t at = 0;
-    for (int r = 0; r < mp.size(); ++r)
-      for (const auto& p : sh.of[r]) {
-        fiber_group<T>& w = whole[p.group];
-        const int nl = f ? ranks_detail::padded(p.l1 - p.l0) : p.l1 - p.l0;
-        for (int k = 0; k < w.X.np; ++k)
-          for (int l = 0; l < nl; ++l, ++at)
-            if (p.l0 + l < w.X.ld) pick(w)[size_t(k) * w.X.ld + p.l0 + l] = all[at];
-      }
-  }
-  if (mp.rank() == 0)
-    for (auto& w : whole) w.X.fill_padding();
+void gather_component(slabs& mp, const std::vector<fiber_group<T>>& mine, const fiber_share& sh,
+                      const std::vector<group_init>& shapes, int g, int c, std::vector<T>& out) {
+  const bool f = c >= 3;  // f* (and d), with its padding lanes
+  const auto pick = [&](const fiber_group<T>& fg) -> const aligned_vector<T>& {
+    const fiber_block<T>& b = c >= 6 ? fg.d : f ? fg.f : fg.X;
+    return c % 3 == 0 ? b.x : c % 3 == 1 ? b.y : b.z;
+  };
+  const int np = shapes[g].np, LD = ranks_detail::padded(shapes[g].nf);
+  const auto width = [&](const fiber_share::piece& p) {
+    return f ? ranks_detail::padded(p.l1 - p.l0) : p.l1 - p.l0;
+  };
+  static std::vector<T> send, all;  // kept: a checksum or a frame allocates nothing after the first
+  static std::vector<int> counts;
+  send.clear(), counts.assign(mp.size(), 0);
+  const std::vector<fiber_share::piece>& mine_p = sh.of[mp.rank()];
+  for (std::size_t i = 0; i < mine_p.size(); ++i)
+    if (mine_p[i].group == g)
+      for (int k = 0; k < np; ++k)
+        for (int l = 0; l < width(mine_p[i]); ++l)
+          send.push_back(pick(mine[i])[std::size_t(k) * mine[i].X.ld + l]);
+  for (int r = 0; r < mp.size(); ++r)
+    for (const auto& p : sh.of[r])
+      if (p.group == g) counts[r] += np * width(p);
+  all.resize(mp.rank() == 0 ? std::accumulate(counts.begin(), counts.end(), std::size_t(0)) : 0);
+  mp.gather(send.data(), mpi_count(send.size()), all.data(), counts);
+  out.clear();
+  if (mp.rank() != 0) return;
+  out.assign(std::size_t(np) * LD, T(0));
+  std::size_t at = 0;
+  for (int r = 0; r < mp.size(); ++r)
+    for (const auto& p : sh.of[r])
+      if (p.group == g)
+        for (int k = 0; k < np; ++k)
+          for (int l = 0; l < width(p); ++l, ++at)
+            if (p.l0 + l < LD) out[std::size_t(k) * LD + p.l0 + l] = all[at];
 }
 
-// Rank 0: the markers of a checkpoint from the whole groups (in point order), as one process
-// saves them.
+// Fiber l of a group's points in double: x, then y, then z (np each).
 template <class T>
-void save_whole(const std::vector<fiber_group<T>>& whole, marker_state<T>& s) {
-  s.x.clear(), s.y.clear(), s.z.clear(), s.point.clear(), s.f.clear();
-  for (const auto& w : whole) {
-    for (int k = 0; k < w.X.np; ++k)
-      for (int l = 0; l < w.X.nf; ++l) {
-        const size_t q = size_t(k) * w.X.ld + l;
-        s.x.push_back(w.X.x[q]), s.y.push_back(w.X.y[q]), s.z.push_back(w.X.z[q]);
-      }
-    for (const auto* a : {&w.f.x, &w.f.y, &w.f.z, &w.d.x, &w.d.y, &w.d.z})  // (d: implicit)
-      s.f.insert(s.f.end(), a->begin(), a->end());
+void fiber_points(const fiber_group<T>& fg, int l, double* xyz) {
+  const int np = fg.X.np;
+  for (int k = 0; k < np; ++k) {
+    const std::size_t q = std::size_t(k) * fg.X.ld + l;
+    xyz[k] = double(fg.X.x[q]), xyz[np + k] = double(fg.X.y[q]),
+    xyz[2 * np + k] = double(fg.X.z[q]);
   }
-  s.point.resize(s.x.size());
-  for (size_t p = 0; p < s.point.size(); ++p) s.point[p] = int(p);
+}
+
+// fn(l, a, b, shift, v) for every fiber l of group g, each on the rank that owns it: a its points
+// (fiber_points), b fiber l + 1's (fiber 0's after the last, whose points start `shift` later:
+// the layer's mesh closing, group_init::wrap_shift), v its nv values; every fiber's values, in
+// fiber order, into vals on rank 0 (w nullptr: one process, every fiber here). A fiber's
+// neighbour of another rank comes with every piece's first fiber (to every rank). Collective.
+template <class T, class F>
+void fiber_values(slabs* w, const std::vector<fiber_group<T>>& mine, const fiber_share& sh,
+                  const std::vector<group_init>& shapes, int g, int nv, F&& fn,
+                  std::vector<double>& vals) {
+  const int np = shapes[g].np, nf = shapes[g].nf, P = w ? w->size() : 1, me = w ? w->rank() : 0;
+  static std::vector<double> first, all_first, mine_v, a, b;  // kept: every step's diagnostics
+  static std::vector<int> counts;
+  a.resize(3 * np), b.resize(3 * np);
+  first.clear(), counts.assign(P, 0);
+  for (std::size_t i = 0; i < sh.of[me].size(); ++i)
+    if (sh.of[me][i].group == g)
+      first.resize(first.size() + 3 * np), fiber_points(mine[i], 0, &first[first.size() - 3 * np]);
+  for (int r = 0; r < P; ++r)
+    for (const auto& p : sh.of[r]) counts[r] += p.group == g ? 3 * np : 0;
+  all_first.resize(std::accumulate(counts.begin(), counts.end(), std::size_t(0)));
+  if (w)
+    w->all_gather(first.data(), mpi_count(first.size()), all_first.data(), counts);
+  else
+    all_first = first;
+  const auto first_of = [&](int l0) {  // the points of the piece of group g that starts at l0
+    std::size_t at = 0;
+    for (int r = 0; r < P; ++r)
+      for (const auto& p : sh.of[r])
+        if (p.group == g) {
+          if (p.l0 == l0) return &all_first[at];
+          at += 3 * np;
+        }
+    return &all_first[0];
+  };
+  mine_v.clear();
+  for (std::size_t i = 0; i < sh.of[me].size(); ++i) {
+    const fiber_share::piece& p = sh.of[me][i];
+    if (p.group != g) continue;
+    for (int l = p.l0; l < p.l1; ++l) {
+      fiber_points(mine[i], l - p.l0, a.data());
+      const bool last = l + 1 == p.l1;
+      if (!last) fiber_points(mine[i], l + 1 - p.l0, b.data());
+      const double* next = last ? first_of(p.l1 == nf ? 0 : p.l1) : b.data();
+      mine_v.resize(mine_v.size() + nv);
+      fn(l, a.data(), next, l + 1 == nf ? shapes[g].wrap_shift : 0, &mine_v[mine_v.size() - nv]);
+    }
+  }
+  if (!w) return void(vals = mine_v);
+  for (int r = 0; r < P; ++r) {
+    counts[r] = 0;
+    for (const auto& p : sh.of[r]) counts[r] += p.group == g ? (p.l1 - p.l0) * nv : 0;
+  }
+  vals.resize(me == 0 ? std::size_t(nf) * nv : 0);
+  w->gather(mine_v.data(), mpi_count(mine_v.size()), vals.data(), counts);
 }
 
 // Every rank: its own points and f* (and d) from a checkpoint's markers (every point, any order),

@@ -48,13 +48,8 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
     for (const group_init& gi : init) {  // the groups' shapes, for the fibers' outputs
       shapes_.emplace_back();
       shapes_.back().nf = gi.nf, shapes_.back().np = gi.np;
+      shapes_.back().wrap_shift = gi.wrap_shift;
     }
-    if (w_ && w_->rank() == 0)  // the whole groups, for the outputs (gather_fibers)
-      for (const group_init& gi : init) {
-        whole_.push_back(fiber_markers<T>::group_of(gi));
-        whole_.back().X0 = {};  // positions and forces only (and the corrections d)
-        if (S::corrections()) whole_.back().d = fiber_block<T>(gi.nf, gi.np);
-      }
   }
 
   // The MPI ranks the lattice is split over (nullptr: one process), and their count.
@@ -67,7 +62,6 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
   template <class F>
   void with_planes(F&& fn) {
     if (!w_) return fn();
-    gather_fibers(true);
     const T* p = S::pressure();  // (collective: the divergence-free pair's is made on a read)
     if (w_->rank() != 0) {
       const vec_view<T> u = S::velocity();
@@ -117,24 +111,36 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
     }
   }
 
-  // The fiber groups, their positions X^n brought up to date from the markers. Under MPI: on
-  // rank 0 every group as the last gather_fibers() left it (with_planes makes one), elsewhere
-  // this rank's own fibers.
-  const std::vector<fiber_group<T>>& fibers() {
-    if (w_ && w_->rank() == 0) return whole_;
-    return S::own_fibers();
+  // The fiber groups this process owns (every group in one process), their positions X^n
+  // brought up to date from the markers.
+  const std::vector<fiber_group<T>>& fibers() { return S::own_fibers(); }
+  const std::vector<group_init>& group_shapes() const { return shapes_; }  // nf, np, wrap_shift
+  // Component c of group g of every fiber (c 0..2: X, 3..5: f*, 6..8: d) in the group's layout
+  // (point k of fiber l at k ld + l, ld the group's lane-padded width): on rank 0 (one process:
+  // the group's own array) until the next call; nullptr on the other ranks. A collective call
+  // under MPI: each group's component moves alone, rank 0 holds one at a time.
+  const T* component(int g, int c) {
+    if (!w_) {
+      const fiber_group<T>& fg = S::own_fibers()[g];
+      const fiber_block<T>& b = c >= 6 ? fg.d : c >= 3 ? fg.f : fg.X;
+      return (c % 3 == 0 ? b.x : c % 3 == 1 ? b.y : b.z).data();
+    }
+    gather_component(*w_, S::own_fibers(), S::shares(), shapes_, g, c, component_);
+    return w_->rank() == 0 ? component_.data() : nullptr;
   }
-  // Under MPI: every rank's fibers to rank 0 (X, and with_f the forces f*). Collective.
-  void gather_fibers(bool with_f) {
-    if (w_)
-      gather_to_root(*w_, S::own_fibers(), S::shares(), whole_, shapes_, S::corrections(), with_f);
+  int group_ld(int g) const { return ranks_detail::padded(shapes_[g].nf); }
+  // fn(l, a, b, shift, v) for every fiber l of group g on its owner, the values v (nv of each) to
+  // rank 0 in fiber order into vals (fiber_outputs.hpp: fiber_values). Collective under MPI.
+  template <class F>
+  void fiber_values(int g, int nv, F&& fn, std::vector<double>& vals) {
+    ff::fiber_values(w_, S::own_fibers(), S::shares(), shapes_, g, nv, fn, vals);
   }
   // Whether rank r owns any fibers.
   bool owns_fibers(int r) const { return !w_ || !S::shares().of[r].empty(); }
 
-  // The markers' state alone (a checkpoint's: every point; under MPI rank 0's, after
-  // gather_fibers(true), and every rank restores its own points).
-  void save_markers(marker_state<T>& m) { w_ ? save_whole(whole_, m) : S::save_own_markers(m); }
+  // The markers' state alone (one process; the ranks write theirs by components) and its
+  // restore (a checkpoint's: every point; under MPI every rank restores its own points).
+  void save_markers(marker_state<T>& m) { S::save_own_markers(m); }
   void restore_markers(const marker_state<T>& m) {
     if (!w_) return S::restore_own_markers(m);
     S::restore_own_markers(own_part(S::shares(), w_->rank(), S::corrections(), shapes_, m));
@@ -143,9 +149,9 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
 
  private:
   slabs* w_;
-  bool serving_ = false;               // rank 0 inside with_planes
-  std::vector<group_init> shapes_;     // the groups' fibers and points (nf, np)
-  std::vector<fiber_group<T>> whole_;  // rank 0 under MPI: every group (gather_fibers)
+  bool serving_ = false;            // rank 0 inside with_planes
+  std::vector<group_init> shapes_;  // the groups' fibers and points (nf, np)
+  std::vector<T> component_;        // rank 0 under MPI: the last component gathered
 };
 
 }  // namespace ff

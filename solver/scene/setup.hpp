@@ -45,10 +45,18 @@ std::vector<group_init> build_fibers(const scene& sc);
 // is not there.
 void apply_tethers(const scene& sc, std::vector<group_init>& init);
 
-// Volume enclosed by a layer's (fiber x point) quad mesh (divergence theorem on its triangles).
+// Fiber l's part of a layer's volume, times 6 (its quads with fiber l + 1, b: the next fiber's
+// points, starting `shift` later when it closes the mesh), and its parts of the bump's fit; a and
+// b are a fiber's points as blocks x, y, z of np each.
+double fiber_volume6(int np, const double* a, const double* b, int shift);
+void fiber_bump(const torus_spec& t, int np, const double* a, double& num, double& den);
+
+// Volume enclosed by a layer's (fiber x point) quad mesh (divergence theorem on its triangles):
+// its fibers' parts summed in fiber order.
 double layer_volume(const group_init& g, const double* x, const double* y, const double* z, int ld);
 
-// Amplitude of the cos(w phi) mode of the tube radius of a layer about the torus centre line.
+// Amplitude of the cos(w phi) mode of the tube radius of a layer about the torus centre line
+// (a least-squares fit: its fibers' parts summed in fiber order).
 double bump_amplitude(const torus_spec& t, const group_init& g, const double* x, const double* y,
                       const double* z, int ld);
 
