@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <random>
 
-#include "solver/step/ib.hpp"
+#include "solver/ranks/ib_solver.hpp"
 
 namespace ffb {
 

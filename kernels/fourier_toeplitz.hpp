@@ -18,15 +18,15 @@ class fourier_toeplitz {
   // the callers of zsolve at once (scratch each). planes: the spectrum's planes (n; fewer for a
   // streamed pass that keeps only a window of them). [k0, k1): an MPI rank's planes of the
   // spectrum and its rows of every plane for the z-solves, in a second buffer (the caller
-  // transposes between them); k1 < 0: every plane. Reproducible plans: see plane_plan.
+  // transposes between them); k1 < 0 or [0, n): every plane. Reproducible plans: see plane_plan.
   fourier_toeplitz(const grid_shape& g, T h, bool simd = false, int threads = 1, int planes = -1,
                    int k0 = 0, int k1 = -1)
       : g_(g),
         h_(h),
         simd_(simd),
-        k0_(k1 < 0 ? 0 : k0),
-        sp_(g.n, k1 < 0 ? planes : k1 - k0),
-        rows_(k1 < 0 ? spectrum<T>() : spectrum<T>(g.n, g.n, k0, k1 - k0)),
+        k0_(split(g, k0, k1) ? k0 : 0),
+        sp_(g.n, split(g, k0, k1) ? k1 - k0 : planes),
+        rows_(split(g, k0, k1) ? spectrum<T>(g.n, g.n, k0, k1 - k0) : spectrum<T>()),
         zs_(g.n, h) {
     for (int t = 0; t < threads; ++t) scratch_.emplace_back(simd::zsolve_scratch_size<T>(g.n));
     aligned_vector<T> plane(g.sz);
@@ -78,6 +78,8 @@ class fourier_toeplitz {
   std::size_t bytes() const { return (sp_.c.size() + rows_.c.size()) * sizeof(std::complex<T>); }
   const zsystem<T>& zsys() const { return zs_; }
   bool simd() const { return simd_; }
+  // Whether [k0, k1) is a part of the planes (else every plane).
+  static bool split(const grid_shape& g, int k0, int k1) { return k1 >= 0 && k1 - k0 < g.n; }
 
  private:
   grid_shape g_;

@@ -89,13 +89,18 @@ class vector_potential {
  public:
   using api = fftw_api<T>;
   // simd: the symbol by simd::potential_symbol, else ref::; threads: the callers of columns().
-  // An MPI slab [k0, k1) (k1 >= 0): the spectra of its planes, and its rows [k0, k1) of every
-  // plane, which the caller fills and empties by transposes (rows()).
+  // A slab of planes [k0, k1) (k1 >= 0, fewer than n): the spectra of its planes, and its rows
+  // [k0, k1) of every plane, which the caller fills and empties by transposes (rows()).
   explicit vector_potential(const grid_shape& g, bool simd = false, int threads = 1, int k0 = 0,
                             int k1 = -1)
-      : g_(g), nxc_(g.n / 2 + 1), simd_(simd), kb_(k1 < 0 ? 0 : k0), col_(threads), buf_(threads) {
-    for (auto& s : sp_) s = k1 < 0 ? spectrum<T>(g.n) : spectrum<T>(g.n, k1 - k0);
-    if (k1 >= 0)
+      : g_(g),
+        nxc_(g.n / 2 + 1),
+        simd_(simd),
+        kb_(split(g, k0, k1) ? k0 : 0),
+        col_(threads),
+        buf_(threads) {
+    for (auto& s : sp_) s = split(g, k0, k1) ? spectrum<T>(g.n, k1 - k0) : spectrum<T>(g.n);
+    if (split(g, k0, k1))
       for (auto& r : rows_) r = spectrum<T>(g.n, -1, k0, k1 - k0);
     for (auto& c : col_) c.assign(std::size_t(3) * g.n * nxc_, std::complex<T>(0));
     for (auto& b : buf_) b.assign(g.sz, T(0));
@@ -110,6 +115,7 @@ class vector_potential {
     for (auto p : {fwd_, inv_, zf_, zb_}) api::destroy(p);
   }
   vector_potential(const vector_potential&) = delete;
+  static bool split(const grid_shape& g, int k0, int k1) { return k1 >= 0 && k1 - k0 < g.n; }
   vector_potential& operator=(const vector_potential&) = delete;
 
   // out = M in in three phases, each on the caller's share: planes, spectrum rows ky, planes.
