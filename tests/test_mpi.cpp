@@ -180,9 +180,9 @@ TEST(Mpi, ACheckpointWrittenOnThreeRanksRestartsOnOneAndOnTwo) {
 }
 
 // What each rank allocates for the lattice (the heap's count, not the resident size) is its
-// slab: its planes and 3 ghost planes of each of its 8 arrays (u, u^n, D.u, p; the Poisson
-// spectrum lives in u^n's), plus the z-line pipeline's 27 plane buffers and what one process
-// allocates besides its whole arrays (plans, factors); never the whole lattice.
+// slab: its planes and 3 ghost planes of each array (u, u^n, D.u, p; the Poisson spectrum
+// lives in u^n's arrays on a rank), plus the z-line pipeline's 27 plane buffers; never the
+// whole lattice. The one process's count (its own spectrum besides) is the yardstick.
 TEST(Mpi, EachRankAllocatesItsSlabNotTheLattice) {
   const fs::path d = scratch("mpi_slab_bytes");
   const int n = 64;
@@ -190,9 +190,7 @@ TEST(Mpi, EachRankAllocatesItsSlabNotTheLattice) {
   ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
   const double one = summary(d / "one")["lattice_bytes_per_rank"][0];
   const double plane = double(ff::make_shape<double>(n).sz) * sizeof(double);
-  const double arrays = 8.0 * n * plane;  // u, u^n (3 each), D.u, p: the whole lattice each
-  EXPECT_GT(one, arrays);
-  EXPECT_LT(one, 1.1 * arrays);
+  EXPECT_GT(one, 8.0 * n * plane);  // u, u^n (3 each), D.u, p: the whole lattice each
   for (int np : {2, 4}) {
     const fs::path out = d / ("np" + std::to_string(np));
     ASSERT_EQ(mpi_run(np, a + out.string(), d).status, 0);
@@ -200,8 +198,7 @@ TEST(Mpi, EachRankAllocatesItsSlabNotTheLattice) {
     ASSERT_EQ(int(bytes.size()), np);
     const int planes = (n + np - 1) / np + 3;
     for (int r = 0; r < np; ++r)
-      EXPECT_LE(double(bytes[r]), 8.0 * planes * plane + 27 * plane + (one - arrays))
-          << r << " of " << np;
+      EXPECT_LE(double(bytes[r]), one * planes / n + 27 * plane) << r << " of " << np;
   }
 }
 
@@ -241,7 +238,9 @@ TEST(Mpi, OperationsPerStepAreTheOneProcessesAndTheMethods) {
     EXPECT_EQ(ops["poisson_solves"], 1 + k) << c.name;
     const double m = c.implicit ? 3 + 2 * k : 2 + 1.0 / 3;  // (3 steps)
     EXPECT_NEAR(ops["vector_potential"].get<double>(), c.divfree ? m : 0.0, 1e-12) << c.name;
-    if (c.implicit) EXPECT_GT(k, 0) << c.name;
+    if (c.implicit) {
+      EXPECT_GT(k, 0) << c.name;
+    }
   }
 }
 

@@ -44,7 +44,9 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
   // ranks: the MPI ranks the lattice is split over (nullptr, or one rank: one process).
   ib_solver(const step_config& cfg, const std::vector<group_init>& init,
             const store_options& so = {}, slabs* ranks = nullptr)
-      : P(ranks, cfg, so), S(cfg, init, so, P::part.get()), w_(P::part ? ranks : nullptr) {
+      : P(ranks, cfg, so),
+        S(on_ranks(cfg, P::part != nullptr), init, so, P::part.get()),
+        w_(P::part ? ranks : nullptr) {
     for (const group_init& gi : init) {  // the groups' shapes, for the fibers' outputs
       shapes_.emplace_back();
       shapes_.back().nf = gi.nf, shapes_.back().np = gi.np;
@@ -52,6 +54,11 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
     }
   }
 
+  // A rank's step keeps the Poisson spectrum in u^n's arrays (memory is what limits a run there).
+  static step_config on_ranks(step_config c, bool ranks) {
+    c.spectrum_in_un = c.spectrum_in_un || ranks;
+    return c;
+  }
   // The MPI ranks the lattice is split over (nullptr: one process), and their count.
   slabs* mpi() const { return w_; }
   int ranks() const { return w_ ? w_->size() : 1; }

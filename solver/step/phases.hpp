@@ -89,6 +89,10 @@ struct step_config {
   coupling_kind coupling = coupling_kind::paper;
   implicit_config implicit;
   bool convection = true;  // false: the Stokes limit (no u^n . grad u in the sweeps)
+  // The Poisson spectrum in u^n's arrays (one lattice array less; not with the implicit
+  // coupling): the ranks' choice, where memory is what limits a run (one process keeps its own,
+  // a little faster: docs/scaling.md).
+  bool spectrum_in_un = false;
 };
 
 }  // namespace ff

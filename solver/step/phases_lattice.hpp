@@ -41,10 +41,10 @@ class phases_lattice {
         zl_(parts.zlines(g_, cfg.simd, nt_)) {
     if (divfree(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd, nt_, lo_, hi_);
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
-    // The Poisson spectrum (this part's planes, its rows) lives in u^n's arrays, free from the
-    // z-sweep to the end of the projection (which refills them); not with the implicit
+    // The Poisson spectrum (this part's planes, its rows) may live in u^n's arrays, free from
+    // the z-sweep to the end of the projection (which refills them); not with the implicit
     // coupling, whose products are convected by u^n after the projection.
-    if (cfg.coupling != coupling_kind::implicit)
+    if (cfg.spectrum_in_un && cfg.coupling != coupling_kind::implicit)
       poisson_.lend(un_[0], un_[1], std::size_t(g_.size()));
   }
 

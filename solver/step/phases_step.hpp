@@ -94,7 +94,7 @@ class phases_step : public phases_lattice<T> {
     this->ghosts({a_[0], a_[1], a_[2]}, 1, 1);
     this->divergence(T(1), a_);  // rhs_ = D.(S f), then phi into rhs_
     this->solve_poisson(rhs_.data(), nullptr);
-    if (!im_) un_of_ = -1;  // the spectrum lives in u^n's arrays
+    if (cfg_.spectrum_in_un && !im_) un_of_ = -1;  // the spectrum lived in u^n's arrays
     this->by_planes([&](int, int k0, int k1) {
       for (index_t q = g_.slot(k0); q < g_.slot(k0) + (k1 - k0) * g_.sz; ++q) p_.v[q] += rhs_.v[q];
     });
