@@ -33,6 +33,20 @@ struct tension_law {
         return t > t0 ? k * (t - t0) * (t - t0) : T(0);
     }
   }
+  // The stored energy per unit reference length of a link at stretch t: the integral of sigma
+  // from 0 (linear k t^2 / 2, quadratic k t^3 / 3, slack k (t - t0)^3 / 3 above t0; active
+  // ka t^3 / 3). A layer's energy: the sum over its links of dq ds energy(t).
+  double energy(double t) const {
+    const double kk = double(k), a = double(ka) * t * t * t / 3;
+    switch (kind) {
+      case law_kind::linear:
+        return kk * t * t / 2 + a;
+      case law_kind::quadratic:
+        return kk * t * t * t / 3 + a;
+      default:
+        return (t > double(t0) ? kk * (t - t0) * (t - t0) * (t - t0) / 3 : 0.0) + a;
+    }
+  }
   T dpassive(T t) const {
     switch (kind) {
       case law_kind::linear:

@@ -28,4 +28,8 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
     set_tests_properties(Python.Example.${ex} PROPERTIES TIMEOUT 600 ENVIRONMENT
       "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};MPLBACKEND=Agg")
   endforeach()
+  # docs/your-own-structure.md: every sh block of the tutorial, its assertions included
+  add_test(NAME Docs.YourOwnStructure COMMAND ${PROJECT_SOURCE_DIR}/tests/run_doc.sh
+    ${PROJECT_SOURCE_DIR}/docs/your-own-structure.md ${PROJECT_BINARY_DIR})
+  set_tests_properties(Docs.YourOwnStructure PROPERTIES TIMEOUT 600)
 endif()

@@ -149,8 +149,25 @@ PYBIND11_MODULE(fiberflow, m) {
            py::arg("precision") = "double", py::arg("kernels") = "simd", py::arg("threads") = 0,
            "A scene file (str or path) or a dict of scene keys; set: --set overrides as a list "
            "of 'key=value' or a dict")
-      .def("step", &simulation::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>(),
-           "n steps (the GIL released); the diagnostics of the last as a dict")
+      .def(
+          "step",
+          [](simulation& s, int n) {
+            bool interrupted = false;  // Ctrl-C: after the step under way, KeyboardInterrupt
+            std::map<std::string, double> r;
+            {
+              py::gil_scoped_release free;
+              r = s.step(n, [&] {
+                py::gil_scoped_acquire held;
+                return interrupted = PyErr_CheckSignals() != 0;
+              });
+            }
+            if (interrupted) throw py::error_already_set();
+            return r;
+          },
+          py::arg("n") = 1,
+          "n steps (the GIL released); the diagnostics of the last as a dict. Ctrl-C (a "
+          "signal's Python handler raising) ends the loop after the step under way, the state "
+          "whole at that step")
       .def("diagnostics", &simulation::diagnostics)
       .def("state_checksum", &simulation::state_checksum)
       .def("checkpoint", &simulation::checkpoint, py::arg("file"),

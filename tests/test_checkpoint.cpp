@@ -92,11 +92,17 @@ TEST(Checkpoint, BrokenOrForeignCheckpointsAreRefused) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_NE(r.err.find(says), std::string::npos) << "'" << says << "' not in " << r.err;
   }
-  std::ofstream(d / "torus.toml", std::ios::app) << "# edited\n";  // the scene changed since
+  // The checkpoint holds its scene's text: an edit of the file since, or its removal, changes
+  // nothing of a restart (format 2; a format-1 checkpoint needs the file unchanged).
+  const result before =
+      run("--restart " + ck.string() + " --steps 1 --quiet --out " + (d / "o1").string(), d);
+  ASSERT_EQ(before.status, 0) << before.err;
+  std::ofstream(d / "torus.toml", std::ios::app) << "grid = 32\n";  // (a key twice: not TOML)
+  fs::rename(d / "torus.toml", d / "moved.toml");
   const result r =
-      run("--restart " + ck.string() + " --steps 1 --quiet --out " + (d / "o").string(), d);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("changed since"), std::string::npos) << r.err;
+      run("--restart " + ck.string() + " --steps 1 --quiet --out " + (d / "o2").string(), d);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(summary(d / "o2")["state_checksum"], summary(d / "o1")["state_checksum"]);
 }
 
 // A blow-up writes the state before the failing step; restarting from it fails at that step.

@@ -74,8 +74,8 @@ TEST(Cli, MalformedCsvNamesItsLine) {
   expect_bad(d, s, "ring.csv:26: column y is not a number");
   write(d / "ring.csv", good + "0,0.5,nan,0.5\n");
   expect_bad(d, s, "ring.csv:26: column y is not finite");
-  write(d / "ring.csv", good + "0,0.5,1.5,0.5\n");
-  expect_bad(d, s, "ring.csv:26: point outside the unit box");
+  write(d / "ring.csv", good + "0,0.5,1500,0.5\n");
+  expect_bad(d, s, "ring.csv:26: point beyond |x|, |y|, |z| <= 1000");
   write(d / "ring.csv", "fiber,x,y,z\n0,0.5,0.5,0.5\n0,0.6,0.5,0.5\n");
   expect_bad(d, s, "needs >= 3");
   write(d / "ring.csv", good + "1,0.5,0.5\n");

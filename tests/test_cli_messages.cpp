@@ -117,6 +117,16 @@ TEST(CliMessages, ImplicitKeysNeedTheImplicitCoupling) {
   EXPECT_EQ(r.status, 0) << r.err;
 }
 
+// --set fibers.0.key on a scene whose fibers are not tables (a fuzzer's find): one line, status 2.
+TEST(CliMessages, ASetIntoFibersThatAreNotTablesIsRefused) {
+  const fs::path d = scratch("set_not_tables");
+  std::ofstream(d / "s.toml") << "scene = \"fibers\"\nfibers = [1, 2]\n";
+  const result r =
+      run((d / "s.toml").string() + " --set fibers.0.stiffness=2 --out " + (d / "o").string(), d);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("fibers[0] is not a table"), std::string::npos) << r.err;
+}
+
 TEST(CliMessages, CentralMemoryNeedsAUnit) {
   const fs::path d = scratch("central_unit");
   const result r = run(torus + " --central-memory 64 --out " + (d / "o").string(), d);
@@ -149,6 +159,10 @@ TEST(CliMessages, ConvergeKeepsTheReasonOfABadRun) {
   EXPECT_EQ(r.status, 2);
   ASSERT_TRUE(fs::exists(d / "b" / "error.txt"));
   EXPECT_NE(text_of(d / "b" / "error.txt").find("torus.m"), std::string::npos);
+  r = run(torus + " --grids 16,32 --time 0.0078125 --out " + (d / "b").string(), d, "converge");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "b" / "convergence.json"));
+  EXPECT_FALSE(fs::exists(d / "b" / "error.txt"));  // the reason of the earlier run, gone
 }
 
 }  // namespace

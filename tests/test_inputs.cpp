@@ -146,7 +146,7 @@ std::vector<mutation> mutations(const std::string& good) {
   const nlohmann::json gone = nlohmann::json::value_t::discarded;
   std::string flip_payload = good, flip_header = good, flip_sum = good, version = good, len = good;
   flip_payload[good.size() - 100] ^= 1, flip_header[30] ^= 4, flip_sum[good.size() - 1] ^= 0x80;
-  version[8] = 2;
+  version[8] = 9;
   const std::uint64_t huge = 1ull << 62;
   std::memcpy(&len[12], &huge, 8);
   const std::string h = p.header.dump();
@@ -155,7 +155,7 @@ std::vector<mutation> mutations(const std::string& good) {
       {"ten bytes", good.substr(0, 10), "truncated: 10 bytes"},
       {"wrong magic", "X" + good.substr(1), "is not a fiberflow checkpoint"},
       {"a scene file", "grid = 8\nsteps = 2\n# a scene, not a checkpoint\n", "not a fiberflow"},
-      {"format version 2", version, "format version 2"},
+      {"format version 9", version, "format version 9"},
       {"header length beyond the file", len, "is truncated"},
       {"cut in the header", good.substr(0, 40), "is truncated"},
       {"cut in half", good.substr(0, good.size() / 2), "corrupted or truncated"},
@@ -180,8 +180,10 @@ std::vector<mutation> mutations(const std::string& good) {
       {"sets with a bad grid", edit("sets", {"grid=7"}), "grid must be even"},
       {"sets with an unknown key", edit("sets", {"bogus=1"}), "unknown key 'bogus'"},
       {"unknown kernels", edit("kernels", "fast"), "--kernels must be simd or ref"},
-      {"scene gone", edit("scene_path", "/nonexistent/scene.toml"), "is gone"},
-      {"scene changed", edit("scene_fingerprint", "0"), "changed since"},
+      {"no scene text", edit("scene_text", gone), "has no 'scene_text'"},
+      {"scene text a number", edit("scene_text", 3), "'scene_text' is not a string"},
+      {"scene text not TOML", edit("scene_text", "grid = = 3"), "Error while parsing"},
+      {"fiber texts a string", edit("fiber_texts", "x"), "'fiber_texts' is not a list of strings"},
       {"volumes a number", edit("volumes_initial", 3), "'volumes_initial' is not an object"},
       {"payload short", sealed(p.head, h, p.payload.substr(8)), "checkpoint"},
       {"payload long", sealed(p.head, h, p.payload + std::string(8, '\0')), "trailing bytes"},

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <set>
 
 #include "tests/cli_util.hpp"
 
@@ -56,6 +57,13 @@ TEST(Study, QuickTradeoffHasEveryKeyAndATrueParetoFront) {
                    (y["seconds"] < x["seconds"] || y["error_L2"] < x["error_L2"]);
     EXPECT_EQ(x["pareto"].get<bool>(), !dominated) << x.dump();
   }
+  std::set<std::string> ran;
+  for (const auto& x : runs) ran.insert(x.value("id", ""));
+  run(torus + " --quick --list", d, "tradeoff");
+  std::ifstream listed(d / "stdout");
+  std::set<std::string> want;
+  for (std::string line; std::getline(listed, line);) want.insert(line);
+  EXPECT_EQ(ran, want);
   EXPECT_EQ(precisions, (std::set<std::string>{"double", "float"}));
   EXPECT_EQ(interactions, (std::set<std::string>{"paper", "divfree"}));
   // The divergence-free pair with the implicit coupling runs at 4x the paper's dt (it was
@@ -79,6 +87,35 @@ TEST(Study, QuickTradeoffHasEveryKeyAndATrueParetoFront) {
     return std::nan("");
   };
   EXPECT_LT(err(32), 0.5 * err(16));
+}
+
+// Every speed-accuracy chart in docs/ (a tradeoff.json beside its tradeoff.png) holds every
+// configuration the program's full study runs (`tradeoff --list`): a method, coupling or grid
+// added to the study without the charts redrawn fails here. The quick study's list is its
+// runs' ids, too.
+TEST(Study, TheChartsInDocsHoldEveryConfigurationTheStudyRuns) {
+  const fs::path d = scratch("tradeoff_list");
+  auto ids = [&](const std::string& opts) {
+    const result r = run(torus + " --list" + opts, d, "tradeoff");
+    EXPECT_EQ(r.status, 0) << r.err;
+    std::ifstream f(d / "stdout");
+    std::set<std::string> out;
+    for (std::string line; std::getline(f, line);) out.insert(line);
+    return out;
+  };
+  const std::set<std::string> full = ids(""), implicit = ids(" --coupling implicit");
+  EXPECT_GE(full.size(), 70u);
+  for (const std::string& i : implicit) EXPECT_TRUE(full.count(i)) << i;
+  int charts = 0;
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(FF_SOURCE_DIR) / "docs")) {
+    if (e.path().filename() != "tradeoff.json") continue;
+    ++charts;
+    EXPECT_TRUE(fs::exists(e.path().parent_path() / "tradeoff.png")) << e.path();
+    std::set<std::string> have;
+    for (const auto& x : read_json(e.path())) have.insert(x.value("id", ""));
+    for (const std::string& i : full) EXPECT_TRUE(have.count(i)) << e.path() << " lacks " << i;
+  }
+  EXPECT_GE(charts, 1);
 }
 
 TEST(Study, QuickStabilityReportsEachBlowUpAsUnstable) {

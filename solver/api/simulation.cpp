@@ -21,7 +21,6 @@ struct simulation::impl {
   scene sc;
   simulation_options o;
   checkpoint_origin from;
-  std::string text;  // the scene's TOML when given as text (written beside a checkpoint)
   std::vector<group_init> init;
   step_config cfg;
   std::mutex busy;                 // held by a step, a checkpoint or a read of the state
@@ -40,18 +39,26 @@ struct simulation::impl {
 
 namespace {
 
+// A row as diagnostics.csv names its columns (those a scene has: NaN for the torus's where it
+// does not apply, as before; the [[fibers]] tables' lengths and areas as fibersI_length, _area).
 std::map<std::string, double> as_map(const diag_row& r) {
-  return {{"step", r.step},
-          {"t", r.t},
-          {"kinetic_energy", r.ke},
-          {"max_div", r.div},
-          {"vol_outer", r.vout},
-          {"vol_inner", r.vin},
-          {"vol_between", r.vout - r.vin},
-          {"newton_iters", r.its},
-          {"cfl", r.cfl},
-          {"bump", r.bump},
-          {"flux", r.flux}};
+  std::map<std::string, double> m = {{"step", r.step},
+                                     {"t", r.t},
+                                     {"kinetic_energy", r.ke},
+                                     {"max_div", r.div},
+                                     {"vol_outer", r.vout},
+                                     {"vol_inner", r.vin},
+                                     {"vol_between", r.vout - r.vin},
+                                     {"newton_iters", r.its},
+                                     {"cfl", r.cfl},
+                                     {"bump", r.bump},
+                                     {"flux", r.flux},
+                                     {"elastic_energy", r.elastic},
+                                     {"dissipation", r.dissipation}};
+  for (std::size_t i = 0; i < r.length.size(); ++i)
+    m["fibers" + std::to_string(i) + "_length"] = r.length[i],
+                                     m["fibers" + std::to_string(i) + "_area"] = r.area[i];
+  return m;
 }
 
 template <class T>
@@ -163,7 +170,7 @@ simulation simulation::from_text(const std::string& toml, const std::string& pat
                                  const std::vector<std::string>& sets,
                                  const simulation_options& o) {
   auto p = make(scene_from_text(toml, path, sets), o, true);
-  p->text = toml, p->from.sets = sets;
+  p->from.sets = sets;
   return simulation(std::move(p));
 }
 
@@ -171,20 +178,23 @@ simulation simulation::restart(const std::string& file, int threads) {
   run_options ro;
   ro.restart = file;
   resume_point rp = open_restart(ro);
-  auto p = make(load_scene(ro.scene, ro.sets), {ro.precision, ro.kernels, threads}, false);
-  p->from = {ro.scene, file_fingerprint(ro.scene), ro.sets, ro.kernels};
+  auto p = make(run_scene(ro), {ro.precision, ro.kernels, threads}, false);
+  p->from = {ro.scene, rp.header.value("scene_fingerprint", ""), ro.sets, ro.kernels};
   p->read(rp);
   p->n = checkpoint_step(rp.header);
   p->vout0 = initial_volume(rp.header, "outer"), p->vin0 = initial_volume(rp.header, "inner");
   return simulation(std::move(p));
 }
 
-std::map<std::string, double> simulation::step(int n) {
+std::map<std::string, double> simulation::step(int n, const std::function<bool()>& stop) {
   one_at_a_time g(p_->busy, true);
   if (n < 1) throw input_error("steps must be >= 1, got " + std::to_string(n));
   if (p_->o.threads > 0) omp_set_num_threads(p_->o.threads);
   int its = 0;
-  for (int i = 0; i < n; ++i) its = p_->advance();
+  for (int i = 0; i < n; ++i) {
+    its = p_->advance();
+    if (stop && i + 1 < n && stop()) break;
+  }
   return as_map(p_->measure(its));
 }
 
@@ -233,17 +243,8 @@ std::vector<int> simulation::fiber_sizes() {
 
 void simulation::checkpoint(const std::string& file) {
   one_at_a_time g(p_->busy, true);
-  checkpoint_origin from = p_->from;
-  for (const auto& f : p_->sc.fibers)  // a restart reads the scene text from another directory
-    if (from.scene_path.empty() && f.points.empty() && !fs::path(f.file).is_absolute())
-      throw input_error("checkpoint: the scene's fiber file '" + f.file +
-                        "' is relative to the working directory; give its absolute path");
-  if (from.scene_path.empty()) {  // a scene given as text: written beside the checkpoint
-    from.scene_path = file + ".scene.toml";
-    write_atomically(from.scene_path, p_->text);
-    from.fingerprint = file_fingerprint(from.scene_path);
-  }
-  p_->write(file, checkpoint_header(p_->sc, p_->cfg, from, p_->n, p_->vout0, p_->vin0));
+  // (the checkpoint holds the scene's text and its fiber files': a restart reads neither)
+  p_->write(file, checkpoint_header(p_->sc, p_->cfg, p_->from, p_->n, p_->vout0, p_->vin0));
 }
 
 }  // namespace ff

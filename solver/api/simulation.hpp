@@ -2,6 +2,7 @@
 // precision, steps with the blow-up checks of `run`, the state read in place, diagnostics,
 // checkpoint and restart. The state and its checksum are bit for bit those of `fiberflow run`.
 #pragma once
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -47,7 +48,9 @@ class simulation {
   ~simulation();
 
   // n steps; the diagnostics of the last. unstable_error: the state is the last good one.
-  std::map<std::string, double> step(int n = 1);
+  // stop (if given) is asked after each step: true ends the loop there (a consistent state,
+  // its steps whole; the Python module's Ctrl-C).
+  std::map<std::string, double> step(int n = 1, const std::function<bool()>& stop = {});
   std::map<std::string, double> diagnostics();  // of the current state
   int steps_done() const;
   double time() const;
@@ -63,8 +66,8 @@ class simulation {
   std::vector<double> tensions();
   std::vector<int> fiber_sizes();  // points per fiber, in that order
 
-  // Writes a checkpoint that `fiberflow run --restart` and restart() read; a scene given as
-  // text is written beside it as FILE.scene.toml (the checkpoint names it).
+  // Writes a checkpoint that `fiberflow run --restart` and restart() read, self-contained: the
+  // scene's text and its fiber files' inside, whether the scene was a file or text.
   void checkpoint(const std::string& file);
 
   struct impl;

@@ -153,6 +153,7 @@ int converge_command(const converge_options& o) {
     if (o.threads > 0) omp_set_num_threads(o.threads);
     if (out.empty()) out = fs::path("out") / "converge";
     fs::create_directories(out);
+    fs::remove(out / "error.txt");  // an earlier run's reason is not this one's
     std::vector<snapshot> s;
     try {
       for (int n : o.grids) {

@@ -178,9 +178,12 @@ int main(int argc, char** argv) {
                               "Error against cost over grid, precision, dt, kernel and beta; "
                               "writes DIR/tradeoff.json, .md and .png",
                               to);
+  trade->add_flag("--list", to.list,
+                  "Print the configurations' ids (tradeoff.json's \"id\"), one a line; run none");
   CLI::App* stab = add_study(app, "stability",
-                             "Stable and unstable runs over stiffness, dt and beta; writes "
-                             "DIR/stability.json, stability_fit.json and stability.png",
+                             "The torus scenes' stable and unstable runs over stiffness, dt and "
+                             "beta; writes DIR/stability.json, stability_fit.json and "
+                             "stability.png",
                              so);
   if (argc == 1) return std::cout << app.help(), 0;  // bare: what there is to run
   const CLI::App* sub = nullptr;

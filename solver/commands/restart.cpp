@@ -37,17 +37,29 @@ resume_point open_restart(run_options& o) {
 // precision and kernels into o.
 void check_origin(const nlohmann::json& h, run_options& o) {
   const std::string path = h.value("scene_path", "");
+  o.sets = h.value("sets", std::vector<std::string>{});
+  o.precision = h.value("precision", "");
+  o.kernels = h.value("kernels", "simd");
   std::error_code ec;  // a path a header makes up (too long, ...) is bad input, not an I/O error
   if (!o.scene.empty() && fs::weakly_canonical(o.scene, ec).string() != path)
     throw input_error("the checkpoint is of scene '" + path + "', not '" + o.scene + "'");
+  if (h.contains("scene_text")) {  // format 2: the scene and its fibers, as they were read
+    // (a scene given as text has no path: its name stands for the file's, which names the run)
+    o.scene = !path.empty() ? path : h.value("scene_name", std::string("scene")) + ".toml";
+    o.scene_text = h["scene_text"].get<std::string>();
+    o.fiber_texts = h["fiber_texts"].get<std::vector<std::string>>();
+    return;  // (the files themselves may have moved or changed since: they are not read)
+  }
   if (!fs::is_regular_file(path, ec))
     throw input_error("the checkpoint's scene file '" + path + "' is gone");
   if (file_fingerprint(path) != h.value("scene_fingerprint", ""))
     throw input_error("the scene file '" + path + "' changed since the checkpoint was written");
   o.scene = path;
-  o.sets = h.value("sets", std::vector<std::string>{});
-  o.precision = h.value("precision", "");
-  o.kernels = h.value("kernels", "simd");
+}
+
+scene run_scene(const run_options& o) {
+  if (o.scene_text.empty()) return load_scene(o.scene, o.sets);
+  return scene_from_text(o.scene_text, o.scene, o.sets, &o.fiber_texts);
 }
 
 }  // namespace ff

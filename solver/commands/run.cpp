@@ -76,9 +76,12 @@ int run_command(const run_options& given) {
         if (o.tolerance != 0)
           if (const int r = apply_tolerance(o)) return r;
         check_options(o);
-        sc = load_scene(o.scene, o.sets);
+        sc = run_scene(o);
         if (w) w->set_lattice(sc.grid);  // enough planes for every rank?
-        if (out.empty()) out = fs::path("out") / sc.name;
+        if (out.empty())  // a restart's beside its checkpoint: a directory of its own there
+          out = o.restart.empty() ? fs::path("out") / sc.name
+                                  : fs::path(o.restart).parent_path() /
+                                        ("restart_" + std::to_string(checkpoint_step(rp.header)));
         if (!o.restart.empty()) check_resume(rp, o, sc);
         layout = build_fibers(sc);
         if (o.threads > 0) omp_set_num_threads(o.threads);
@@ -151,6 +154,13 @@ store_options store_for(const run_options& o, const fs::path& out, int grid, std
   so.files = true;
   so.ring = ring_for(grid, elem, threads, parse_size(o.central_memory));
   so.dir = o.store.empty() ? out : fs::path(o.store);
+  if (!o.store.empty()) {  // its own directory is made, not a chain of parents
+    const fs::path parent = fs::absolute(so.dir).parent_path();
+    std::error_code ec;
+    if (!fs::exists(so.dir, ec) && !fs::exists(parent, ec))
+      throw input_error("--store '" + o.store + "': its parent directory '" + parent.string() +
+                        "' does not exist (the store's own directory is made, not its parents)");
+  }
   so.keep = o.keep_store;
   return so;
 }

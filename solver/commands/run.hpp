@@ -16,11 +16,13 @@
 namespace ff {
 
 struct run_options {
-  std::string scene;              // scene file
-  std::vector<std::string> sets;  // --set key=value overrides
-  std::string out;                // output directory; default out/<scene name>
-  int threads = 0;                // 0: OpenMP's default
-  int steps = -1;                 // overrides the scene's steps when >= 0
+  std::string scene;       // scene file
+  std::string scene_text;  // a restart's: the checkpoint's copy of the scene (else read)
+  std::vector<std::string> fiber_texts;  // and of its fiber files
+  std::vector<std::string> sets;         // --set key=value overrides
+  std::string out;                       // output directory; default out/<scene name>
+  int threads = 0;                       // 0: OpenMP's default
+  int steps = -1;                        // overrides the scene's steps when >= 0
   std::string precision = "double";
   std::string kernels = "simd";  // "simd" or "ref": the implementation of every kernel
   bool precision_given = false;  // --precision or --kernels on the command line (a restart
@@ -51,6 +53,8 @@ store_options store_for(const run_options& o, const std::filesystem::path& out, 
 int run_command(const run_options& o);
 
 struct resume_point;  // solver/output/checkpoint.hpp
+// The run's scene: the file's (with --set), or a restart's copy of it (no file read).
+scene run_scene(const run_options& o);
 // --restart FILE: opens the checkpoint and takes from it the scene, its overrides, precision and
 // kernels into `o`; the checkpoint must belong to the scene file as it is now (input_error).
 resume_point open_restart(run_options& o);

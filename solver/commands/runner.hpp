@@ -107,7 +107,7 @@ struct runner {
 
   void row_out(const diag_row& r) {
     if (!root()) return;
-    write_row(csv, r, sc.flux.normal >= 0);
+    write_row(csv, r, sc);
     if (!csv) throw output_error(write_failure(errno, out / "diagnostics.csv"));
   }
 
@@ -193,12 +193,12 @@ struct runner {
     const int its = s.step();
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     if (its < 0) {
-      message = blow_up_reason(its, {}) + " at step " + std::to_string(n);
+      message = blow_up_reason(its, {}) + " at step " + std::to_string(n) + blow_up_hint(its);
       return false;
     }
     const diag_row row = record(n, its, full);
     if (const std::string why = blow_up_reason(its, row); !why.empty()) {
-      message = why + " at step " + std::to_string(n);
+      message = why + " at step " + std::to_string(n) + blow_up_hint(its);
       if (n % o.diag_every != 0 && n != last_step) row_out(row);  // the failed step's row
       return false;
     }
@@ -215,6 +215,8 @@ struct runner {
     open_csv();
     std::error_code ec;  // an earlier run's verdict would sit beside this run's files until the end
     fs::remove(out / "summary.json", ec), fs::remove(out / "error.txt", ec);
+    if (root() && o.frames_every == 0) fs::remove(out / "frames" / "frames.pvd", ec);
+    if (root() && o.planes_every == 0) fs::remove(out / "frames" / "index.json", ec);
     first = last = record(n0, 0, true);
     if (rp)
       first.vout = initial_volume(rp->header, "outer"),
@@ -250,10 +252,12 @@ struct runner {
     if (!root()) return status == "interrupted" ? 128 + interrupt_signal() : exit_unstable;
     if (status == "interrupted") {
       const int sig = interrupt_signal();
+      // the restart runs to the scene's steps unless told: the rest of this run's, if other
+      const std::string more = steps != sc.steps ? " --steps " + std::to_string(steps - done) : "";
       std::cerr << one_line("fiberflow: interrupted by " + std::string(signal_name(sig)) +
                             " after step " + std::to_string(done) + "; checkpoint " +
                             checkpoints.back() + " (go on: fiberflow run --restart " +
-                            checkpoints.back() + ")")
+                            checkpoints.back() + more + ")")
                 << "\n";
       return 128 + sig;
     }

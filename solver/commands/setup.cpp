@@ -129,6 +129,7 @@ step_config scene_config(const scene& sc, bool simd, bool streamed) {
   cfg.newton_fixed_point = sc.newton_fixed_point;
   cfg.coupling = sc.coupling, cfg.implicit = sc.implicit;
   cfg.convection = sc.convection;
+  cfg.body_force = sc.body_force;
   if (streamed && !sc.convection)
     throw input_error("fluid.convection = false runs with the phases schedule only");
   if (streamed && sc.coupling != coupling_kind::paper)

@@ -116,7 +116,9 @@ int stability_command(const study_options& o) {
     streamed_schedule(o.schedule);
     const scene sc = load_scene(o.scene, o.sets);
     if (sc.kind != "torus")
-      throw input_error("stability: the torus scene only (it varies torus.stiffness)");
+      throw input_error(
+          "stability takes a torus scene (it varies torus.stiffness and measures the chambers): "
+          "for a fibers scene, run it at the dt and beta to try (fiberflow run ... --set dt=...)");
     const fs::path out =
         o.out.empty() ? fs::path("out") / (sc.name + "-stability") : fs::path(o.out);
     fs::create_directories(out);

@@ -111,7 +111,8 @@ void mark_pareto(nlohmann::json& runs) {
 nlohmann::json run_config(const config& c, const study_options& o, const fs::path& out,
                           const velocity_field& ref) {
   const trial_result t = run_trial(c.args(o), out / "runs" / c.id());
-  nlohmann::json r = {{"grid", c.grid},
+  nlohmann::json r = {{"id", c.id()},
+                      {"grid", c.grid},
                       {"precision", c.precision},
                       {"dt", c.dt()},
                       {"dt_scaling", c.scaling},
@@ -131,7 +132,8 @@ nlohmann::json run_config(const config& c, const study_options& o, const fs::pat
   if (t.summary.is_object() && t.summary.contains("failed_step"))
     r["failed_step"] = t.summary["failed_step"];
   r["volume_loss"] = nullptr;  // max |relative change| of the chambers (a torus scene)
-  if (t.exit_status == 0 && t.summary.is_object() && t.summary["volume_change"].is_object()) {
+  if (t.exit_status == 0 && t.summary.is_object() && t.summary["volume_change"].is_object() &&
+      !t.summary["volume_change"].empty()) {  // (a scene with no chambers: none, not 0)
     double m = 0;
     for (const auto& [k, v] : t.summary["volume_change"].items())
       if (v.is_number()) m = std::max(m, std::abs(v.get<double>()));
@@ -184,6 +186,14 @@ int tradeoff_command(const study_options& o) {
     const fs::path out =
         o.out.empty() ? fs::path(default_tradeoff_dir(o.scene, o.sets)) : fs::path(o.out);
     load_scene(o.scene, o.sets);  // bad input stops here, before any run
+    std::vector<config> cs;
+    if (o.coupling != "implicit") cs = configurations(o.quick);
+    if (o.coupling != "paper")
+      for (const config& c : implicit_configurations(o.quick)) cs.push_back(c);
+    if (o.list) {  // what a study of these options runs, as tradeoff.json's "id"s
+      for (const config& c : cs) std::cout << c.id() << "\n";
+      return int(exit_ok);
+    }
     fs::create_directories(out);
     const config rc{o.quick ? 64 : 256, "double", "h^2", "cosine", 1.0};
     std::cerr << "tradeoff: reference " << rc.id() << " (" << rc.steps() << " steps)\n";
@@ -199,10 +209,6 @@ int tradeoff_command(const study_options& o) {
                                {"peak_rss_mb", t.peak_rss_mb},
                                {"time", comparison_time}};
     nlohmann::json runs = nlohmann::json::array();
-    std::vector<config> cs;
-    if (o.coupling != "implicit") cs = configurations(o.quick);
-    if (o.coupling != "paper")
-      for (const config& c : implicit_configurations(o.quick)) cs.push_back(c);
     for (const config& c : cs) {
       runs.push_back(run_config(c, o, out, ref));
       std::cerr << "tradeoff: " << c.id() << ": " << runs.back()["status"].get<std::string>()

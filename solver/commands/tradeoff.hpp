@@ -18,6 +18,7 @@ struct study_options {
   int threads = 2;
   std::string schedule;           // of every run: phases (default) or streamed
   std::string coupling = "both";  // the couplings studied: paper, implicit or both
+  bool list = false;              // tradeoff: print the configurations' ids, run none
 };
 
 int tradeoff_command(const study_options& o);

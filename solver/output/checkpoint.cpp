@@ -28,7 +28,8 @@ std::uint64_t fnv(const std::string& bytes, size_t n) {
 
 // The header's keys are of the types they are read as (a header that parses but does not fit
 // is refused here, not met later as a type error); those a restart needs are there.
-void check_header(const nlohmann::json& h, const std::string& name) {
+void check_header(const nlohmann::json& h, const std::string& name, std::uint32_t version) {
+  const bool v1 = version == 1;  // format 1 names its scene file; format 2 holds its text
   using J = nlohmann::json;
   const auto count = [](const J& v) {
     return v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() >= 0);
@@ -49,7 +50,10 @@ void check_header(const nlohmann::json& h, const std::string& name) {
     std::function<bool(const J&)> ok;
     const char* what;
   } keys[] = {{"scene_path", true, text, "a string"},
-              {"scene_fingerprint", true, text, "a string"},
+              {"scene_fingerprint", v1, text, "a string"},
+              {"scene_text", !v1, text, "a string"},
+              {"scene_name", false, text, "a string"},
+              {"fiber_texts", !v1, texts, "a list of strings"},
               {"precision", true, text, "a string"},
               {"step", true, step, "a step number (0 to 2^30)"},
               {"lattice_size", true, count, "a count"},
@@ -172,9 +176,9 @@ nlohmann::json read_checkpoint_header(const checkpoint_source& src, std::uint64_
   std::uint32_t v;
   std::uint64_t len;
   std::memcpy(&v, lead + 8, 4), std::memcpy(&len, lead + 12, 8);
-  if (v != checkpoint_version)
+  if (v != checkpoint_version && v != 1)
     throw input_error(name + " has format version " + std::to_string(v) +
-                      "; this fiberflow reads " + std::to_string(checkpoint_version));
+                      "; this fiberflow reads 1 and " + std::to_string(checkpoint_version));
   if (len > src.size() || 20 + len + 8 > src.size())
     throw input_error(name + " is truncated (" + std::to_string(src.size()) + " bytes)");
   std::string text(len, '\0');
@@ -182,7 +186,7 @@ nlohmann::json read_checkpoint_header(const checkpoint_source& src, std::uint64_
   const nlohmann::json h = nlohmann::json::parse(text, nullptr, false);
   try {
     if (!h.is_object()) throw input_error(name + " has an unreadable header");
-    check_header(h, name);
+    check_header(h, name, v);
   } catch (const input_error& e) {
     checkpoint_refused(src, e.what());
   }
@@ -241,6 +245,11 @@ nlohmann::json checkpoint_header(const scene& sc, const step_config& cfg,
                      {"guess", cfg.implicit.guess},     {"max_iter", cfg.implicit.max_iter},
                      {"restart", cfg.implicit.restart}, {"beta", cfg.implicit.beta}};
   if (sc.kind == "torus") h["volumes_initial"] = {{"outer", vout}, {"inner", vin}};
+  // What a restart needs of the scene, held here: its file's text and its fiber files' (the
+  // fibers' reference points, laws, tethers: everything the CSV and the scene file gave).
+  h["scene_text"] = sc.text;
+  h["fiber_texts"] = nlohmann::json::array();
+  for (const fiber_file_spec& f : sc.fibers) h["fiber_texts"].push_back(f.text);
   return h;
 }
 

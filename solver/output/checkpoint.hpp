@@ -24,7 +24,8 @@
 
 namespace ff {
 
-constexpr std::uint32_t checkpoint_version = 1;
+// 2: the header holds the scene's text and its fiber files' (1: it named the scene file).
+constexpr std::uint32_t checkpoint_version = 2;
 
 // A checkpoint written piece by piece (a lattice in files never whole in memory): put() the
 // payload's pieces, then close() adds the checksum, syncs and renames the file into place. Not

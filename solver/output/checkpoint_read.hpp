@@ -37,7 +37,11 @@ void check_sizes(const checkpoint_source& src, const nlohmann::json& h, std::uin
   if (h.value("lattice_size", size_t(0)) != size_t(g.sz) * g.n ||
       h.value("points", size_t(0)) != size_t(s.points()) ||
       h.value("f_size", size_t(0)) != s.marker_f_size())
-    checkpoint_refused(src, "checkpoint does not fit the scene's lattice or fibers");
+    checkpoint_refused(src, std::string("checkpoint does not fit the scene's lattice or fibers") +
+                                (h.value("format_version", 0) == 1
+                                     ? " (a format-1 checkpoint reads its fiber files again: "
+                                       "were they edited since?)"
+                                     : ""));
   const std::uint64_t need = at + 3 * std::uint64_t(g.n) * g.sz * sizeof(T) +
                              std::uint64_t(s.points()) * (3 * sizeof(T) + sizeof(int)) +
                              std::uint64_t(s.marker_f_size()) * sizeof(T) + 8;

@@ -21,6 +21,8 @@ struct diag_row {
   int its;
   double flux = NAN;  // through the scene's flux plane (full rows; NaN: none)
   int krylov = -1;    // the implicit coupling's Krylov iterations (-1: the paper's coupling)
+  double elastic = NAN, dissipation = NAN;  // the fibers' stored energy, mu |grad_h u|^2 (full)
+  std::vector<double> length, area;         // per [[fibers]] table (full rows; fibers scenes)
 };
 
 // The operations of the steps between two counts, per step (summary.json and bench-step's rows).
@@ -33,21 +35,69 @@ inline nlohmann::json operations_per_step(const op_counts& now, const op_counts&
           {"interpolations", (now.interpolations - before.interpolations) / n}};
 }
 
-// The torus layers' volumes and the bump amplitude: each fiber's part on the rank that owns it,
-// summed in fiber order on rank 0 (the same bits for any rank count; scene/volume.cpp).
+// A fiber's stored energy (its links' dq ds energy(t), closed: the closing link too, and its
+// tethers' dq ds kappa |X - Y|^2 / 2), its length, and for a closed fiber the area it encloses
+// (the magnitude of its vector area 1/2 sum X_k x X_k+1); a: its points (fiber_points).
+template <class T>
+void fiber_measures(const fiber_group<T>& fg, int l, const double* a, double out[3]) {
+  const int np = fg.X.np, links = fg.open ? np - 1 : np;
+  const double ds = double(fg.ds), w = double(fg.dq) * ds;
+  double e = 0, len = 0, va[3] = {0, 0, 0};
+  for (int k = 0; k < links; ++k) {
+    const int k1 = (k + 1) % np;
+    const double d[3] = {a[k1] - a[k], a[np + k1] - a[np + k], a[2 * np + k1] - a[2 * np + k]};
+    const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    e += w * fg.law.energy(r / ds), len += r;
+    const double* p = a;  // X_k x X_k+1, from the fiber's first point (translation-free)
+    const double x0[3] = {a[k] - p[0], a[np + k] - p[np], a[2 * np + k] - p[2 * np]};
+    const double x1[3] = {a[k1] - p[0], a[np + k1] - p[np], a[2 * np + k1] - p[2 * np]};
+    va[0] += x0[1] * x1[2] - x0[2] * x1[1], va[1] += x0[2] * x1[0] - x0[0] * x1[2];
+    va[2] += x0[0] * x1[1] - x0[1] * x1[0];
+  }
+  for (int k = 0; !fg.kappa.empty() && k < np; ++k) {
+    const std::size_t q = std::size_t(k) * fg.X.ld + l;
+    const double dx = a[k] - double(fg.anchor.x[q]), dy = a[np + k] - double(fg.anchor.y[q]),
+                 dz = a[2 * np + k] - double(fg.anchor.z[q]);
+    e += w * double(fg.kappa[q]) * (dx * dx + dy * dy + dz * dz) / 2;
+  }
+  out[0] = e, out[1] = len;
+  out[2] = fg.open ? 0.0 : 0.5 * std::sqrt(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]);
+}
+
+// What a row measures of the fibers: every fiber's part on the rank that owns it, summed in
+// fiber order on rank 0 (the same bits for any rank count; scene/volume.cpp). The torus: its
+// layers' volumes and bump; a fibers scene: each [[fibers]] table's length and enclosed area;
+// every scene: the fibers' elastic energy.
 template <class T>
 struct torus_probe {
   const scene& sc;
   const std::vector<group_init>& init;
   std::vector<double> v;  // the fibers' parts (kept: a row each step allocates nothing)
-  // The bump every step (the period needs its whole series); the volumes on full rows only.
+  // The bump every step (the period needs its whole series); the rest on full rows only.
   void measure(ib_solver<T>& s, diag_row& r, bool full) {
     r.vout = r.vin = r.bump = NAN;
     if (full && sc.flux.normal >= 0) r.flux = s.flux(sc.flux.normal, sc.flux.plane, sc.flux.window);
-    if (sc.kind != "torus") return;
+    if (sc.kind == "torus") torus(s, r, full);
+    if (!full) return;
+    if (sc.kind != "torus") r.length.assign(sc.fibers.size(), 0), r.area = r.length;
+    r.elastic = 0;
+    for (std::size_t g = 0; g < init.size(); ++g) {
+      s.fiber_values(
+          int(g), 3,
+          [&](int, const double* a, const double*, int, double* out, const fiber_group<T>& fg,
+              int l) { fiber_measures(fg, l, a, out); },
+          v);
+      for (std::size_t q = 0; q + 3 <= v.size(); q += 3) {  // (rank 0's: every fiber's)
+        r.elastic += v[q];
+        if (init[g].entry >= 0)
+          r.length[init[g].entry] += v[q + 1], r.area[init[g].entry] += v[q + 2];
+      }
+    }
+  }
+  void torus(ib_solver<T>& s, diag_row& r, bool full) {
     s.fiber_values(
         0, 2,
-        [&](int, const double* a, const double*, int, double* out) {
+        [&](int, const double* a, const double*, int, double* out, const fiber_group<T>&, int) {
           fiber_bump(sc.torus, init[0].np, a, out[0], out[1]);
         },
         v);
@@ -56,9 +106,8 @@ struct torus_probe {
     for (int g = 0; g < 2; ++g) {
       s.fiber_values(
           g, 1,
-          [&](int, const double* a, const double* b, int shift, double* out) {
-            out[0] = fiber_volume6(init[g].np, a, b, shift);
-          },
+          [&](int, const double* a, const double* b, int shift, double* out, const fiber_group<T>&,
+              int) { out[0] = fiber_volume6(init[g].np, a, b, shift); },
           v);
       if (io_root()) (g ? r.vin : r.vout) = volume(v);
     }
@@ -87,6 +136,7 @@ diag_row measure_row(ib_solver<T>& s, torus_probe<T>& probe, const step_config& 
   s.energy(r.ke, umax);
   r.cfl = umax * cfg.dt * cfg.n;
   r.div = full ? s.max_divergence() : NAN;
+  r.dissipation = full ? s.dissipation() : NAN;
   probe.measure(s, r, full);
   return r;
 }
@@ -94,6 +144,12 @@ diag_row measure_row(ib_solver<T>& s, torus_probe<T>& probe, const step_config& 
 // Why a step blew up, "" if it did not: Newton failed (its = -1; r is then not looked at), the
 // implicit coupling's Krylov solve did not converge (its = -2), a non-finite velocity, or a CFL
 // number above 1.
+// What may hold a blow-up of that reason: said after it.
+inline std::string blow_up_hint(int its) {
+  if (its == -2) return " (a larger implicit.max_iter, or a smaller dt, may hold it)";
+  if (its < 0) return " (a smaller beta or dt, or a larger newton.max_iter, may hold it)";
+  return " (a smaller dt, or coupling = \"implicit\" for stiff fibers, may hold it)";
+}
 inline std::string blow_up_reason(int its, const diag_row& r) {
   if (its == -2) return "the implicit coupling's Krylov solve did not converge";
   if (its < 0) return "Newton did not converge for the fiber forces";
@@ -102,29 +158,45 @@ inline std::string blow_up_reason(int its, const diag_row& r) {
   return "";
 }
 
-// The diagnostics.csv header; with a flux plane of normal 0, 1, 2 its column flux_x, _y, _z;
-// with the implicit coupling a column krylov_iters.
+// The diagnostics.csv header: the columns that apply to the scene. Every scene: step, t,
+// kinetic_energy, max_div, newton_iters, cfl, elastic_energy, dissipation; the torus: its chambers'
+// vol_outer, vol_inner, vol_between and the bump; a fibers scene: fibersI_length (and for closed
+// fibers fibersI_area) of each [[fibers]] table I; with the implicit coupling krylov_iters; with a
+// flux plane of normal x, y or z flux_x, _y, _z.
 inline std::string diag_header(const scene& sc) {
-  std::string h =
-      "step,t,kinetic_energy,max_div,vol_outer,vol_inner,vol_between,newton_iters,cfl,bump";
+  const bool torus = sc.kind == "torus";
+  std::string h = std::string("step,t,kinetic_energy,max_div") +
+                  (torus ? ",vol_outer,vol_inner,vol_between" : "") + ",newton_iters,cfl" +
+                  (torus ? ",bump" : "") + ",elastic_energy,dissipation";
+  for (std::size_t i = 0; !torus && i < sc.fibers.size(); ++i)
+    h += ",fibers" + std::to_string(i) + "_length" +
+         (sc.fibers[i].closed ? ",fibers" + std::to_string(i) + "_area" : std::string());
   if (sc.coupling == coupling_kind::implicit) h += ",krylov_iters";
   if (sc.flux.normal >= 0) h += std::string(",flux_") + char('x' + sc.flux.normal);
   return h + "\n";
 }
 
-inline void write_row(std::ofstream& f, const diag_row& r, bool flux) {
+inline void write_row(std::ofstream& f, const diag_row& r, const scene& sc) {
   auto num = [&](double v) {
     if (std::isnan(v))
       f << ",";
     else
       f << "," << v;
   };
+  const bool torus = sc.kind == "torus";
   f << r.step;
-  num(r.t), num(r.ke), num(r.div), num(r.vout), num(r.vin), num(r.vout - r.vin);
+  num(r.t), num(r.ke), num(r.div);
+  if (torus) num(r.vout), num(r.vin), num(r.vout - r.vin);
   f << "," << r.its;
-  num(r.cfl), num(r.bump);
+  num(r.cfl);
+  if (torus) num(r.bump);
+  num(r.elastic), num(r.dissipation);
+  for (std::size_t i = 0; !torus && i < sc.fibers.size(); ++i) {
+    num(i < r.length.size() ? r.length[i] : NAN);
+    if (sc.fibers[i].closed) num(i < r.area.size() ? r.area[i] : NAN);
+  }
   if (r.krylov >= 0) f << "," << r.krylov;
-  if (flux) num(r.flux);
+  if (sc.flux.normal >= 0) num(r.flux);
   f << "\n";
 }
 

@@ -92,14 +92,19 @@ void write_planes(const std::filesystem::path& file, ib_solver<T>& s) {
 
 // Shape (3, points): the fiber points, group after group, point k of fiber l of a group at
 // k nf + l, written a group's component at a time (under MPI gathered so to rank 0, which
-// writes). Returns the groups' {fibers, points_per_fiber}. A collective call under MPI.
+// writes). Returns the groups' {fibers, points_per_fiber, closed, table, fiber_ids}. A collective
+// call under MPI.
 template <class T>
 nlohmann::json write_fiber_points(const std::filesystem::path& file, ib_solver<T>& s) {
   const std::vector<group_init>& gs = s.group_shapes();
   nlohmann::json groups = nlohmann::json::array();
   int points = 0;
   for (const group_init& g : gs) {
-    groups.push_back({{"fibers", g.nf}, {"points_per_fiber", g.np}});
+    groups.push_back({{"fibers", g.nf},
+                      {"points_per_fiber", g.np},
+                      {"closed", g.closed},
+                      {"table", g.entry},  // its [[fibers]] table (-1: the torus)
+                      {"fiber_ids", g.ids}});
     points += g.nf * g.np;
   }
   std::unique_ptr<atomic_file> o;

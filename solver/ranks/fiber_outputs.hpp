@@ -70,9 +70,10 @@ void fiber_points(const fiber_group<T>& fg, int l, double* xyz) {
   }
 }
 
-// fn(l, a, b, shift, v) for every fiber l of group g, each on the rank that owns it: a its points
-// (fiber_points), b fiber l + 1's (fiber 0's after the last, whose points start `shift` later:
-// the layer's mesh closing, group_init::wrap_shift), v its nv values; every fiber's values, in
+// fn(l, a, b, shift, v, fg, i) for every fiber l of group g, each on the rank that owns it: a its
+// points (fiber_points), b fiber l + 1's (fiber 0's after the last, whose points start `shift`
+// later: the layer's mesh closing, group_init::wrap_shift), v its nv values, fg the (sub-)group
+// that holds it as its fiber i (its law, spacing, tethers); every fiber's values, in
 // fiber order, into vals on rank 0 (w nullptr: one process, every fiber here). A fiber's
 // neighbour of another rank comes with every piece's first fiber (to every rank). Collective.
 template <class T, class F>
@@ -114,7 +115,8 @@ void fiber_values(slabs* w, const std::vector<fiber_group<T>>& mine, const fiber
       if (!last) fiber_points(mine[i], l + 1 - p.l0, b.data());
       const double* next = last ? first_of(p.l1 == nf ? 0 : p.l1) : b.data();
       mine_v.resize(mine_v.size() + nv);
-      fn(l, a.data(), next, l + 1 == nf ? shapes[g].wrap_shift : 0, &mine_v[mine_v.size() - nv]);
+      fn(l, a.data(), next, l + 1 == nf ? shapes[g].wrap_shift : 0, &mine_v[mine_v.size() - nv],
+         mine[i], l - p.l0);
     }
   }
   if (!w) return void(vals = mine_v);

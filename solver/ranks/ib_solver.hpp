@@ -50,7 +50,8 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
     for (const group_init& gi : init) {  // the groups' shapes, for the fibers' outputs
       shapes_.emplace_back();
       shapes_.back().nf = gi.nf, shapes_.back().np = gi.np;
-      shapes_.back().wrap_shift = gi.wrap_shift;
+      shapes_.back().wrap_shift = gi.wrap_shift, shapes_.back().closed = gi.closed;
+      shapes_.back().entry = gi.entry, shapes_.back().ids = gi.ids;
     }
   }
 
@@ -121,7 +122,9 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
   // The fiber groups this process owns (every group in one process), their positions X^n
   // brought up to date from the markers.
   const std::vector<fiber_group<T>>& fibers() { return S::own_fibers(); }
-  const std::vector<group_init>& group_shapes() const { return shapes_; }  // nf, np, wrap_shift
+  const std::vector<group_init>& group_shapes() const {
+    return shapes_;
+  }  // nf, np, wrap_shift, closed, entry, ids
   // Component c of group g of every fiber (c 0..2: X, 3..5: f*, 6..8: d) in the group's layout
   // (point k of fiber l at k ld + l, ld the group's lane-padded width): on rank 0 (one process:
   // the group's own array) until the next call; nullptr on the other ranks. A collective call
@@ -157,7 +160,7 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
  private:
   slabs* w_;
   bool serving_ = false;            // rank 0 inside with_planes
-  std::vector<group_init> shapes_;  // the groups' fibers and points (nf, np)
+  std::vector<group_init> shapes_;  // the groups' shapes: no points, no laws
   std::vector<T> component_;        // rank 0 under MPI: the last component gathered
 };
 

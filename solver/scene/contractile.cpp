@@ -172,6 +172,30 @@ void apply_tethers(const scene& sc, std::vector<group_init>& init) {
   }
 }
 
+void read_body_force(const toml::table& t, scene& sc) {
+  if (!t.at_path("fluid.body_force")) return;
+  body_force_spec& b = sc.body_force;
+  const auto triple = [&](const char* key, double* out) {
+    if (const auto* a = t.at_path(std::string("fluid.body_force.") + key).as_array())
+      for (int c = 0; c < 3; ++c) out[c] = a->get(c)->value<double>().value_or(NAN);
+  };
+  triple("amplitude", b.amplitude);
+  for (double a : b.amplitude)
+    require(std::isfinite(a) && std::abs(a) <= 1e12,
+            "fluid.body_force.amplitude must be 3 finite numbers");
+  require(b.on(), "fluid.body_force.amplitude is zero: give [ax, ay, az], or drop the table");
+  double k[3] = {0, 0, 0};
+  triple("wavenumber", k);
+  for (int c = 0; c < 3; ++c) {
+    require(std::isfinite(k[c]) && k[c] == std::round(k[c]) && std::abs(k[c]) <= sc.grid / 2,
+            "fluid.body_force.wavenumber must be 3 integers, each |k| <= grid/2 = " +
+                std::to_string(sc.grid / 2));
+    b.wavenumber[c] = int(k[c]);
+  }
+  b.phase = get_or(t, "fluid.body_force.phase", 0.0);
+  require(std::isfinite(b.phase), "fluid.body_force.phase must be finite");
+}
+
 void read_flux(const toml::table& t, scene& sc) {
   if (!t.contains("flux")) return;
   const std::string n = get_or<std::string>(t, "flux.normal", "");

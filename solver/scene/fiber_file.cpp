@@ -18,8 +18,13 @@ struct raw_fiber {
   double length = 0;
 };
 
+// file:line: what; a scene's inline points (file "fibers[i].points"): their row, counted from 0
+// as every message of the keys counts a list's entries ("fibers[0].points row 2: ...").
 [[noreturn]] void bad(const std::string& file, long line, const std::string& what) {
-  throw input_error(file + ":" + std::to_string(line) + ": " + what);
+  const bool points = file.size() > 7 && file.compare(file.size() - 7, 7, ".points") == 0;
+  throw input_error(file +
+                    (points ? " row " + std::to_string(line - 1) : ":" + std::to_string(line)) +
+                    ": " + what);
 }
 
 std::vector<std::string> split(const std::string& s) {
@@ -76,11 +81,13 @@ struct rows {
     const char* col[3] = {"x", "y", "z"};
     for (int c = 0; c < 3; ++c)
       if (!std::isfinite(p[c])) bad(file, line, std::string("column ") + col[c] + " is not finite");
-    for (int c = 0; c < 3; ++c)
-      if (p[c] < 0 || p[c] > 1) bad(file, line, "point outside the unit box [0, 1]^3");
+    for (int c = 0; c < 3; ++c)  // anywhere: the box is periodic (markers never go this far)
+      if (std::abs(p[c]) > 1000) bad(file, line, "point beyond |x|, |y|, |z| <= 1000");
     if (fibers.empty() || fibers.back().id != id) {
-      if (!fibers.empty()) check_fiber(fibers.back(), file, line - 1, closed);
-      if (seen[id]) bad(file, line, "rows of fiber " + std::to_string(id) + " are not consecutive");
+      if (seen[id])
+        bad(file, line,
+            "rows of fiber " + std::to_string(id) +
+                " are not consecutive (a fiber's points are its rows one after another)");
       seen[id] = true;
       fibers.push_back({id, {}, {}, {}, {}});
     }
@@ -89,8 +96,24 @@ struct rows {
   }
   std::vector<raw_fiber> done(long line) {
     if (fibers.empty()) bad(file, line, "no fibers in the file");
-    check_fiber(fibers.back(), file, line, closed);
+    for (raw_fiber& f : fibers) unwrap(f), check_fiber(f, file, f.line.back(), closed);
     return std::move(fibers);
+  }
+  // A fiber across the box's seams, its points wrapped into the box or not: each point after
+  // the first the periodic image nearest the one before (the fiber's links are its own, wherever
+  // the seams fall); a closed fiber must then close within half the box (one that winds around
+  // the periodic box is refused).
+  void unwrap(raw_fiber& f) const {
+    std::vector<double>* c[3] = {&f.x, &f.y, &f.z};
+    for (std::size_t k = 1; k < f.x.size(); ++k)
+      for (auto* v : c)  // (a point already nearest its predecessor stays as it is, bit for bit)
+        if (const double r = std::round((*v)[k] - (*v)[k - 1]); r != 0) (*v)[k] -= r;
+    for (auto* v : c)
+      if (closed && f.x.size() > 1 && std::abs(v->front() - v->back()) > 0.5)
+        bad(file, f.line.back(),
+            "fiber " + std::to_string(f.id) +
+                " winds around the periodic box (from its last point back to its first is more "
+                "than half the box): a closed fiber must close within the box's period");
   }
 };
 

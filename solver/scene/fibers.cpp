@@ -8,8 +8,9 @@ std::vector<group_init> build_fibers(const scene& sc) {
   if (sc.kind == "torus") return build_torus(sc.torus, sc.grid);
   std::vector<group_init> init;
   for (size_t e = 0; e < sc.fibers.size(); ++e)
-    for (auto& g : sc.fibers[e].points.empty() ? read_fiber_file(sc.fibers[e])
-                                               : fibers_from_points(sc.fibers[e])) {
+    for (auto& g : !sc.fibers[e].points.empty() ? fibers_from_points(sc.fibers[e])
+                   : sc.fibers[e].text.empty()  ? read_fiber_file(sc.fibers[e])
+                                               : read_fiber_text(sc.fibers[e].text, sc.fibers[e])) {
       g.entry = int(e);
       init.push_back(std::move(g));
     }

@@ -50,6 +50,8 @@ void read_torus(const toml::table& t, torus_spec& s) {
   require(s.amplitude >= 0 && s.amplitude < 0.5, "torus.amplitude must be in [0, 0.5)");
   require(s.layer_gap >= 0, "torus.layer_gap must be >= 0");
   require(s.spacing > 0.05 && s.spacing <= 4, "torus.spacing must be in (0.05, 4]");
+  require(s.law == law_kind::slack || !t.at_path("torus.rest_length"),
+          "torus.rest_length acts only with law = \"slack\" (linear and quadratic have none)");
   check_law(s.law, s.stiffness, s.rest_length, "torus");
   s.activation = read_activation(t, "torus.activation", "torus.activation", s.law, false);
 }
@@ -68,10 +70,12 @@ void read_points(const toml::table& ft, const std::string& where, fiber_file_spe
   }
 }
 
-void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& sc) {
-  const auto* arr = t.get_as<toml::array>("fibers");
-  require(arr && !arr->empty(), "a 'fibers' scene needs at least one [[fibers]] table");
-  for (std::size_t i = 0; i < arr->size(); ++i) {
+void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& sc,
+                 const std::vector<std::string>* texts) {
+  const auto* arr = t.get_as<toml::array>("fibers");  // none: the fluid alone
+  if (t.contains("fibers"))
+    require(arr, "'fibers' must be [[fibers]] tables (an array of tables), not a [fibers] table");
+  for (std::size_t i = 0; arr && i < arr->size(); ++i) {
     const auto& ft = *arr->get(i)->as_table();
     const std::string where = "fibers[" + std::to_string(i) + "]";
     fiber_file_spec f;
@@ -84,8 +88,16 @@ void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& 
       require(!ft.contains("fiber"), where + ": 'fiber' goes with points, not file");
       std::filesystem::path p = get_or<std::string>(ft, "file", "");
       f.file = (p.is_absolute() ? p : dir / p).string();
-      const std::string bad = unreadable_file(f.file, "fiber");
-      require(bad.empty(), where + ": file " + bad);
+      if (texts) {  // a checkpoint's copy of the file, as it was read then
+        require(i < texts->size(), where + ": the checkpoint holds no copy of its file");
+        f.text = (*texts)[i];
+      } else {
+        const std::string bad = unreadable_file(f.file, "fiber");
+        require(bad.empty(), where + ": file " + bad);
+        std::ifstream in(f.file, std::ios::binary);
+        f.text.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        require(in || in.eof(), where + ": file '" + f.file + "' cannot be read");
+      }
     }
     require(ft.contains("law") && ft.contains("stiffness") && ft.contains("spacing"),
             where + ": needs keys law, stiffness and spacing");
@@ -95,6 +107,8 @@ void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& 
     f.rest_length = get_or(ft, "rest_length", 0.0);
     require(f.law != law_kind::slack || ft.contains("rest_length"),
             where + ": the slack law needs rest_length");
+    require(f.law == law_kind::slack || !ft.contains("rest_length"),
+            where + ".rest_length acts only with law = \"slack\" (linear and quadratic have none)");
     require(std::isfinite(f.spacing) && f.spacing > 0, where + ".spacing must be > 0");
     check_law(f.law, f.stiffness, f.rest_length, where);
     f.closed = get_or(ft, "closed", true);
@@ -150,6 +164,7 @@ void read_top(const toml::table& t, scene& sc) {
   sc.convection = get_or(t, "fluid.convection", sc.convection);
   require(std::isfinite(sc.rho) && sc.rho > 0, "fluid.rho must be > 0");
   require(std::isfinite(sc.mu) && sc.mu > 0, "fluid.mu must be > 0");
+  read_body_force(t, sc);
   sc.newton_tol = get_or(t, "newton.tol", 0.0);
   require(!t.at_path("newton.tol") || sc.newton_tol > 0, "newton.tol must be > 0");
   sc.newton_max_iter = get_int(t, "newton.max_iter", sc.newton_max_iter, 1, 1000);
@@ -159,7 +174,8 @@ void read_top(const toml::table& t, scene& sc) {
 }
 
 scene scene_from_table(const toml::table& t, const std::string& stem,
-                       const std::filesystem::path& dir) {
+                       const std::filesystem::path& dir,
+                       const std::vector<std::string>* texts = nullptr) {
   check_table(t, "");
   scene sc;
   sc.name = get_or<std::string>(t, "name", stem);
@@ -168,7 +184,7 @@ scene scene_from_table(const toml::table& t, const std::string& stem,
   if (sc.kind == "torus")
     read_torus(t, sc.torus);
   else
-    read_fibers(t, dir, sc);
+    read_fibers(t, dir, sc, texts);
   if (sc.kind == "torus")
     require(!t.contains("fibers"), "a torus scene takes no [[fibers]] tables");
   else
@@ -214,7 +230,8 @@ scene load_scene(const std::string& path, const std::vector<std::string>& overri
 }
 
 scene scene_from_text(const std::string& text, const std::string& path,
-                      const std::vector<std::string>& overrides) {
+                      const std::vector<std::string>& overrides,
+                      const std::vector<std::string>* fiber_texts) {
   namespace fs = std::filesystem;
   toml::table t;
   try {
@@ -228,7 +245,9 @@ scene scene_from_text(const std::string& text, const std::string& path,
   // keeping its [implicit] keys; a scene of the paper's coupling may not have them.
   const bool file_implicit = t["coupling"].value_or(std::string()) == "implicit";
   for (const auto& kv : overrides) apply_override(t, kv);
-  scene sc = scene_from_table(t, fs::path(path).stem().string(), fs::absolute(path).parent_path());
+  const fs::path dir = path.empty() ? fs::current_path() : fs::absolute(path).parent_path();
+  scene sc = scene_from_table(t, fs::path(path).stem().string(), dir, fiber_texts);
+  sc.text = text;
   require(sc.coupling == coupling_kind::implicit || file_implicit || !t.contains("implicit"),
           "the [implicit] keys act only with coupling = \"implicit\" (this scene's coupling is "
           "\"paper\"): set coupling = \"implicit\" or drop them");

@@ -69,6 +69,15 @@ struct flux_spec {
   double window[4] = {0, 1, 0, 1};
 };
 
+// [fluid.body_force]: a force per unit volume f(x) = amplitude cos(2 pi k.x + phase) on the
+// fluid, added at (49) with the fibers' force (k = [0, 0, 0]: a uniform force).
+struct body_force_spec {
+  double amplitude[3] = {0, 0, 0};
+  int wavenumber[3] = {0, 0, 0};
+  double phase = 0;
+  bool on() const { return amplitude[0] != 0 || amplitude[1] != 0 || amplitude[2] != 0; }
+};
+
 struct torus_spec {
   double major_radius = 0.25;  // R
   double minor_radius = 0;     // r of the outer layer; 0: the equilibrium sqrt(2) n R / m
@@ -88,6 +97,7 @@ struct fiber_file_spec {
   std::string file;  // resolved path; for inline points, "fibers[i].points" (for messages)
   std::vector<double> points;  // inline points x y z, row after row (empty: read the file)
   std::vector<long> ids;       // their fibers (empty: all fiber 0)
+  std::string text;            // the file's contents, read with the scene (a checkpoint keeps it)
   law_kind law = law_kind::linear;
   double stiffness = 0;
   double spacing = 0;      // dq: transverse spacing of neighbouring fibers
@@ -98,12 +108,14 @@ struct fiber_file_spec {
 
 struct scene {
   std::string name, kind;  // kind: "torus" or "fibers"
+  std::string text;        // the scene file's own text (a checkpoint keeps it)
   int grid = 64;
   int steps = 100;
   double dt = 0;     // 0: the paper's scaling 2^-12 (64/N)^2
   double beta = -1;  // < 0: the paper's scaling beta = dt (1 with the implicit coupling)
   double rho = 1, mu = 0.125;
   bool convection = true;  // fluid.convection = false: unsteady Stokes
+  body_force_spec body_force;
   kernel_kind kernel = kernel_kind::cosine;
   interaction_kind interaction = interaction_kind::paper;
   double newton_tol = 0;  // 0: by precision (1e-10 h in double, 1e-4 h in float)
@@ -132,9 +144,11 @@ std::string one_line(const std::string& message);
 std::string unreadable_file(const std::string& path, const std::string& what);
 // Reads a scene file, applies `--set key=value` overrides, checks every key and value.
 scene load_scene(const std::string& path, const std::vector<std::string>& overrides);
-// The same from the file's text (path: for messages and relative fiber files).
+// The same from the file's text (path: for messages and relative fiber files). fiber_texts: the
+// [[fibers]] tables' files' contents, in table order (a checkpoint's), instead of the files.
 scene scene_from_text(const std::string& text, const std::string& path,
-                      const std::vector<std::string>& overrides);
+                      const std::vector<std::string>& overrides,
+                      const std::vector<std::string>* fiber_texts = nullptr);
 
 // The torus scene with every key at its default (those of scenes/torus.toml) at lattice size grid.
 scene builtin_torus(int grid);

@@ -70,6 +70,12 @@ const key_info schema[] = {
      "docs/volume.md)"},
     {"fluid.rho", ktype::real, "density (> 0), default 1"},
     {"fluid.mu", ktype::real, "viscosity (> 0), default 0.125"},
+    {"fluid.body_force.amplitude", ktype::triple,
+     "[ax, ay, az]: a force per unit volume f = amplitude cos(2 pi k.x + phase) on the fluid, "
+     "added with the fibers' force at (49); default none"},
+    {"fluid.body_force.wavenumber", ktype::triple,
+     "[kx, ky, kz]: integers (|k| <= grid/2), default [0, 0, 0] (a uniform force)"},
+    {"fluid.body_force.phase", ktype::real, "in radians, default 0"},
     {"fluid.convection", ktype::boolean,
      "false: no convection (unsteady Stokes; the phases schedule), default true"},
     {"newton.tol", ktype::real,
@@ -81,8 +87,8 @@ const key_info schema[] = {
      "the residual 10x (default 3; 0: Newton only)"},
     {"coupling", ktype::string,
      "fiber force and fluid: \"paper\" (44)-(47), the default, or \"implicit\" (the force at "
-     "X^{n+1}, by Newton-Krylov with the fluid step in each product; phases schedule, one "
-     "process; docs/implicit.md)"},
+     "X^{n+1}, by Newton-Krylov with the fluid step in each product; the phases schedule, "
+     "in one process or on MPI slabs; docs/implicit.md)"},
     {"implicit.tol", ktype::real,
      "(the [implicit] keys act with coupling = \"implicit\") the stop: the rms mismatch |Z - "
      "X^{n+1}| (Z where the force is taken) / h, "
@@ -173,24 +179,54 @@ const key_info schema[] = {
      "this rectangle (default the whole plane)"},
 };
 
-const key_info* find_key(const std::string& p) {
-  for (const auto& k : schema)
-    if (p == k.path) return &k;
-  return nullptr;
-}
-
-std::string display(std::string p) {  // fibers[].file -> fibers.file for messages
-  auto at = p.find("[]");
-  if (at != std::string::npos) p.erase(at, 2);
+// A key's path with the index of its [[table]] entry ("fibers[2].file") as the schema has it
+// ("fibers[].file").
+std::string schema_path(std::string p) {
+  const auto open = p.find('['), close = p.find(']');
+  if (open != std::string::npos && close != std::string::npos && close > open + 1)
+    p.erase(open + 1, close - open - 1);
   return p;
 }
 
+const key_info* find_key(const std::string& p) {
+  const std::string sp = schema_path(p);
+  for (const auto& k : schema)
+    if (sp == k.path) return &k;
+  return nullptr;
+}
+
+// For messages, as --set names it: fibers[2].file -> fibers.2.file, fibers[].file -> fibers.file.
+std::string display(std::string p) {
+  const auto open = p.find('['), close = p.find(']');
+  if (open == std::string::npos || close == std::string::npos) return p;
+  const std::string index = p.substr(open + 1, close - open - 1);
+  return p.substr(0, open) + (index.empty() ? "" : "." + index) + p.substr(close + 1);
+}
+
 [[noreturn]] void unknown_key(const std::string& path) {
-  std::vector<std::string> keys;
-  for (const auto& k : schema) keys.push_back(display(k.path));
-  std::string msg = "unknown key '" + display(path) + "'";
-  if (const std::string best = nearest(display(path), keys); !best.empty())
-    msg += " (did you mean '" + best + "'?)";
+  std::vector<std::string> keys;  // every key and every table, as a file or --set writes them
+  for (const auto& k : schema) {
+    const std::string d = display(k.path);
+    keys.push_back(d);
+    for (auto dot = d.find('.'); dot != std::string::npos; dot = d.find('.', dot + 1))
+      keys.push_back(d.substr(0, dot));
+  }
+  const std::string shown = display(path), plain = display(schema_path(path));
+  std::string msg = "unknown key '" + shown + "'";
+  const std::string last =
+      shown.substr(shown.rfind('.') == std::string::npos ? 0 : shown.rfind('.') + 1);
+  const std::string best = nearest(plain, keys);
+  if (shown != last && find_key(last))  // a top-level key after a [table] header
+    msg += " ('" + last +
+           "' is a top-level key: put it before the file's first [table] or "
+           "[[table]], whose keys follow it)";
+  else if (!best.empty() && best != plain)  // (with the entry's index, as it was given)
+    msg += " (did you mean '" +
+           (shown != plain && best.rfind(plain.substr(0, plain.find('.') + 1), 0) == 0
+                ? shown.substr(0, shown.find('.', plain.find('.') + 1) + 1) +
+                      best.substr(plain.find('.') + 1)
+                : best) +
+           "'?)";
   throw input_error(msg);
 }
 
@@ -243,10 +279,11 @@ void check_node(const std::string& path, const toml::node& v) {
     return;
   }
   if (const auto* arr = v.as_array()) {
+    std::size_t i = 0;
     for (const auto& el : *arr) {
       if (!el.is_table())
         throw input_error("'" + path + "' must be an array of tables ([[" + path + "]])");
-      check_table(*el.as_table(), path + "[].");
+      check_table(*el.as_table(), path + "[" + std::to_string(i++) + "].");
     }
     return;
   }
@@ -263,9 +300,14 @@ void check_table(const toml::table& t, const std::string& prefix) {
       throw input_error("key \"" + std::string(key.str()) +
                         "\" is quoted with a '.' inside: write it unquoted, or as a table");
     const std::string path = prefix + std::string(key.str());
+    if (v.is_table() && (path == "fibers" || path == "tethers"))
+      throw input_error("'" + path + "' must be [[" + path +
+                        "]] tables, one for each entry: write [[" + path + "]], not [" + path +
+                        "]");
     if (v.is_table() && !find_key(path)) {
       bool known_prefix = false;
-      for (const auto& k : schema) known_prefix |= std::string(k.path).rfind(path + ".", 0) == 0;
+      for (const auto& k : schema)
+        known_prefix |= std::string(k.path).rfind(schema_path(path) + ".", 0) == 0;
       if (!known_prefix) unknown_key(path);
     }
     check_node(path, v);
@@ -301,6 +343,9 @@ void apply_override(toml::table& root, const std::string& kv) {
       if (!arr || idx >= arr->size() || dot2 == std::string::npos)
         throw input_error("--set " + key + ": no such [[" + part + "]] entry");
       t = arr->get(idx)->as_table();
+      if (!t)
+        throw input_error("--set " + key + ": " + part + "[" + std::to_string(idx) +
+                          "] is not a table");
       rest = rest.substr(dot2 + 1);
       continue;
     }

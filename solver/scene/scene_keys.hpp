@@ -46,5 +46,7 @@ activation_spec read_activation(const toml::table& t, const std::string& key,
                                 const std::string& where, law_kind law, bool fibers);
 void read_tethers(const toml::table& t, scene& sc);
 void read_flux(const toml::table& t, scene& sc);
+// [fluid.body_force] into sc.body_force, checked.
+void read_body_force(const toml::table& t, scene& sc);
 
 }  // namespace ff

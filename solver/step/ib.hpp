@@ -143,6 +143,40 @@ class ib_step {
     ke = 0.5 * cfg_.rho * s * double(h()) * h() * h();
     umax = std::sqrt(m);
   }
+  // The viscous dissipation rate of the scheme's own operator, mu sum |grad_h u|^2 h^3 with
+  // the forward differences (u(x + h e) - u(x)) / h of each axis: minus the rate of change of the
+  // kinetic energy by the viscous term mu L_h u (the 7-point Laplacian, summed by parts on the
+  // periodic lattice). Per plane in node order, then the planes in order; a collective call when
+  // the lattice has several parts (the ghost planes above).
+  double dissipation() {
+    refresh_ghosts();
+    const grid_shape& g = shape();
+    diss_planes_.assign(g.n, 0.0);
+    std::vector<T>& b = diss_buf_;
+    b.resize(6 * g.sz);
+    for (int k = parts_.k0(); k < parts_.k1(); ++k) {
+      for (int c = 0; c < 3; ++c)
+        read_local_plane(c, k, b.data() + c * g.sz),
+            read_local_plane(c, wrap(k + 1, g.n), b.data() + (3 + c) * g.sz);
+      double s = 0;
+      for (int c = 0; c < 3; ++c) {
+        const T *p = b.data() + c * g.sz, *up = b.data() + (3 + c) * g.sz;
+        for (int j = 0; j < g.n; ++j) {
+          const T *row = p + g.sy * j, *next = p + g.sy * ((j + 1) % g.n), *above = up + g.sy * j;
+          for (int i = 0; i < g.n; ++i) {
+            const double dx = double(row[(i + 1) % g.n]) - row[i], dy = double(next[i]) - row[i],
+                         dz = double(above[i]) - row[i];
+            s += dx * dx + dy * dy + dz * dz;
+          }
+        }
+      }
+      diss_planes_[k] = s;
+    }
+    parts_.plane_values(diss_planes_);
+    double s = 0;
+    for (double v : diss_planes_) s += v;
+    return cfg_.mu * s * double(h());  // (grad = difference / h: h^3 / h^2)
+  }
   // What the next step must leave measured or kept besides the state: the streamed step finds
   // the energy and max |D.u| in its pass, and keeps the pressure, only when asked (each costs
   // a little); the phases step keeps the pressure and measures on demand.
@@ -256,7 +290,8 @@ class ib_step {
   ib_fibers<T> fib_;
   std::unique_ptr<phases_step<T>> ph_;
   std::unique_ptr<streamed_step<T>> st_;
-  std::vector<double> sum_, max_, flux_sums_;
+  std::vector<double> sum_, max_, flux_sums_, diss_planes_;
+  std::vector<T> diss_buf_;
   std::vector<T> flux_plane_;
   int points_ = 0;  // every part's
   std::size_t f_size_ = 0;

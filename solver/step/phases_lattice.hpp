@@ -15,6 +15,7 @@
 #include "kernels/fourier_toeplitz.hpp"
 #include "kernels/stencil.hpp"
 #include "kernels/vector_potential.hpp"
+#include "solver/step/body_force.hpp"
 #include "solver/step/fibers.hpp"
 #include "solver/step/partition.hpp"
 
@@ -38,7 +39,8 @@ class phases_lattice {
         p_(g_),
         poisson_(g_, h_, cfg.simd, nt_, -1, lo_, hi_),
         a_(divfree(cfg) ? g_ : grid_shape{}),
-        zl_(parts.zlines(g_, cfg.simd, nt_)) {
+        zl_(parts.zlines(g_, cfg.simd, nt_)),
+        body_(cfg.body_force, cfg.n) {
     if (divfree(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd, nt_, lo_, hi_);
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
     // The Poisson spectrum (this part's planes, its rows) may live in u^n's arrays, free from
@@ -186,6 +188,14 @@ class phases_lattice {
       fib.spread(view(into), scale, owners_[t], owners_[t + 1], 0, g_.n, paper);
     }
   }
+  // (49): w += dt/rho times the body force, this part's planes (none: nothing).
+  void add_body_force(vec_field<T>& w) {
+    if (!body_.on()) return;
+    const T scale = T(cfg_.dt / cfg_.rho);
+    by_planes([&](int, int k0, int k1) {
+      for (int k = k0; k < k1; ++k) body_.add(view(w), k, scale);
+    });
+  }
   // out = M in (and mean: in's mean); add given: out += M in + add at the nodes. The planes'
   // sums (their transforms' (0, 0) coefficients) give the mean, in plane order.
   void apply_m(const vec_view<const T>& in, const vec_view<T>& out, T* mean = nullptr,
@@ -245,6 +255,7 @@ class phases_lattice {
   vec_field<T> a_;  // the vector potential, or spreading's g (divfree)
   std::unique_ptr<vector_potential<T>> vp_;
   std::unique_ptr<zline_sweep<T>> zl_;   // the z-lines of (50)
+  body_force body_;                      // the fluid's body force (or none)
   std::vector<double> plane_values_;     // a value per plane (sums, in plane order)
   std::vector<int> owners_;              // the spreading threads' planes
   std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread

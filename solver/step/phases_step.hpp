@@ -44,8 +44,9 @@ class phases_step : public phases_lattice<T> {
     if (im_) fib.coupling_point(), t.lap(ph_krylov);  // implicit: and the last correction's
     if (un_of_ != stamp_) this->save_un();  // u^n convects the sweeps (else the projection's)
     t.lap(ph_adi_x);
-    ++stamp_;               // u changes from here on
-    spread_forces(fib, u);  // (48)-(49): u = u^n + dt/rho F*, by plane owners
+    ++stamp_;                 // u changes from here on
+    spread_forces(fib, u);    // (48)-(49): u = u^n + dt/rho F*, by plane owners
+    this->add_body_force(u);  // and the fluid's body force, if any
     t.lap(ph_spread);
     this->sweep(0, u), t.lap(ph_adi_x), this->sweep(1, u), t.lap(ph_adi_y);  // (50)
     this->zsweep(u, t);

@@ -17,6 +17,7 @@
 
 #include "kernels/zsolve_planes.hpp"
 #include "kernels/zsweep.hpp"
+#include "solver/step/body_force.hpp"
 #include "solver/step/streamed_interp.hpp"
 
 namespace ff {
@@ -28,7 +29,7 @@ class streamed_step : public streamed_interp<T> {
 
  public:
   streamed_step(const step_config& cfg, int threads, const store_options& so)
-      : L(cfg, threads, so) {
+      : L(cfg, threads, so), body_(cfg.body_force, cfg.n) {
     this->defer_.resize(threads);
   }
 
@@ -89,7 +90,7 @@ class streamed_step : public streamed_interp<T> {
     const auto& ms = fib.markers().sorted;
     auto count = [&](int K) { return ms.plane_end(wrap(K, n)) - ms.plane_begin(wrap(K, n)); };
     auto forced = [&](int P) {  // plane P gets terms from the markers of indices P-2 .. P+1
-      return count(P - 2) + count(P - 1) + count(P) + count(P + 1) > 0;
+      return body_.on() || count(P - 2) + count(P - 1) + count(P) + count(P + 1) > 0;
     };
     auto enter = [&](int P) {
       if (P < n && forced(P)) this->enter(P, j0, j1);
@@ -107,7 +108,10 @@ class streamed_step : public streamed_interp<T> {
       for (int o = K + 1; o <= E; ++o) spread(o);
 #pragma omp barrier
 #pragma omp for schedule(dynamic, 1) nowait
-      for (int m = K; m < E; ++m) this->sweep_x(m, forced(m)), this->sweep_y(m);
+      for (int m = K; m < E; ++m) {
+        if (body_.on()) body_.add(this->wview(), m, scale);  // (49), after the fibers' terms
+        this->sweep_x(m, forced(m)), this->sweep_y(m);
+      }
 #pragma omp barrier
       this->zlines_forward(K, E - 1, j0, j1);
       for (int m = std::max(K - 1, 0); m < E - 1; ++m) this->leave(m, j0, j1);
@@ -203,6 +207,7 @@ class streamed_step : public streamed_interp<T> {
 
   bool u_valid_ = false;  // the markers' U is U^n at X^n (interpolated by the last pass 3)
   long done_ = 0;
+  body_force body_;  // the fluid's body force (or none)
 };
 
 }  // namespace ff

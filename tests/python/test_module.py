@@ -176,12 +176,36 @@ class Module(unittest.TestCase):
         self.assertGreater(refused, 0)
         self.assertEqual(sim.points().shape[1], 3)  # free again
 
+    def test_ctrl_c_stops_a_step_loop_after_the_step_under_way(self):
+        # SIGINT 0.3 s into sim.step(100000) (the fluid alone, a body force): KeyboardInterrupt
+        # within a step, at a whole step: the state a fresh simulation reaches in as many steps.
+        import signal
+        import threading
+        import time
+        scene = {"scene": "fibers", "grid": 16,
+                 "fluid": {"body_force": {"amplitude": [1.0, 0, 0], "wavenumber": [0, 1, 0]}}}
+        sim = fiberflow.Simulation(scene, threads=1)
+        threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+        t0 = time.perf_counter()
+        with self.assertRaises(KeyboardInterrupt):
+            sim.step(100000)
+        self.assertLess(time.perf_counter() - t0, 5.0)
+        done = sim.steps_done
+        self.assertGreater(done, 0)
+        self.assertLess(done, 100000)
+        fresh = fiberflow.Simulation(scene, threads=1)
+        fresh.step(done)
+        self.assertEqual(sim.state_checksum(), fresh.state_checksum())
+        sim.step(2), fresh.step(2)  # and it steps on
+        self.assertEqual(sim.state_checksum(), fresh.state_checksum())
+
     def test_checkpoint_and_restart_continue_bit_for_bit_in_python_and_the_cli(self):
         for scene in (TORUS, {"grid": 32, "steps": 10}):
             a = fiberflow.Simulation(scene, set={"grid": 32})
             a.step(3)
             ck = os.path.join(self.dir, "a.ck")
             a.checkpoint(ck)
+            self.assertFalse(os.path.exists(ck + ".scene.toml"))  # self-contained
             b = fiberflow.restart(ck)
             self.assertEqual(b.steps_done, 3)
             a.step(4), b.step(4)
