@@ -72,6 +72,7 @@ add_library(ffcore STATIC
   solver/scene/scene.cpp
   solver/scene/scene_keys.cpp
   solver/scene/fibers.cpp
+  solver/scene/sources.cpp
   solver/scene/torus.cpp
   solver/scene/volume.cpp
   solver/output/atomic_file.cpp

@@ -246,9 +246,9 @@ TEST(HeartRun, PumpThreadsRestartAndABeatsNewton) {
   EXPECT_EQ(summary(st)["state_checksum"], sum[0]);
   const fs::path h = d / "half", re = d / "re";
   ASSERT_EQ(run(pump + " --steps 12 --checkpoint-every 12 --out " + h.string(), d).status, 0);
-  const result r = run("--restart " + (h / "checkpoint_12.ck").string() +
-                           " --steps 12 --quiet --out " + re.string(),
-                       d);
+  const result r = run(
+      "--restart " + (h / "checkpoint_12.ck").string() + " --steps 12 --quiet --out " + re.string(),
+      d);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(summary(re)["state_checksum"], sum[0]);
 

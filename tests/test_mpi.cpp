@@ -62,6 +62,39 @@ TEST(Mpi, AFibersSceneAcrossTheSlabsIsBitwiseTheSame) {
   same_for_any_ranks("pump_float", pump + " --steps 8 --precision float", 2);
 }
 
+// The ventricle (scenes/ventricle.toml: [[sources]] with a reservoir and a windkessel solved
+// with the projection, the chamber's volume and pressure): its state and its diagnostics on 2
+// and 3 ranks are one process's, for both interactions and with a body force besides; and a
+// checkpoint written mid-beat on 2 ranks restarts in one process to the uninterrupted state.
+TEST(Mpi, TheVentricleIsBitwiseTheSameAndRestartsMidBeat) {
+  const std::string v = std::string(FF_SOURCE_DIR) + "/scenes/ventricle.toml --set grid=32 ";
+  const fs::path d = scratch("mpi_ventricle");
+  for (const char* in : {"paper", "divfree",
+                         "paper --set fluid.body_force.amplitude=[0.0,0.0,0.5] "
+                         "--set fluid.body_force.wavenumber=[1,0,0]"}) {
+    const std::string a = v + "--set interaction=" + in + " --steps 40 --quiet --out ";
+    ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
+    for (int np : {2, 3}) {
+      const fs::path out = d / ("np" + std::to_string(np));
+      const result r = mpi_run(np, a + out.string(), d);
+      ASSERT_EQ(r.status, 0) << r.err;
+      EXPECT_EQ(checksum(out), checksum(d / "one")) << in << " on " << np << " ranks";
+      EXPECT_EQ(bytes(out / "diagnostics.csv"), bytes(d / "one" / "diagnostics.csv")) << in;
+    }
+  }
+  ASSERT_EQ(
+      mpi_run(2, v + "--steps 20 --checkpoint-every 20 --quiet --out " + (d / "a").string(), d)
+          .status,
+      0);
+  const result r = mpi_run(0,
+                           "--restart " + (d / "a" / "checkpoint_20.ck").string() +
+                               " --steps 20 --quiet --out " + (d / "re").string(),
+                           d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(mpi_run(0, v + "--steps 40 --quiet --out " + (d / "whole").string(), d).status, 0);
+  EXPECT_EQ(checksum(d / "re"), checksum(d / "whole"));
+}
+
 // The divergence-free pair on slabs: M by plane transforms and transposes, the mean and the
 // force sum in plane order, so the same bits for any P (at 32^3 the B-spline needs a dt below
 // the paper's). Its pressure (the solve's p plus the load's potential, made at each step's end

@@ -58,6 +58,10 @@ std::map<std::string, double> as_map(const diag_row& r) {
   for (std::size_t i = 0; i < r.length.size(); ++i)
     m["fibers" + std::to_string(i) + "_length"] = r.length[i],
                                      m["fibers" + std::to_string(i) + "_area"] = r.area[i];
+  if (!std::isnan(r.inflow)) m["inflow"] = r.inflow, m["outflow"] = r.outflow;
+  if (!std::isnan(r.load)) m["load_pressure"] = r.load;
+  if (!std::isnan(r.chamber_volume))
+    m["chamber_volume"] = r.chamber_volume, m["chamber_pressure"] = r.chamber_pressure;
   return m;
 }
 

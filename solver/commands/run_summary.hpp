@@ -67,6 +67,10 @@ void state_measures(runner<T>& r, nlohmann::json& j) {
   j["newton_iterations_max"] = r.its_max;
   const auto period = sc.kind == "torus" ? estimate_period(r.ts, r.bumps) : std::nullopt;
   j["period"] = period ? nlohmann::json(*period) : nlohmann::json(nullptr);
+  if (sc.chamber >= 0) {
+    const activation_spec& a = sc.fibers[sc.chamber].activation;
+    j["beats"] = beats_of(r.beats, a.period, a.phase);
+  }
   j["state_checksum"] = state_checksum(r.s);  // (collective)
 }
 

@@ -18,6 +18,7 @@
 #include "solver/commands/interrupt.hpp"
 #include "solver/commands/progress.hpp"
 #include "solver/commands/run.hpp"
+#include "solver/output/beats.hpp"
 #include "solver/output/checkpoint.hpp"
 #include "solver/output/checkpoint_read.hpp"
 #include "solver/output/diagnostics.hpp"
@@ -62,6 +63,7 @@ struct runner {
   std::ofstream csv;
   torus_probe<T> probe;
   std::vector<double> ts, bumps, times;
+  beat_series beats;  // the chamber's rows (a [chamber]: summary.json's "beats")
   diag_row first{}, last{};
   nlohmann::json frames, vtk;  // the frames' indexes
   state good;                  // the state before the step under way: the last good state
@@ -115,6 +117,8 @@ struct runner {
     const diag_row r = measure_row(s, probe, cfg, step, its, full);
     if (full) row_out(r);
     ts.push_back(r.t), bumps.push_back(r.bump);
+    if (full && sc.chamber >= 0)
+      beats.add(r.t, r.chamber_volume, r.chamber_pressure, r.outflow, r.backflow);
     return r;
   }
 

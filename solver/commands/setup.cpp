@@ -38,8 +38,10 @@ void check_memory(const scene& sc, std::size_t elem, const std::vector<group_ini
                        ? std::min(sc.implicit.restart, sc.implicit.max_iter)
                        : 0;
   const double buffers = P > 1 ? 27.0 * double(g.sz) : 0.0;
-  const double words = (lattice ? (12.0 + 4.0 * kept) * double(g.sz) * planes + buffers : 0.0) +
-                       (40.0 + (kept > 0 ? 12.0 * (kept + 1) : 0.0)) * double(own) + 10.0 * markers;
+  const double per_source = double(sc.sources.size());  // each a unit pressure response
+  const double words =
+      (lattice ? (12.0 + 4.0 * kept + per_source) * double(g.sz) * planes + buffers : 0.0) +
+      (40.0 + (kept > 0 ? 12.0 * (kept + 1) : 0.0)) * double(own) + 10.0 * markers;
   const int here = ranks ? ranks->node_ranks() : 1;  // the ranks sharing this machine
   const double need = words * elem * copies;
   const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
@@ -130,6 +132,7 @@ step_config scene_config(const scene& sc, bool simd, bool streamed) {
   cfg.coupling = sc.coupling, cfg.implicit = sc.implicit;
   cfg.convection = sc.convection;
   cfg.body_force = sc.body_force;
+  cfg.sources = sc.sources;
   if (streamed && !sc.convection)
     throw input_error("fluid.convection = false runs with the phases schedule only");
   if (streamed && sc.coupling != coupling_kind::paper)

@@ -44,6 +44,14 @@ void check_header(const nlohmann::json& h, const std::string& name, std::uint32_
     return v.is_object() && std::all_of(v.begin(), v.end(), real);
   };
   const auto step = [&](const J& v) { return count(v) && v.get<std::uint64_t>() <= 1u << 30; };
+  const auto numbers = [](const J& v) {
+    return v.is_array() &&
+           std::all_of(v.begin(), v.end(), [](const J& e) { return e.is_number(); });
+  };
+  const auto loads = [&](const J& v) {  // the [[sources]]' Q and windkessels' P
+    return v.is_object() && v.size() == 2 && v.contains("q") && v.contains("windkessel") &&
+           numbers(v["q"]) && numbers(v["windkessel"]) && v["q"].size() == v["windkessel"].size();
+  };
   const struct {
     const char* key;
     bool required;
@@ -61,7 +69,8 @@ void check_header(const nlohmann::json& h, const std::string& name, std::uint32_
               {"f_size", true, count, "a count"},
               {"sets", false, texts, "a list of strings"},
               {"kernels", false, text, "a string"},
-              {"volumes_initial", false, volumes, "an object of numbers"}};
+              {"volumes_initial", false, volumes, "an object of numbers"},
+              {"sources_state", false, loads, "an object {q, windkessel} of as many numbers"}};
   for (const auto& k : keys) {
     const auto it = h.find(k.key);
     if (it == h.end()) {

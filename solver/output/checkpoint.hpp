@@ -120,6 +120,8 @@ void write_checkpoint(const std::filesystem::path& file, nlohmann::json header, 
   header["lattice_size"] = std::size_t(g.sz) * g.n;  // the whole lattice (a rank holds a slab)
   header["points"] = m.x.size();
   header["f_size"] = m.f.size();
+  if (const auto* src = s.sources())
+    header["sources_state"] = {{"q", src->state().q}, {"windkessel", src->state().wk}};
   checkpoint_writer w(file, header);
   std::vector<T> plane(g.sz);
   for (int c = 0; c < 3; ++c)
@@ -169,6 +171,8 @@ void write_checkpoint_ranks(const std::filesystem::path& file, nlohmann::json he
   header["lattice_size"] = std::size_t(g.sz) * g.n;
   header["points"] = std::size_t(s.points());
   header["f_size"] = s.marker_f_size();
+  if (const auto* src = s.sources())  // (every rank's alike)
+    header["sources_state"] = {{"q", src->state().q}, {"windkessel", src->state().wk}};
   const std::string lead = checkpoint_lead(header);  // rank 0's (its diagnostics are the run's)
   double len = double(lead.size());
   w.broadcast(len);

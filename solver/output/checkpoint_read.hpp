@@ -123,6 +123,15 @@ void read_state(const checkpoint_source& src, const nlohmann::json& h, std::uint
   });
   s.restore_markers(m);
   s.set_steps(checkpoint_step(h));  // the time of contractile laws and moving tethers
+  if (auto* loads = s.sources()) {  // the loads' state (a checkpoint of the scene has it)
+    const auto it = h.find("sources_state");
+    all_or_none([&] {
+      if (it == h.end() || (*it)["q"].size() != loads->size())
+        checkpoint_refused(src, "checkpoint holds no state of the scene's [[sources]]");
+    });
+    loads->set_state(
+        {(*it)["q"].get<std::vector<double>>(), (*it)["windkessel"].get<std::vector<double>>()});
+  }
 }
 
 }  // namespace ff

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/output/chamber.hpp"
 #include "solver/output/summary.hpp"
 #include "solver/ranks/ib_solver.hpp"
 #include "solver/scene/scene.hpp"
@@ -23,7 +24,17 @@ struct diag_row {
   int krylov = -1;    // the implicit coupling's Krylov iterations (-1: the paper's coupling)
   double elastic = NAN, dissipation = NAN;  // the fibers' stored energy, mu |grad_h u|^2 (full)
   std::vector<double> length, area;         // per [[fibers]] table (full rows; fibers scenes)
+  double inflow = NAN, outflow = NAN, load = NAN;  // [[sources]]: the step's rates, load pressure
+  double backflow = NAN;                           // through the loaded sources, backwards
+  double chamber_volume = NAN, chamber_pressure = NAN;  // [chamber] (full rows)
 };
+
+// A scene's [[sources]] with a load (a reservoir or a windkessel): the load_pressure column.
+inline bool loaded_sources(const scene& sc) {
+  for (const source_spec& s : sc.sources)
+    if (s.loaded()) return true;
+  return false;
+}
 
 // The operations of the steps between two counts, per step (summary.json and bench-step's rows).
 inline nlohmann::json operations_per_step(const op_counts& now, const op_counts& before,
@@ -79,6 +90,10 @@ struct torus_probe {
     if (full && sc.flux.normal >= 0) r.flux = s.flux(sc.flux.normal, sc.flux.plane, sc.flux.window);
     if (sc.kind == "torus") torus(s, r, full);
     if (!full) return;
+    if (sc.chamber >= 0) {
+      chamber_probe<T> c{sc.chamber, init, {}, {}};
+      c.measure(s, r.chamber_volume, r.chamber_pressure);
+    }
     if (sc.kind != "torus") r.length.assign(sc.fibers.size(), 0), r.area = r.length;
     r.elastic = 0;
     for (std::size_t g = 0; g < init.size(); ++g) {
@@ -137,6 +152,9 @@ diag_row measure_row(ib_solver<T>& s, torus_probe<T>& probe, const step_config& 
   r.cfl = umax * cfg.dt * cfg.n;
   r.div = full ? s.max_divergence() : NAN;
   r.dissipation = full ? s.dissipation() : NAN;
+  if (const auto* src = s.sources())
+    r.inflow = src->inflow(), r.outflow = src->outflow(), r.load = src->load_pressure(r.t),
+    r.backflow = src->backflow();
   probe.measure(s, r, full);
   return r;
 }
@@ -162,7 +180,8 @@ inline std::string blow_up_reason(int its, const diag_row& r) {
 // kinetic_energy, max_div, newton_iters, cfl, elastic_energy, dissipation; the torus: its chambers'
 // vol_outer, vol_inner, vol_between and the bump; a fibers scene: fibersI_length (and for closed
 // fibers fibersI_area) of each [[fibers]] table I; with the implicit coupling krylov_iters; with a
-// flux plane of normal x, y or z flux_x, _y, _z.
+// flux plane of normal x, y or z flux_x, _y, _z; with [[sources]] inflow and outflow (the sums of
+// their positive rates and of their negative ones, negated) and, with a load, load_pressure.
 inline std::string diag_header(const scene& sc) {
   const bool torus = sc.kind == "torus";
   std::string h = std::string("step,t,kinetic_energy,max_div") +
@@ -173,6 +192,9 @@ inline std::string diag_header(const scene& sc) {
          (sc.fibers[i].closed ? ",fibers" + std::to_string(i) + "_area" : std::string());
   if (sc.coupling == coupling_kind::implicit) h += ",krylov_iters";
   if (sc.flux.normal >= 0) h += std::string(",flux_") + char('x' + sc.flux.normal);
+  if (sc.chamber >= 0) h += ",chamber_volume,chamber_pressure";
+  if (!sc.sources.empty())
+    h += std::string(",inflow,outflow") + (loaded_sources(sc) ? ",load_pressure" : "");
   return h + "\n";
 }
 
@@ -197,6 +219,9 @@ inline void write_row(std::ofstream& f, const diag_row& r, const scene& sc) {
   }
   if (r.krylov >= 0) f << "," << r.krylov;
   if (sc.flux.normal >= 0) num(r.flux);
+  if (sc.chamber >= 0) num(r.chamber_volume), num(r.chamber_pressure);
+  if (!sc.sources.empty()) num(r.inflow), num(r.outflow);
+  if (loaded_sources(sc)) num(r.load);
   f << "\n";
 }
 

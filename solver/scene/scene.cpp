@@ -190,6 +190,7 @@ scene scene_from_table(const toml::table& t, const std::string& stem,
   else
     require(!t.contains("torus"), "a fibers scene takes no [torus] table");
   read_tethers(t, sc);
+  read_sources(t, sc);
   read_flux(t, sc);
   return sc;
 }

@@ -78,6 +78,34 @@ struct body_force_spec {
   bool on() const { return amplitude[0] != 0 || amplitude[1] != 0 || amplitude[2] != 0; }
 };
 
+// [[sources]]: fluid made at `position` at the rate Q (volume per unit time; Q < 0: a sink),
+// spread with delta_h (the cosine kernel, whatever `kernel` says): the projection solves
+// D.u = sum Q delta_h(x - X). With `return_position` the same Q is taken out there (a pair:
+// the box's fluid kept); a lone source's net rate is taken out by a uniform sink (the periodic
+// box's). Q is given (`strength`: a number or a table [[t, Q], ...]) or set through a
+// `resistance` R by a load, solved with the projection: Q = (p_load - p_bar) / R, p_bar the
+// fluid pressure averaged over the source's support. The load: a reservoir of `pressure` (a
+// number or a table [[t, p]]), or a 3-element windkessel [R_p, C, R_d] that takes the outflow
+// F = -Q: C dP/dt = F - P / R_d, p_load = P + R_p F. `valve`: forward flow only (Q >= 0 from a
+// reservoir, F >= 0 into a windkessel).
+struct source_spec {
+  double position[3] = {0, 0, 0}, return_position[3] = {0, 0, 0};
+  bool paired = false;
+  double strength = 0;
+  std::vector<double> t, q;  // strength as a table (linear between, held beyond its ends)
+  double resistance = 0;     // > 0: the load sets Q
+  double pressure = 0;
+  std::vector<double> pt, pp;        // the reservoir's pressure as a table
+  double windkessel[3] = {0, 0, 0};  // R_p, C, R_d (C > 0: a windkessel)
+  double windkessel_pressure = 0;    // P at t = 0
+  bool valve = false;
+  double radius = 0;  // of the support: delta_h widened to about this (0: delta_h's own 2h)
+  bool loaded() const { return resistance > 0; }
+  bool has_windkessel() const { return windkessel[1] > 0; }
+  double given(double time) const;      // the given strength at time
+  double reservoir(double time) const;  // the reservoir's pressure at time
+};
+
 struct torus_spec {
   double major_radius = 0.25;  // R
   double minor_radius = 0;     // r of the outer layer; 0: the equilibrium sqrt(2) n R / m
@@ -126,6 +154,8 @@ struct scene {
   torus_spec torus;
   std::vector<fiber_file_spec> fibers;
   std::vector<tether_spec> tethers;
+  std::vector<source_spec> sources;
+  int chamber = -1;  // [chamber] fibers: the [[fibers]] table of the chamber's rings (-1: none)
   flux_spec flux;
   double h() const { return 1.0 / grid; }
   double dt_or_default() const { return dt > 0 ? dt : paper_dt(grid); }

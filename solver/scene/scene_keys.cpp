@@ -42,7 +42,18 @@ std::string nearest(const std::string& name, const std::vector<std::string>& can
 
 namespace {
 
-enum class ktype { integer, real, string, boolean, points, ids, pairs, triple, quad };
+enum class ktype {
+  integer,
+  real,
+  string,
+  boolean,
+  points,
+  ids,
+  pairs,
+  triple,
+  quad,
+  number_or_pairs
+};
 
 struct key_info {
   const char* path;  // "fibers[].file" for keys inside [[fibers]] tables
@@ -177,6 +188,32 @@ const key_info schema[] = {
     {"flux.window", ktype::quad,
      "[a0, a1, b0, b1]: only the nodes with the plane's other coordinates (x y, x z or y z) in "
      "this rectangle (default the whole plane)"},
+    {"chamber.fibers", ktype::integer,
+     "the [[fibers]] table (from 0) of the chamber's closed rings, stacked apex to base in the "
+     "order of their fiber ids: diagnostics.csv gets chamber_volume and chamber_pressure"},
+    {"sources[].position", ktype::triple,
+     "[x, y, z]: where the source makes fluid (spread with the cosine delta_h)"},
+    {"sources[].return_position", ktype::triple,
+     "[x, y, z]: where the same rate is taken out again (a source-sink pair; default: a uniform "
+     "sink takes a lone source's net rate)"},
+    {"sources[].radius", ktype::real,
+     "the support's half-width: delta_h (the cosine kernel) widened m = radius / 2h times "
+     "(rounded, >= 1; default 0: delta_h's own 2h), its viscous and inertial pressure m^3 and m "
+     "times less"},
+    {"sources[].strength", ktype::number_or_pairs,
+     "Q, volume per unit time (< 0: a sink): a number or a table [[t, Q], ...]"},
+    {"sources[].resistance", ktype::real,
+     "R > 0: Q = (p_load - p_bar) / R, solved with the projection (p_bar: the fluid pressure "
+     "over the source's support), with a load: pressure or windkessel"},
+    {"sources[].pressure", ktype::number_or_pairs,
+     "a reservoir's pressure (relative to the box's mean): a number or a table [[t, p], ...]"},
+    {"sources[].windkessel", ktype::triple,
+     "[R_p, C, R_d]: a 3-element windkessel takes the outflow F = -Q: C dP/dt = F - P / R_d, "
+     "p_load = P + R_p F"},
+    {"sources[].windkessel_pressure", ktype::real, "the windkessel's P at t = 0 (default 0)"},
+    {"sources[].valve", ktype::boolean,
+     "true: an ideal valve, forward flow only (Q >= 0 from a reservoir, F >= 0 into a "
+     "windkessel); default false"},
 };
 
 // A key's path with the index of its [[table]] entry ("fibers[2].file") as the schema has it
@@ -246,9 +283,12 @@ void check_type(const std::string& path, const toml::node& v, ktype t) {
 
 void check_node(const std::string& path, const toml::node& v) {
   if (const auto* sub = v.as_table()) return check_table(*sub, path + ".");
-  if (const auto* arr = v.as_array(); arr && path != "fibers" && path != "tethers") {
-    const key_info* k = find_key(path);
-    if (!k || k->type < ktype::points) unknown_key(path);
+  if (const auto* arr = v.as_array();
+      arr && path != "fibers" && path != "tethers" && path != "sources") {
+    const key_info* found = find_key(path);
+    if (!found || found->type < ktype::points) unknown_key(path);
+    key_info as_pairs{found->path, ktype::pairs, found->help};  // a number's table
+    const key_info* k = found->type == ktype::number_or_pairs ? &as_pairs : found;
     const auto numbers = [](const toml::node& e, std::size_t n) {
       const auto* r = e.as_array();
       return r && r->size() == n &&
@@ -289,7 +329,7 @@ void check_node(const std::string& path, const toml::node& v) {
   }
   const key_info* k = find_key(path);
   if (!k) unknown_key(path);
-  check_type(path, v, k->type);
+  check_type(path, v, k->type == ktype::number_or_pairs ? ktype::real : k->type);
 }
 
 }  // namespace
@@ -300,7 +340,7 @@ void check_table(const toml::table& t, const std::string& prefix) {
       throw input_error("key \"" + std::string(key.str()) +
                         "\" is quoted with a '.' inside: write it unquoted, or as a table");
     const std::string path = prefix + std::string(key.str());
-    if (v.is_table() && (path == "fibers" || path == "tethers"))
+    if (v.is_table() && (path == "fibers" || path == "tethers" || path == "sources"))
       throw input_error("'" + path + "' must be [[" + path +
                         "]] tables, one for each entry: write [[" + path + "]], not [" + path +
                         "]");
@@ -331,7 +371,7 @@ void apply_override(toml::table& root, const std::string& kv) {
   for (auto dot = rest.find('.'); dot != std::string::npos; dot = rest.find('.')) {
     const std::string part = rest.substr(0, dot);
     rest = rest.substr(dot + 1);
-    if (part == "fibers" || part == "tethers") {  // fibers.<i>.key
+    if (part == "fibers" || part == "tethers" || part == "sources") {  // fibers.<i>.key
       auto* arr = t->get_as<toml::array>(part);
       const auto dot2 = rest.find('.');
       std::size_t idx = 0;

@@ -45,6 +45,8 @@ inline void require(bool ok, const std::string& msg) {
 activation_spec read_activation(const toml::table& t, const std::string& key,
                                 const std::string& where, law_kind law, bool fibers);
 void read_tethers(const toml::table& t, scene& sc);
+// [[sources]] (sources.cpp) into sc.sources, checked.
+void read_sources(const toml::table& t, scene& sc);
 void read_flux(const toml::table& t, scene& sc);
 // [fluid.body_force] into sc.body_force, checked.
 void read_body_force(const toml::table& t, scene& sc);

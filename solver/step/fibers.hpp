@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -51,8 +52,18 @@ class ib_fibers {
   // U at the markers of this part's planes from u (its planes and ghosts), and to the points'
   // owners. (mean: the divergence-free pair's, u its potential; send = false: U stays with the
   // lattice's markers, as the implicit coupling's products want it.)
-  void interpolate_lattice(const vec_view<const T>& u, const T* mean = nullptr, bool send = true) {
+  // extra(x, y, z, v) adds a velocity v at each marker besides (the sources' potential flow).
+  void interpolate_lattice(const vec_view<const T>& u, const T* mean = nullptr, bool send = true,
+                           const std::function<void(double, double, double, double*)>& extra = {}) {
     interpolate_range(u, rt_->first(), rt_->last(), mean);
+    if (extra) {
+      marker_set<T>& L = lat();
+      for (int m = rt_->first(); m < rt_->last(); ++m) {
+        double v[3] = {0, 0, 0};
+        extra(double(L.x[m]), double(L.y[m]), double(L.z[m]), v);
+        for (int c = 0; c < 3; ++c) L.u[c][m] += T(v[c]);
+      }
+    }
     if (send) rt_->return_u();
   }
 

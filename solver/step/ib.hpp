@@ -42,6 +42,10 @@ class ib_step {
       throw input_error(
           "coupling = \"implicit\" runs with the phases schedule only: drop --schedule streamed "
           "/ --central-memory");
+    if (!cfg.sources.empty() && (cfg.streamed || so.files))
+      throw input_error(
+          "[[sources]] run with the phases schedule only: drop --schedule streamed / "
+          "--central-memory");
     if (cfg.streamed || so.files)
       st_ = std::make_unique<streamed_step<T>>(cfg, nt_, so);
     else {
@@ -59,10 +63,13 @@ class ib_step {
   // -2 if the implicit coupling did not converge.
   int step() {
     timer t{phase_seconds};
-    fib_.set_time(double(steps_ + 1) * cfg_.dt);  // the laws and anchors at t^{n+1}
+    fib_.set_time(double(steps_ + 1) * cfg_.dt);                  // the laws and anchors at t^{n+1}
+    if (ph_) ph_->set_source_time(double(steps_ + 1) * cfg_.dt);  // and the sources
     ++steps_;
     return ph_ ? ph_->step(fib_, t) : st_->step(fib_, t);
   }
+  // [[sources]] and their loads' state (nullptr: none; the phases schedule only).
+  lattice_sources<T>* sources() { return ph_ ? ph_->sources() : nullptr; }
   // Steps done (the time of the state is steps * dt): a restart sets it.
   long steps() const { return steps_; }
   void set_steps(long n) {
@@ -216,7 +223,8 @@ class ib_step {
   struct state {
     std::vector<T> u[3];  // the padded lattice arrays, plane after plane (empty: not saved)
     marker_state<T> markers;
-    long stamp = 0;  // the streamed step's steps_done() when saved
+    source_state sources;  // the loads' (windkessels')
+    long stamp = 0;        // the streamed step's steps_done() when saved
     long steps = 0;
   };
   void save_state(state& s, bool velocity = true) {
@@ -232,6 +240,7 @@ class ib_step {
       for (int k = 0; k < g.n; ++k) st_->read_plane(c, k, s.u[c].data() + k * g.sz);
     }
     fib_.markers().save(s.markers);
+    if (sources()) s.sources = sources()->state();
     if (st_) s.stamp = st_->steps_done();
     s.steps = steps_;
   }
@@ -247,6 +256,7 @@ class ib_step {
         for (int k = 0; k < g.n; ++k) set_plane(c, k, s.u[c].data() + k * g.sz);
     if (st_) st_->store().flush();
     fib_.markers().restore(s.markers);
+    if (sources()) sources()->set_state(s.sources);
     set_steps(s.steps);
     velocity_changed();
   }

@@ -93,7 +93,8 @@ struct step_config {
   // coupling): the ranks' choice, where memory is what limits a run (one process keeps its own,
   // a little faster: docs/scaling.md).
   bool spectrum_in_un = false;
-  body_force_spec body_force;  // the fluid's force besides the fibers' (none by default)
+  body_force_spec body_force;        // the fluid's force besides the fibers' (none by default)
+  std::vector<source_spec> sources;  // [[sources]]: D.u = s (phases schedule, paper's interaction)
 };
 
 }  // namespace ff

@@ -18,6 +18,7 @@
 #include "solver/step/body_force.hpp"
 #include "solver/step/fibers.hpp"
 #include "solver/step/partition.hpp"
+#include "solver/step/sources.hpp"
 
 namespace ff {
 
@@ -42,6 +43,8 @@ class phases_lattice {
         zl_(parts.zlines(g_, cfg.simd, nt_)),
         body_(cfg.body_force, cfg.n) {
     if (divfree(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd, nt_, lo_, hi_);
+    if (!cfg.sources.empty())
+      src_ = std::make_unique<lattice_sources<T>>(cfg.sources, g_, lo_, hi_, cfg.rho, cfg.dt);
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
     // The Poisson spectrum (this part's planes, its rows) may live in u^n's arrays, free from
     // the z-sweep to the end of the projection (which refills them); not with the implicit
@@ -52,6 +55,9 @@ class phases_lattice {
 
   const grid_shape& shape() const { return g_; }
   const scalar_field<T>& pressure() const { return p_; }
+  // [[sources]] (nullptr: none), and the time their strengths are taken at (the step's t^{n+1}).
+  lattice_sources<T>* sources() { return src_.get(); }
+  void set_source_time(double t) { src_time_ = t; }
   // The pressure's and the Poisson step's bytes besides the arrays of u.
   std::size_t spectrum_bytes() const { return poisson_.bytes(); }
   op_counts ops;  // the operations applied since construction
@@ -128,10 +134,14 @@ class phases_lattice {
     ghosts({w[2]}, 1, 1), t.lap(ph_comm);
   }
   // (51)-(53) on w, its pressure into q; next: w is u^{n+1}, kept as the next step's u^n.
-  void project(timer& t, vec_field<T>& w, scalar_field<T>& q, bool next) {
+  // sources: D.w = sum Q s (their strengths at time, solved with it: sources.hpp).
+  void project(timer& t, vec_field<T>& w, scalar_field<T>& q, bool next, bool sources = false,
+               double time = 0, const T* phi = nullptr) {
+    if (sources && src_ && !src_->ready()) setup_sources();
     divergence(T(cfg_.rho / cfg_.dt), w);
     t.lap(ph_project);
     solve_poisson(q.data(), &t);  // (53)
+    if (sources && src_) couple_sources(q, time, phi);
     const T scale = T(cfg_.dt / cfg_.rho);
     ghosts({q.data()}, 1, 1), t.lap(ph_comm);
     by_planes([&](int, int k0, int k1) {  // (51)-(52), then u^{n+1} kept while in cache
@@ -168,6 +178,36 @@ class phases_lattice {
       else
         ref::divergence(view(w), h_, scale, rhs_.data(), k0, k1);
     });
+  }
+  // The sources' unit responses (a Poisson solve each, once) and the pressures they see.
+  void setup_sources() {
+    src_->setup(
+        [&](std::size_t j, scalar_field<T>& out) {
+          by_planes([&](int, int k0, int k1) {
+            std::fill(rhs_.v.begin() + g_.slot(k0),
+                      rhs_.v.begin() + g_.slot(k0) + (k1 - k0) * g_.sz, T(0));
+            src_->add(src_->unit(j), -cfg_.rho / cfg_.dt, rhs_.data(), k0, k1);
+          });
+          solve_poisson(out.data(), nullptr);
+        },
+        [&](std::vector<double>& v) { return plane_sum(v); });
+  }
+  // q* (the solve's, no source) into q* + sum Q_j q_j with the strengths the loads set (phi:
+  // the pressure's part q lacks, the divergence-free pair's fibers' load).
+  void couple_sources(scalar_field<T>& q, double time, const T* phi) {
+    std::vector<double> b(src_->size());
+    const auto sum = [&](std::vector<double>& v) { return plane_sum(v); };
+    for (std::size_t i = 0; i < b.size(); ++i)
+      b[i] = src_->average(i, q.data(), sum) + (phi ? src_->average(i, phi, sum) : 0.0);
+    src_->solve(b, time);
+    by_planes([&](int, int k0, int k1) { src_->add_pressure(q.data(), k0, k1); });
+  }
+  // The sum of a value per plane (this part's filled), in plane order, every part alike.
+  double plane_sum(std::vector<double>& v) {
+    parts_.plane_values(v);
+    double s = 0;
+    for (int k = 0; k < g_.n; ++k) s += v[k];
+    return s;
   }
   // The markers' forces times scale added into `into` (zeroed first if zero): each thread its
   // planes, cut where the markers that reach them balance (paper: by delta_h even with the
@@ -254,8 +294,10 @@ class phases_lattice {
   fourier_toeplitz<T> poisson_;
   vec_field<T> a_;  // the vector potential, or spreading's g (divfree)
   std::unique_ptr<vector_potential<T>> vp_;
-  std::unique_ptr<zline_sweep<T>> zl_;   // the z-lines of (50)
-  body_force body_;                      // the fluid's body force (or none)
+  std::unique_ptr<zline_sweep<T>> zl_;       // the z-lines of (50)
+  body_force body_;                          // the fluid's body force (or none)
+  std::unique_ptr<lattice_sources<T>> src_;  // [[sources]] (or none)
+  double src_time_ = 0;
   std::vector<double> plane_values_;     // a value per plane (sums, in plane order)
   std::vector<int> owners_;              // the spreading threads' planes
   std::vector<aligned_vector<T>> line_;  // ADI scratch, one per thread

@@ -50,10 +50,12 @@ class phases_step : public phases_lattice<T> {
     t.lap(ph_spread);
     this->sweep(0, u), t.lap(ph_adi_x), this->sweep(1, u), t.lap(ph_adi_y);  // (50)
     this->zsweep(u, t);
-    this->project(t, u, p_, !im_);  // (51)-(53)
-    un_of_ = im_ ? -1 : stamp_;     // the projection kept u^{n+1} as the next u^n
-    interpolate(fib, t);            // (54): U = interp(u^{n+1}, X^n)
-    if (im_) {                      // U, u^{n+1}, p with F at X^{n+1} (implicit.hpp)
+    const T* phi =
+        fib.curl() && this->src_ && this->src_->loaded() ? force_potential(fib) : nullptr;
+    this->project(t, u, p_, !im_, true, this->src_time_, phi);  // (51)-(53), D.u = s
+    un_of_ = im_ ? -1 : stamp_;  // the projection kept u^{n+1} as the next u^n
+    interpolate(fib, t);         // (54): U = interp(u^{n+1}, X^n)
+    if (im_) {                   // U, u^{n+1}, p with F at X^{n+1} (implicit.hpp)
       const auto respond = [&](vec_field<T>& v, scalar_field<T>& q) {
         response(fib, v, q, t), interpolate_response(fib, v, t);
       };
@@ -111,13 +113,28 @@ class phases_step : public phases_lattice<T> {
              double(u.c[2][q]) * u.c[2][q];
     });
   }
-  void divergence_planes(std::vector<double>& sum, std::vector<double>& max) {
+  void divergence_planes(std::vector<double>& sum, std::vector<double>& max) {  // |D.u - s|
     u_ghosts();
     this->divergence(T(1), u);
+    if (this->src_)
+      this->by_planes([&](int, int k0, int k1) {
+        this->src_->add(this->src_->state().q, -1.0, rhs_.data(), k0, k1);
+      });
     this->over_planes(sum, max, [&](index_t q) { return double(std::abs(rhs_.v[q])); });
   }
 
   void velocity_changed() { ++stamp_; }
+  // The divergence-free pair's p holds none of the fibers' load: its potential phi, L phi =
+  // D.(S f*) at X^n (physical_pressure's), into a_[0] for the loads' pressures (a_ is free from
+  // the spreading to the interpolation; the spectrum may live in u^n's arrays, free too).
+  const T* force_potential(ib_fibers<T>& fib) {
+    this->spread_by_owners(fib, a_, T(1), true, true);
+    a_of_ = -1;
+    this->ghosts({a_[0], a_[1], a_[2]}, 1, 1);
+    this->divergence(T(1), a_);
+    this->solve_poisson(a_[0], nullptr);
+    return a_[0];
+  }
   // u's ghost planes current (a collective call when the lattice has several parts; p's are,
   // after a projection).
   void refresh_ghosts() { u_ghosts(); }
@@ -148,7 +165,11 @@ class phases_step : public phases_lattice<T> {
     if (!fib.curl()) u_ghosts(), t.lap(ph_comm);
     const double c0 = markers_seconds();
     ++this->ops.interpolations;
-    if (fib.curl())
+    if (fib.curl() && this->src_)  // and the sources' potential flow, which M does not see
+      fib.interpolate_lattice(
+          view(std::as_const(a_)), mean_, true,
+          [&](double x, double y, double z, double* v) { this->src_->flow(x, y, z, v); });
+    else if (fib.curl())
       fib.interpolate_lattice(view(std::as_const(a_)), mean_);
     else
       fib.interpolate_lattice(view(std::as_const(u)));  // U to the points' owners

@@ -1,0 +1,137 @@
+// [[sources]] and their loads, each against an independent truth: the flux out of a box around
+// a source is its strength (the discrete divergence, exact), a lone source's less the uniform
+// sink's share; a windkessel with its valve shut decays as exp(-t / (R_d C)); a chamber filled
+// by a source gains the volume the source gives (within the interaction's leak); the beats'
+// analysis against a made-up loop of known area.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include "solver/api/simulation.hpp"
+#include "solver/output/beats.hpp"
+
+namespace {
+
+using ff::simulation;
+
+// sum over the nodes of the box |i - c_i| <= w (each axis) of D.u h^3: the flux through the
+// box's faces (central differences telescope).
+double box_flux(simulation& s, const int c[3], int w) {
+  const ff::lattice_array a[3] = {s.field(0), s.field(1), s.field(2)};
+  const int n = a[0].n;
+  const double h = 1.0 / n;
+  auto u = [&](int d, int i, int j, int k) {
+    i = (i + n) % n, j = (j + n) % n, k = (k + n) % n;
+    return static_cast<const double*>(a[d].data)[k * a[d].sz + j * a[d].sy + i];
+  };
+  double f = 0;
+  for (int k = c[2] - w; k <= c[2] + w; ++k)
+    for (int j = c[1] - w; j <= c[1] + w; ++j)
+      for (int i = c[0] - w; i <= c[0] + w; ++i)
+        f += (u(0, i + 1, j, k) - u(0, i - 1, j, k) + u(1, i, j + 1, k) - u(1, i, j - 1, k) +
+              u(2, i, j, k + 1) - u(2, i, j, k - 1)) /
+             (2 * h) * h * h * h;
+  return f;
+}
+
+class SourceFlux : public ::testing::TestWithParam<double> {};  // the support's radius
+INSTANTIATE_TEST_SUITE_P(Radius, SourceFlux, ::testing::Values(0.0, 0.0625));
+TEST_P(SourceFlux, TheFluxOutOfABoxAroundASourceIsItsStrength) {
+  std::ostringstream os;
+  os << "scene = \"fibers\"\ngrid = 32\n[fluid]\nmu = 0.1\n[[sources]]\nposition = [0.3, 0.5, "
+        "0.5]\n"
+     << "return_position = [0.7, 0.5, 0.5]\nradius = " << GetParam()
+     << "\nstrength = [[0.0, 0.01], [0.004, 0.03]]\n[[sources]]\nposition = [0.5, 0.8, 0.2]\n"
+     << "strength = 0.005\nradius = " << GetParam() << "\n";
+  simulation s = simulation::from_text(os.str(), "pair.toml", {}, {});
+  const auto d = s.step(4);
+  const double q = 0.01 + 0.02 * std::min(1.0, s.time() / 0.004), lone = 0.005;
+  const int src[3] = {10, 16, 16}, ret[3] = {22, 16, 16}, lo[3] = {16, 26, 6};
+  const int w = GetParam() > 0 ? 5 : 3;                             // the support inside the box
+  const double share = std::pow(2 * w + 1, 3) / std::pow(32.0, 3);  // the uniform sink's
+  EXPECT_NEAR(box_flux(s, src, w), q - lone * share, 1e-12) << "source";
+  EXPECT_NEAR(box_flux(s, ret, w), -q - lone * share, 1e-12) << "its return";
+  EXPECT_NEAR(box_flux(s, lo, w), lone * (1 - share), 1e-12) << "a lone source";
+  EXPECT_LT(d.at("max_div"), 1e-10);  // max |D.u - s|
+  EXPECT_NEAR(d.at("inflow"), q + lone, 1e-15);
+  EXPECT_NEAR(d.at("outflow"), 0.0, 1e-15);
+}
+
+// A windkessel whose valve stays shut (its P above the fluid's pressure, which is 0 at rest):
+// load_pressure = P = P0 exp(-t / (R_d C)), the exponential integrator exact.
+TEST(Windkessel, ItsPressureDecaysAsExpOfMinusTOverRdC) {
+  simulation s = simulation::from_text(
+      "scene = \"fibers\"\ngrid = 16\n[[sources]]\nposition = [0.5, 0.5, 0.5]\n"
+      "return_position = [0.1, 0.1, 0.1]\nresistance = 1.0\nwindkessel = [2.0, 0.05, 4.0]\n"
+      "windkessel_pressure = 10.0\nvalve = true\n",
+      "wk.toml", {}, {});
+  for (int i = 0; i < 5; ++i) {
+    const auto d = s.step(40);
+    EXPECT_EQ(d.at("outflow"), 0.0);
+    EXPECT_NEAR(d.at("load_pressure"), 10.0 * std::exp(-s.time() / (4.0 * 0.05)), 1e-12)
+        << "t = " << s.time();
+  }
+}
+
+// A sphere of rings (the chamber) filled by a source inside whose return is outside: the
+// chamber's volume grows by Q t, within 1% of it (the interaction's leak through the wall).
+class Filling : public ::testing::TestWithParam<const char*> {};
+INSTANTIATE_TEST_SUITE_P(Interaction, Filling, ::testing::Values("paper", "divfree"));
+TEST_P(Filling, TheChamberGainsTheVolumeTheSourceGives) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "scene = \"fibers\"\ngrid = 32\ninteraction = \"" << GetParam() << "\"\n"
+     << "[chamber]\nfibers = 0\n[[fibers]]\nlaw = \"slack\"\nrest_length = 1.0\nstiffness = 1.0\n"
+     << "spacing = 0.02\n"
+     << "points = [";
+  std::ostringstream ids;
+  const int rings = 24;
+  bool first = true;
+  for (int i = 0; i < rings; ++i) {
+    const double th = 0.15 + (M_PI - 0.3) * i / (rings - 1), r = 0.2 * std::sin(th);
+    const int np = std::max(8, int(std::lround(2 * M_PI * r * 64)));
+    for (int k = 0; k < np; ++k, first = false) {
+      const double p = 2 * M_PI * k / np;
+      os << (first ? "" : ", ") << "[" << 0.5 + r * std::cos(p) << ", " << 0.5 + r * std::sin(p)
+         << ", " << 0.5 - 0.2 * std::cos(th) << "]";
+      ids << (first ? "" : ", ") << i;
+    }
+  }
+  os << "]\nfiber = [" << ids.str() << "]\n[[sources]]\nposition = [0.5, 0.5, 0.5]\n"
+     << "return_position = [0.0, 0.0, 0.0]\nradius = 0.0625\nstrength = 0.02\n";
+  simulation s = simulation::from_text(os.str(), "fill.toml", {}, {});
+  const double v0 = s.diagnostics().at("chamber_volume");
+  const auto d = s.step(100);
+  const double gained = d.at("chamber_volume") - v0, given = 0.02 * s.time();
+  std::printf("%s: the chamber gained %.6g of %.6g (%.3f%%)\n", GetParam(), gained, given,
+              100 * (gained / given - 1));
+  EXPECT_NEAR(gained / given, 1.0, 0.01);
+}
+
+// The beats of a made-up loop: a rectangle in (V, p), filling at p = 1 from V = 1 to 2, then
+// ejecting at p = 3 back to 1: stroke work (3 - 1) (2 - 1) = 2, EDV 2, ESV 1, EF 1/2.
+TEST(Beats, AMadeUpLoopHasItsArea) {
+  ff::beat_series s;
+  for (int b = 0; b < 3; ++b)
+    for (int i = 0; i < 100; ++i) {
+      const double t = b + i / 100.0, u = i / 100.0;
+      // eject over [0, 0.25): 2 -> 1 at p = 3; refill over [0.5, 1): 1 -> 2 at p = 1
+      const double V = u < 0.25 ? 2 - 4 * u : u < 0.5 ? 1 : 1 + 2 * (u - 0.5);
+      const double p = u < 0.25 ? 3 : u < 0.5 ? 2 : 1;
+      s.add(t, V, p, u < 0.25 ? 4.0 : 0.0, 0.0);
+    }
+  s.add(3.0, 2.0, 3.0, 4.0, 0.0);
+  const auto beats = ff::beats_of(s, 1.0, 0.0);
+  ASSERT_EQ(beats.size(), 3u);
+  for (const auto& b : beats) {
+    EXPECT_DOUBLE_EQ(b["end_diastolic_volume"].get<double>(), 2.0);
+    EXPECT_DOUBLE_EQ(b["end_systolic_volume"].get<double>(), 1.0);
+    EXPECT_DOUBLE_EQ(b["ejection_fraction"].get<double>(), 0.5);
+    EXPECT_NEAR(b["stroke_work"].get<double>(), 2.0, 0.05);  // (the trapezoids at the corners)
+  }
+}
+
+}  // namespace
