@@ -135,3 +135,39 @@ TEST(Beats, AMadeUpLoopHasItsArea) {
 }
 
 }  // namespace
+
+namespace {
+
+// Laplace's law for the chamber's pressure: a tube of radius r through the periodic box (rings
+// of the linear law, sigma = k t = k at the start, a [chamber] from the first ring to the last),
+// one step from rest at a small dt (the load all pressure): chamber_pressure, the mean over the
+// nodes inside, against the box's zero mean gives the jump p_in - p_out = p_in / (1 - f), f the
+// tube's share of the box; it is k / r within 5%, for both interactions (divfree: the fluid's
+// pressure, the solve's plus the fibers' load potential).
+class ChamberLaplace : public ::testing::TestWithParam<const char*> {};
+INSTANTIATE_TEST_SUITE_P(Interaction, ChamberLaplace, ::testing::Values("paper", "divfree"));
+TEST_P(ChamberLaplace, ItsPressureIsTensionOverRadiusAcrossATube) {
+  const double r = 0.25, k = 1.0;
+  const int rings = 64, np = 80;
+  std::ostringstream os, ids;
+  os.precision(17);
+  os << "scene = \"fibers\"\ngrid = 32\ninteraction = \"" << GetParam() << "\"\n[fluid]\nmu = 0.1\n"
+     << "[chamber]\nfibers = 0\n[[fibers]]\nlaw = \"linear\"\nstiffness = " << k
+     << "\nspacing = " << 1.0 / rings << "\npoints = [";
+  for (int j = 0; j < rings; ++j)
+    for (int i = 0; i < np; ++i) {
+      const double th = 2 * M_PI * i / np;
+      os << (i + j ? ", " : "") << "[" << 0.5 + r * std::cos(th) << ", " << 0.5 + r * std::sin(th)
+         << ", " << (j + 0.5) / rings << "]";
+      ids << (i + j ? ", " : "") << j;
+    }
+  os << "]\nfiber = [" << ids.str() << "]\n";
+  simulation s = simulation::from_text(os.str(), "tube.toml", {"dt=0.0001"}, {});
+  const auto d = s.step(1);
+  const double f = d.at("chamber_volume"), jump = d.at("chamber_pressure") / (1 - f);
+  std::printf("%s: tube volume %.5f (pi r^2 %.5f), jump / (k / r) = %.4f\n", GetParam(), f,
+              M_PI * r * r * (rings - 1.0) / rings, jump / (k / r));
+  EXPECT_NEAR(jump / (k / r), 1.0, 0.05);
+}
+
+}  // namespace

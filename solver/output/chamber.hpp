@@ -4,7 +4,8 @@
 // in fiber order; then to every rank), the volume as the stack of frusta between consecutive
 // rings, V = sum h / 3 (A_i + A_i+1 + sqrt(A_i A_i+1)) with h the rise along the rings' mean
 // normal (exact for a chamber of revolution whose rings are circles), and the fluid's pressure
-// averaged over the lattice nodes inside it (each rank its planes, summed in plane order).
+// averaged over the lattice nodes inside it farther than 2h from its wall (the band where the
+// interaction smears the wall's pressure jump; each rank its planes, summed in plane order).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -79,8 +80,8 @@ struct chamber_probe {
     }
   }
   // Whether x lies inside a frustum between two consecutive rings (circles of their areas
-  // about the axis through their centroids).
-  bool inside(const double* p) const {
+  // about the axis through their centroids), farther than `margin` from its side.
+  bool inside(const double* p, double margin) const {
     const std::size_t nr = ring.size() / 6;
     for (std::size_t i = 0; i + 1 < nr; ++i) {
       const double *a = &ring[6 * i], *b = &ring[6 * i + 6];
@@ -89,14 +90,15 @@ struct chamber_probe {
       const double q[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
       const double t = L2 > 0 ? (q[0] * d[0] + q[1] * d[1] + q[2] * d[2]) / L2 : -1;
       if (t < 0 || t > 1) continue;
-      const double r = std::sqrt(area(a) / M_PI) * (1 - t) + std::sqrt(area(b) / M_PI) * t;
+      const double r = std::sqrt(area(a) / M_PI) * (1 - t) + std::sqrt(area(b) / M_PI) * t - margin;
+      if (r <= 0) continue;
       const double e[3] = {q[0] - t * d[0], q[1] - t * d[1], q[2] - t * d[2]};
       if (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] < r * r) return true;
     }
     return false;
   }
-  // Over the nodes of the rings' bounding box (in the rings' unwrapped coordinates; each node
-  // read at its image in the box), this rank's planes.
+  // Over the nodes of the rings' bounding box, 2h or more inside the wall (in the rings' unwrapped
+  // coordinates; each node read at its image in the box), this rank's planes.
   double inside_pressure(ib_solver<T>& s) {
     const T* p = s.pressure();  // (collective: the divergence-free pair's is made on a read)
     const grid_shape& g = s.shape();
@@ -120,7 +122,7 @@ struct chamber_probe {
         for (int jj = n0[1]; jj <= n1[1]; ++jj)
           for (int ii = n0[0]; ii <= n1[0]; ++ii) {
             const double x[3] = {ii * h, jj * h, kk * h};
-            if (inside(x)) sum[k] += double(p[g.at(wrap(ii), wrap(jj), k)]), count[k] += 1;
+            if (inside(x, 2 * h)) sum[k] += double(p[g.at(wrap(ii), wrap(jj), k)]), count[k] += 1;
           }
       }
     s.parts().plane_values(sum), s.parts().plane_values(count);
