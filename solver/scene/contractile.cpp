@@ -17,11 +17,14 @@ double activation_spec::value(double time) const {
       return 0.5 * (1 + std::cos(pi * (tau - contraction) / relaxation));
     return 0;
   }
-  if (t.empty()) return 0;
-  if (time <= t.front()) return a.front();
-  for (size_t i = 1; i < t.size(); ++i)
-    if (time <= t[i]) return a[i - 1] + (a[i] - a[i - 1]) * (time - t[i - 1]) / (t[i] - t[i - 1]);
-  return a.back();
+  return t.empty() ? 0 : table_at(t, a, time);
+}
+
+double table_at(const std::vector<double>& t, const std::vector<double>& v, double time) {
+  if (time <= t.front()) return v.front();
+  for (std::size_t i = 1; i < t.size(); ++i)
+    if (time <= t[i]) return v[i - 1] + (v[i] - v[i - 1]) * (time - t[i - 1]) / (t[i] - t[i - 1]);
+  return v.back();
 }
 
 namespace {

@@ -37,6 +37,10 @@ struct input_error : std::runtime_error {
 // A contractile fiber's activation a(t) in [0, 1], and how it acts on the law (tension.hpp):
 // the slack law's rest stretch t0 (1 - rest_shortening a), and an active tension a k_a t^2 added
 // to the passive one. Either keeps (58)-(61) at every a.
+// A table's value at time: linear between its rows (t increasing, not empty), held beyond its
+// ends (activation tables, sources' strengths and reservoirs' pressures).
+double table_at(const std::vector<double>& t, const std::vector<double>& v, double time);
+
 struct activation_spec {
   double period = 0;  // > 0: a periodic beat (rise over `contraction`, fall over `relaxation`)
   double contraction = 0, relaxation = 0;

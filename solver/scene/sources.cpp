@@ -7,13 +7,6 @@ namespace ff {
 
 namespace {
 
-double table_value(const std::vector<double>& t, const std::vector<double>& v, double time) {
-  if (time <= t.front()) return v.front();
-  for (std::size_t i = 1; i < t.size(); ++i)
-    if (time <= t[i]) return v[i - 1] + (v[i] - v[i - 1]) * (time - t[i - 1]) / (t[i] - t[i - 1]);
-  return v.back();
-}
-
 // A key that is a number or a table [[t, value], ...] (t increasing): into x or (t, v).
 void number_or_table(const toml::table& tt, const std::string& key, const std::string& where,
                      double& x, std::vector<double>& t, std::vector<double>& v) {
@@ -48,11 +41,9 @@ void triple(const toml::table& tt, const char* key, const std::string& where, do
 
 }  // namespace
 
-double source_spec::given(double time) const {
-  return t.empty() ? strength : table_value(t, q, time);
-}
+double source_spec::given(double time) const { return t.empty() ? strength : table_at(t, q, time); }
 double source_spec::reservoir(double time) const {
-  return pt.empty() ? pressure : table_value(pt, pp, time);
+  return pt.empty() ? pressure : table_at(pt, pp, time);
 }
 
 void read_sources(const toml::table& t, scene& sc) {
