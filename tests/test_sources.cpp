@@ -1,8 +1,7 @@
 // [[sources]] and their loads, each against an independent truth: the flux out of a box around
 // a source is its strength (the discrete divergence, exact), a lone source's less the uniform
-// sink's share; a windkessel with its valve shut decays as exp(-t / (R_d C)); a chamber filled
-// by a source gains the volume the source gives (within the interaction's leak); the beats'
-// analysis against a made-up loop of known area.
+// sink's share; a windkessel with its valve shut decays as exp(-t / (R_d C)); the beats' analysis
+// against a made-up loop of known area. The runs for physics are in test_sources_run.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -76,41 +75,6 @@ TEST(Windkessel, ItsPressureDecaysAsExpOfMinusTOverRdC) {
   }
 }
 
-// A sphere of rings (the chamber) filled by a source inside whose return is outside: the
-// chamber's volume grows by Q t, within 1% of it (the interaction's leak through the wall).
-class Filling : public ::testing::TestWithParam<const char*> {};
-INSTANTIATE_TEST_SUITE_P(Interaction, Filling, ::testing::Values("paper", "divfree"));
-TEST_P(Filling, TheChamberGainsTheVolumeTheSourceGives) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "scene = \"fibers\"\ngrid = 32\ninteraction = \"" << GetParam() << "\"\n"
-     << "[chamber]\nfibers = 0\n[[fibers]]\nlaw = \"slack\"\nrest_length = 1.0\nstiffness = 1.0\n"
-     << "spacing = 0.02\n"
-     << "points = [";
-  std::ostringstream ids;
-  const int rings = 24;
-  bool first = true;
-  for (int i = 0; i < rings; ++i) {
-    const double th = 0.15 + (M_PI - 0.3) * i / (rings - 1), r = 0.2 * std::sin(th);
-    const int np = std::max(8, int(std::lround(2 * M_PI * r * 64)));
-    for (int k = 0; k < np; ++k, first = false) {
-      const double p = 2 * M_PI * k / np;
-      os << (first ? "" : ", ") << "[" << 0.5 + r * std::cos(p) << ", " << 0.5 + r * std::sin(p)
-         << ", " << 0.5 - 0.2 * std::cos(th) << "]";
-      ids << (first ? "" : ", ") << i;
-    }
-  }
-  os << "]\nfiber = [" << ids.str() << "]\n[[sources]]\nposition = [0.5, 0.5, 0.5]\n"
-     << "return_position = [0.0, 0.0, 0.0]\nradius = 0.0625\nstrength = 0.02\n";
-  simulation s = simulation::from_text(os.str(), "fill.toml", {}, {});
-  const double v0 = s.diagnostics().at("chamber_volume");
-  const auto d = s.step(100);
-  const double gained = d.at("chamber_volume") - v0, given = 0.02 * s.time();
-  std::printf("%s: the chamber gained %.6g of %.6g (%.3f%%)\n", GetParam(), gained, given,
-              100 * (gained / given - 1));
-  EXPECT_NEAR(gained / given, 1.0, 0.01);
-}
-
 // The beats of a made-up loop: a rectangle in (V, p), filling at p = 1 from V = 1 to 2, then
 // ejecting at p = 3 back to 1: stroke work (3 - 1) (2 - 1) = 2, EDV 2, ESV 1, EF 1/2.
 TEST(Beats, AMadeUpLoopHasItsArea) {
@@ -132,42 +96,6 @@ TEST(Beats, AMadeUpLoopHasItsArea) {
     EXPECT_DOUBLE_EQ(b["ejection_fraction"].get<double>(), 0.5);
     EXPECT_NEAR(b["stroke_work"].get<double>(), 2.0, 0.05);  // (the trapezoids at the corners)
   }
-}
-
-}  // namespace
-
-namespace {
-
-// Laplace's law for the chamber's pressure: a tube of radius r through the periodic box (rings
-// of the linear law, sigma = k t = k at the start, a [chamber] from the first ring to the last),
-// one step from rest at a small dt (the load all pressure): chamber_pressure, the mean over the
-// nodes inside, against the box's zero mean gives the jump p_in - p_out = p_in / (1 - f), f the
-// tube's share of the box; it is k / r within 5%, for both interactions (divfree: the fluid's
-// pressure, the solve's plus the fibers' load potential).
-class ChamberLaplace : public ::testing::TestWithParam<const char*> {};
-INSTANTIATE_TEST_SUITE_P(Interaction, ChamberLaplace, ::testing::Values("paper", "divfree"));
-TEST_P(ChamberLaplace, ItsPressureIsTensionOverRadiusAcrossATube) {
-  const double r = 0.25, k = 1.0;
-  const int rings = 64, np = 80;
-  std::ostringstream os, ids;
-  os.precision(17);
-  os << "scene = \"fibers\"\ngrid = 32\ninteraction = \"" << GetParam() << "\"\n[fluid]\nmu = 0.1\n"
-     << "[chamber]\nfibers = 0\n[[fibers]]\nlaw = \"linear\"\nstiffness = " << k
-     << "\nspacing = " << 1.0 / rings << "\npoints = [";
-  for (int j = 0; j < rings; ++j)
-    for (int i = 0; i < np; ++i) {
-      const double th = 2 * M_PI * i / np;
-      os << (i + j ? ", " : "") << "[" << 0.5 + r * std::cos(th) << ", " << 0.5 + r * std::sin(th)
-         << ", " << (j + 0.5) / rings << "]";
-      ids << (i + j ? ", " : "") << j;
-    }
-  os << "]\nfiber = [" << ids.str() << "]\n";
-  simulation s = simulation::from_text(os.str(), "tube.toml", {"dt=0.0001"}, {});
-  const auto d = s.step(1);
-  const double f = d.at("chamber_volume"), jump = d.at("chamber_pressure") / (1 - f);
-  std::printf("%s: tube volume %.5f (pi r^2 %.5f), jump / (k / r) = %.4f\n", GetParam(), f,
-              M_PI * r * r * (rings - 1.0) / rings, jump / (k / r));
-  EXPECT_NEAR(jump / (k / r), 1.0, 0.05);
 }
 
 }  // namespace

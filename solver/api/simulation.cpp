@@ -62,6 +62,8 @@ std::map<std::string, double> as_map(const diag_row& r) {
   if (!std::isnan(r.load)) m["load_pressure"] = r.load;
   if (!std::isnan(r.chamber_volume))
     m["chamber_volume"] = r.chamber_volume, m["chamber_pressure"] = r.chamber_pressure;
+  if (!std::isnan(r.active_power)) m["active_power"] = r.active_power;
+  if (!std::isnan(r.source_power)) m["source_power"] = r.source_power;
   return m;
 }
 

@@ -27,6 +27,8 @@ struct diag_row {
   double inflow = NAN, outflow = NAN, load = NAN;  // [[sources]]: the step's rates, load pressure
   double backflow = NAN;                           // through the loaded sources, backwards
   double chamber_volume = NAN, chamber_pressure = NAN;  // [chamber] (full rows)
+  double active_power = NAN;  // dE/dt at fixed positions: activation, moving anchors (full rows)
+  double source_power = NAN;  // [[sources]]: the fluid's energy gained at them (full rows)
 };
 
 // A scene's [[sources]] with a load (a reservoir or a windkessel): the load_pressure column.
@@ -34,6 +36,15 @@ inline bool loaded_sources(const scene& sc) {
   for (const source_spec& s : sc.sources)
     if (s.loaded()) return true;
   return false;
+}
+
+// A scene whose fibers' stored energy changes at fixed positions (an activation, a tether's
+// moving anchor): the active_power column.
+inline bool powered_fibers(const scene& sc) {
+  bool on = sc.kind == "torus" && sc.torus.activation.on();
+  for (const auto& f : sc.fibers) on = on || f.activation.on();
+  for (const auto& t : sc.tethers) on = on || t.period > 0;
+  return on;
 }
 
 // The operations of the steps between two counts, per step (summary.json and bench-step's rows).
@@ -46,19 +57,28 @@ inline nlohmann::json operations_per_step(const op_counts& now, const op_counts&
           {"interpolations", (now.interpolations - before.interpolations) / n}};
 }
 
-// A fiber's stored energy (its links' dq ds energy(t), closed: the closing link too, and its
-// tethers' dq ds kappa |X - Y|^2 / 2), its length, and for a closed fiber the area it encloses
-// (the magnitude of its vector area 1/2 sum X_k x X_k+1); a: its points (fiber_points).
+// A fiber's stored energy E (its links' dq ds energy(t), closed: the closing link too, and its
+// tethers' dq ds kappa |X - Y|^2 / 2), its length, for a closed fiber the area it encloses (the
+// magnitude of its vector area 1/2 sum X_k x X_k+1), and dE/dt at its positions at time `time`
+// (the activation's rate times dE/da: the slack law's sigma t0 rest_shortening and k_a t^3 / 3
+// per unit reference length; a moving anchor's -kappa (X - Y).dY/dt); a: its points.
 template <class T>
-void fiber_measures(const fiber_group<T>& fg, int l, const double* a, double out[3]) {
+void fiber_measures(const fiber_group<T>& fg, int l, const double* a, double time, double out[4]) {
   const int np = fg.X.np, links = fg.open ? np - 1 : np;
   const double ds = double(fg.ds), w = double(fg.dq) * ds;
-  double e = 0, len = 0, va[3] = {0, 0, 0};
+  const activation_spec& act = fg.activation;
+  const double rate = act.on() ? act.rate(time) : 0.0;
+  double e = 0, len = 0, va[3] = {0, 0, 0}, de = 0;
   for (int k = 0; k < links; ++k) {
     const int k1 = (k + 1) % np;
     const double d[3] = {a[k1] - a[k], a[np + k1] - a[np + k], a[2 * np + k1] - a[2 * np + k]};
     const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     e += w * fg.law.energy(r / ds), len += r;
+    if (rate != 0)
+      de += w * rate *
+            (double(fg.law.passive(T(r / ds))) * (fg.law.kind == law_kind::slack ? fg.t0 : 0.0) *
+                 act.rest_shortening +
+             act.active_stiffness * std::pow(r / ds, 3) / 3);
     const double* p = a;  // X_k x X_k+1, from the fiber's first point (translation-free)
     const double x0[3] = {a[k] - p[0], a[np + k] - p[np], a[2 * np + k] - p[2 * np]};
     const double x1[3] = {a[k1] - p[0], a[np + k1] - p[np], a[2 * np + k1] - p[2 * np]};
@@ -70,8 +90,14 @@ void fiber_measures(const fiber_group<T>& fg, int l, const double* a, double out
     const double dx = a[k] - double(fg.anchor.x[q]), dy = a[np + k] - double(fg.anchor.y[q]),
                  dz = a[2 * np + k] - double(fg.anchor.z[q]);
     e += w * double(fg.kappa[q]) * (dx * dx + dy * dy + dz * dz) / 2;
+    const double P = q < fg.period.size() ? fg.period[q] : 0.0;
+    if (P > 0) {
+      const double c = 2 * M_PI / P * std::cos(2 * M_PI * time / P);
+      de -= w * double(fg.kappa[q]) *
+            (dx * double(fg.amp.x[q]) + dy * double(fg.amp.y[q]) + dz * double(fg.amp.z[q])) * c;
+    }
   }
-  out[0] = e, out[1] = len;
+  out[0] = e, out[1] = len, out[3] = de;
   out[2] = fg.open ? 0.0 : 0.5 * std::sqrt(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]);
 }
 
@@ -95,15 +121,16 @@ struct torus_probe {
       c.measure(s, r.chamber_volume, r.chamber_pressure);
     }
     if (sc.kind != "torus") r.length.assign(sc.fibers.size(), 0), r.area = r.length;
-    r.elastic = 0;
+    r.elastic = 0, r.active_power = powered_fibers(sc) ? 0.0 : NAN;
     for (std::size_t g = 0; g < init.size(); ++g) {
       s.fiber_values(
-          int(g), 3,
+          int(g), 4,
           [&](int, const double* a, const double*, int, double* out, const fiber_group<T>& fg,
-              int l) { fiber_measures(fg, l, a, out); },
+              int l) { fiber_measures(fg, l, a, r.t, out); },
           v);
-      for (std::size_t q = 0; q + 3 <= v.size(); q += 3) {  // (rank 0's: every fiber's)
+      for (std::size_t q = 0; q + 4 <= v.size(); q += 4) {  // (rank 0's: every fiber's)
         r.elastic += v[q];
+        if (!std::isnan(r.active_power)) r.active_power += v[q + 3];
         if (init[g].entry >= 0)
           r.length[init[g].entry] += v[q + 1], r.area[init[g].entry] += v[q + 2];
       }
@@ -155,6 +182,7 @@ diag_row measure_row(ib_solver<T>& s, torus_probe<T>& probe, const step_config& 
   if (const auto* src = s.sources())
     r.inflow = src->inflow(), r.outflow = src->outflow(), r.load = src->load_pressure(r.t),
     r.backflow = src->backflow();
+  if (full && s.sources()) r.source_power = s.source_power();
   probe.measure(s, r, full);
   return r;
 }
@@ -186,7 +214,8 @@ inline std::string diag_header(const scene& sc) {
   const bool torus = sc.kind == "torus";
   std::string h = std::string("step,t,kinetic_energy,max_div") +
                   (torus ? ",vol_outer,vol_inner,vol_between" : "") + ",newton_iters,cfl" +
-                  (torus ? ",bump" : "") + ",elastic_energy,dissipation";
+                  (torus ? ",bump" : "") + ",elastic_energy,dissipation" +
+                  (powered_fibers(sc) ? ",active_power" : "");
   for (std::size_t i = 0; !torus && i < sc.fibers.size(); ++i)
     h += ",fibers" + std::to_string(i) + "_length" +
          (sc.fibers[i].closed ? ",fibers" + std::to_string(i) + "_area" : std::string());
@@ -194,7 +223,8 @@ inline std::string diag_header(const scene& sc) {
   if (sc.flux.normal >= 0) h += std::string(",flux_") + char('x' + sc.flux.normal);
   if (sc.chamber >= 0) h += ",chamber_volume,chamber_pressure";
   if (!sc.sources.empty())
-    h += std::string(",inflow,outflow") + (loaded_sources(sc) ? ",load_pressure" : "");
+    h += std::string(",inflow,outflow") + (loaded_sources(sc) ? ",load_pressure" : "") +
+         ",source_power";
   return h + "\n";
 }
 
@@ -213,6 +243,7 @@ inline void write_row(std::ofstream& f, const diag_row& r, const scene& sc) {
   num(r.cfl);
   if (torus) num(r.bump);
   num(r.elastic), num(r.dissipation);
+  if (powered_fibers(sc)) num(r.active_power);
   for (std::size_t i = 0; !torus && i < sc.fibers.size(); ++i) {
     num(i < r.length.size() ? r.length[i] : NAN);
     if (sc.fibers[i].closed) num(i < r.area.size() ? r.area[i] : NAN);
@@ -222,6 +253,7 @@ inline void write_row(std::ofstream& f, const diag_row& r, const scene& sc) {
   if (sc.chamber >= 0) num(r.chamber_volume), num(r.chamber_pressure);
   if (!sc.sources.empty()) num(r.inflow), num(r.outflow);
   if (loaded_sources(sc)) num(r.load);
+  if (!sc.sources.empty()) num(r.source_power);
   f << "\n";
 }
 

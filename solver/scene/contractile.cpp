@@ -20,6 +20,22 @@ double activation_spec::value(double time) const {
   return t.empty() ? 0 : table_at(t, a, time);
 }
 
+double activation_spec::rate(double time) const {
+  if (period > 0) {
+    double tau = std::fmod(time / period - phase, 1.0);
+    if (tau < 0) tau += 1;
+    tau *= period;
+    const double pi = 3.141592653589793;
+    if (tau < contraction) return 0.5 * pi / contraction * std::sin(pi * tau / contraction);
+    if (tau < contraction + relaxation)
+      return -0.5 * pi / relaxation * std::sin(pi * (tau - contraction) / relaxation);
+    return 0;
+  }
+  for (std::size_t i = 1; i < t.size(); ++i)
+    if (time > t[i - 1] && time <= t[i]) return (a[i] - a[i - 1]) / (t[i] - t[i - 1]);
+  return 0;
+}
+
 double table_at(const std::vector<double>& t, const std::vector<double>& v, double time) {
   if (time <= t.front()) return v.front();
   for (std::size_t i = 1; i < t.size(); ++i)

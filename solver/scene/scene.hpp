@@ -50,6 +50,7 @@ struct activation_spec {
   double phase_per_fiber = 0;  // fibers scenes: fiber id i's beat starts at phase + i * this
   bool on() const { return period > 0 || !t.empty(); }
   double value(double time) const;  // a(time)
+  double rate(double time) const;   // da/dt (a table's: its segment's slope)
 };
 
 // Points of a [[fibers]] table's fibers held by springs: force density -kappa (X - Y) with the

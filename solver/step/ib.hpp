@@ -70,6 +70,17 @@ class ib_step {
   }
   // [[sources]] and their loads' state (nullptr: none; the phases schedule only).
   lattice_sources<T>* sources() { return ph_ ? ph_->sources() : nullptr; }
+  // The sources' power (lattice_sources::power) in the state's u and the fluid's pressure; a
+  // collective call when the lattice has several parts.
+  double source_power() {
+    const T* p = pressure();
+    return sources()->power(p, velocity(), [&](std::vector<double>& v) {
+      parts_.plane_values(v);
+      double s = 0;
+      for (double x : v) s += x;
+      return s;
+    });
+  }
   // Steps done (the time of the state is steps * dt): a restart sets it.
   long steps() const { return steps_; }
   void set_steps(long n) {

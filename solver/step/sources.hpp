@@ -14,6 +14,7 @@
 #include "kernels/delta.hpp"
 #include "layout/grid.hpp"
 #include "solver/scene/scene.hpp"
+#include "solver/step/source_support.hpp"
 
 namespace ff {
 
@@ -21,65 +22,6 @@ namespace ff {
 struct source_state {
   std::vector<double> q, wk;
 };
-
-// Solves M x = rhs (n x n, row-major; x holds rhs) by Gaussian elimination with partial
-// pivoting; false if M is singular.
-inline bool gauss(std::vector<double> M, std::vector<double>& x, std::size_t n) {
-  for (std::size_t c = 0; c < n; ++c) {
-    std::size_t piv = c;
-    for (std::size_t r = c + 1; r < n; ++r)
-      if (std::abs(M[r * n + c]) > std::abs(M[piv * n + c])) piv = r;
-    if (M[piv * n + c] == 0) return false;
-    for (std::size_t k = 0; k < n; ++k) std::swap(M[c * n + k], M[piv * n + k]);
-    std::swap(x[c], x[piv]);
-    for (std::size_t r = c + 1; r < n; ++r) {
-      const double f = M[r * n + c] / M[c * n + c];
-      for (std::size_t k = c; k < n; ++k) M[r * n + k] -= f * M[c * n + k];
-      x[r] -= f * x[c];
-    }
-  }
-  for (std::size_t c = n; c-- > 0;) {
-    for (std::size_t k = c + 1; k < n; ++k) x[c] -= M[c * n + k] * x[k];
-    x[c] /= M[c * n + c];
-  }
-  return true;
-}
-
-// A source's support: the lattice nodes of its delta_h widened m times (phi(r / m) / m per axis,
-// the cosine kernel, 4m nodes), each node's weight, summing to 1 over each of the 8 parity
-// sub-lattices' share 1/8 (so that the Poisson solve's null modes hold a source's net rate
-// alone). Nodes in plane order.
-struct source_support {
-  std::vector<int> i, j, k;
-  std::vector<double> w;
-};
-inline source_support make_support(const double* x, double h, int n, int m) {
-  int base[3];
-  std::vector<double> wt[3];
-  for (int d = 0; d < 3; ++d) {
-    const double s = x[d] / (h * m);  // in units of m h
-    base[d] = int(std::floor(x[d] / h)) - 2 * m + 1;
-    for (int a = 0; a < 4 * m; ++a)
-      wt[d].push_back(ref::phi(kernel_kind::cosine, s - double(base[d] + a) / m) / m);
-  }
-  source_support sp;
-  double cls[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  for (int c = 0; c < 4 * m; ++c)
-    for (int b = 0; b < 4 * m; ++b)
-      for (int a = 0; a < 4 * m; ++a) {
-        const double w = wt[0][a] * wt[1][b] * wt[2][c];
-        if (w == 0) continue;
-        const int I = base[0] + a, J = base[1] + b, K = base[2] + c;
-        sp.i.push_back(((I % n) + n) % n), sp.j.push_back(((J % n) + n) % n);
-        sp.k.push_back(((K % n) + n) % n), sp.w.push_back(w);
-        cls[(I & 1) + 2 * (J & 1) + 4 * (K & 1)] += w;
-      }
-  for (std::size_t q = 0; q < sp.w.size(); ++q) {  // (the class of the unwrapped node: n even)
-    const int c = (sp.i[q] & 1) + 2 * (sp.j[q] & 1) + 4 * (sp.k[q] & 1);
-    sp.w[q] *= 0.125 / cls[c];
-  }
-  return sp;
-}
 
 template <class T>
 class lattice_sources {
@@ -196,6 +138,11 @@ class lattice_sources {
     return s;
   }
   double load_pressure(double t) const;
+  // The sources' power, sum_j Q_j <delta_j - delta_R_j, p + rho |u|^2 / 2> (a lone source's
+  // uniform sink: minus the box's mean of p + rho |u|^2 / 2): the energy the fluid gains at the
+  // sources per unit time, the pressure's work p D.u and the kinetic energy the flow carries in
+  // (negative: what the loads take). p and u on this part's planes.
+  double power(const T* p, const vec_view<T>& u, const plane_sum& sum) const;
   bool loaded() const {
     for (const auto& s : spec_)
       if (s.loaded()) return true;
@@ -300,6 +247,31 @@ double lattice_sources<T>::load_pressure(double t) const {
   for (std::size_t i = 0; i < size(); ++i)
     if (spec_[i].loaded()) return spec_[i].reservoir(t);
   return NAN;
+}
+
+template <class T>
+double lattice_sources<T>::power(const T* p, const vec_view<T>& u, const plane_sum& sum) const {
+  std::vector<double> v(g_.n, 0.0);
+  const auto head = [&](index_t a) {
+    const double x = u.c[0][a], y = u.c[1][a], z = u.c[2][a];
+    return double(p[a]) + 0.5 * rho_ * (x * x + y * y + z * z);
+  };
+  double lone = 0;  // the lone sources' sum: their uniform sink
+  for (std::size_t j = 0; j < size(); ++j) {
+    const double Q = state_.q[j];
+    if (!spec_[j].paired) lone += Q;
+    for (int side = 0; side < (spec_[j].paired ? 2 : 1); ++side) {
+      const source_support& sp = side ? back_[j] : at_[j];
+      for (std::size_t e = 0; e < sp.w.size(); ++e)
+        if (sp.k[e] >= lo_ && sp.k[e] < hi_)
+          v[sp.k[e]] += (side ? -Q : Q) * sp.w[e] * head(g_.at(sp.i[e], sp.j[e], sp.k[e]));
+    }
+  }
+  const double per_node = 1.0 / (double(g_.n) * g_.n * g_.n);
+  for (int k = lo_; lone != 0 && k < hi_; ++k)
+    for (int y = 0; y < g_.n; ++y)
+      for (int x = 0; x < g_.n; ++x) v[k] -= lone * per_node * head(g_.at(x, y, k));
+  return sum(v);
 }
 
 }  // namespace ff
