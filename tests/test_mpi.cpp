@@ -7,6 +7,7 @@
 
 #include "cli_util.hpp"
 #include "layout/grid.hpp"
+#include "tests/scene_text.hpp"
 
 namespace {
 
@@ -93,6 +94,25 @@ TEST(Mpi, TheVentricleIsBitwiseTheSameAndRestartsMidBeat) {
   ASSERT_EQ(r.status, 0) << r.err;
   ASSERT_EQ(mpi_run(0, v + "--steps 40 --quiet --out " + (d / "whole").string(), d).status, 0);
   EXPECT_EQ(checksum(d / "re"), checksum(d / "whole"));
+}
+
+// A source that follows a fiber point (tests/scene_text.hpp: fiber 1 of 2, so another rank
+// than the first may own it; the rings cross the slabs): the state and diagnostics on 2 and 3
+// ranks are one process's, for both interactions.
+TEST(Mpi, ASourceFollowingAFiberPointIsBitwiseTheSame) {
+  const fs::path d = scratch("mpi_follow");
+  for (const char* in : {"paper", "divfree"}) {
+    write(d / "follow.toml", ff::test::following_scene(in));
+    const std::string a = (d / "follow.toml").string() + " --steps 20 --quiet --out ";
+    ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
+    for (int np : {2, 3}) {
+      const fs::path out = d / ("np" + std::to_string(np));
+      const result r = mpi_run(np, a + out.string(), d);
+      ASSERT_EQ(r.status, 0) << r.err;
+      EXPECT_EQ(checksum(out), checksum(d / "one")) << in << " on " << np << " ranks";
+      EXPECT_EQ(bytes(out / "diagnostics.csv"), bytes(d / "one" / "diagnostics.csv")) << in;
+    }
+  }
 }
 
 // The divergence-free pair on slabs: M by plane transforms and transposes, the mean and the

@@ -1,16 +1,19 @@
 // [[sources]] and their loads, each against an independent truth: the flux out of a box around
 // a source is its strength (the discrete divergence, exact), a lone source's less the uniform
 // sink's share; a windkessel with its valve shut decays as exp(-t / (R_d C)); the beats' analysis
-// against a made-up loop of known area. The runs for physics are in test_sources_run.cpp.
+// against a made-up loop of known area; a source that follows a fiber point carries its flux
+// with it. The runs for physics are in test_sources_run.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "solver/api/simulation.hpp"
 #include "solver/output/beats.hpp"
+#include "tests/scene_text.hpp"
 
 namespace {
 
@@ -96,6 +99,27 @@ TEST(Beats, AMadeUpLoopHasItsArea) {
     EXPECT_DOUBLE_EQ(b["ejection_fraction"].get<double>(), 0.5);
     EXPECT_NEAR(b["stroke_work"].get<double>(), 2.0, 0.05);  // (the trapezoids at the corners)
   }
+}
+
+// A source that follows a fiber point: two rings (in x z planes at y = 0.35 and 0.65) carried
+// in x by a uniform body force, the source at point 15 of fiber 1, its return fixed. After 40
+// steps the point has moved about 0.3 (10h): the flux out of a box around its node is the
+// strength, and out of a box around where it started nothing; D.u = s at every step.
+TEST(Follow, ASourceMovesWithItsFiberPoint) {
+  simulation s = simulation::from_text(ff::test::following_scene("paper"), "follow.toml", {}, {});
+  const int start[3] = {10, 21, 21};  // point 15 of fiber 1 at (0.3, 0.65, 0.65): its node
+  double max_div = 0;
+  for (int i = 0; i < 40; ++i) max_div = std::max(max_div, s.step(1).at("max_div"));
+  const std::vector<double> x = s.points();
+  const std::size_t q = 3 * (60 + 15);  // fiber 1's point 15
+  const int now[3] = {int(std::lround(x[q] * 32)), int(std::lround(x[q + 1] * 32)),
+                      int(std::lround(x[q + 2] * 32))};
+  std::printf("the point moved from (0.3, 0.65, 0.65) to (%.4f, %.4f, %.4f)\n", x[q], x[q + 1],
+              x[q + 2]);
+  ASSERT_GT(x[q] - 0.3, 8.0 / 32);  // far enough for the boxes not to meet
+  EXPECT_NEAR(box_flux(s, now, 4), 0.01, 1e-12);
+  EXPECT_NEAR(box_flux(s, start, 3), 0.0, 1e-12);
+  EXPECT_LT(max_div, 1e-10);  // max |D.u - s|
 }
 
 }  // namespace

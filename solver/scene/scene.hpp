@@ -105,6 +105,14 @@ struct source_spec {
   double windkessel_pressure = 0;    // P at t = 0
   bool valve = false;
   double radius = 0;  // of the support: delta_h widened to about this (0: delta_h's own 2h)
+  // follow = [I, id, k]: at point k of fiber id of [[fibers]] table I (X^n each step), not at
+  // `position`; table -1: fixed. The solver finds the point (group, fiber, k).
+  struct point_ref {
+    int table = -1;
+    long fiber = -1, point = -1;
+  } follow;
+  int follow_group = -1, follow_fiber = -1;  // the solver's group and fiber l of the point
+  bool moves() const { return follow.table >= 0; }
   bool loaded() const { return resistance > 0; }
   bool has_windkessel() const { return windkessel[1] > 0; }
   double given(double time) const;      // the given strength at time

@@ -193,6 +193,9 @@ const key_info schema[] = {
      "order of their fiber ids: diagnostics.csv gets chamber_volume and chamber_pressure"},
     {"sources[].position", ktype::triple,
      "[x, y, z]: where the source makes fluid (spread with the cosine delta_h)"},
+    {"sources[].follow", ktype::ids,
+     "[I, id, k] instead of position: the source moves with point k (from 0) of fiber id of "
+     "[[fibers]] table I, at its X^n each step (its pressure response solved again each step)"},
     {"sources[].return_position", ktype::triple,
      "[x, y, z]: where the same rate is taken out again (a source-sink pair; default: a uniform "
      "sink takes a lone source's net rate)"},

@@ -66,8 +66,20 @@ void read_sources(const toml::table& t, scene& sc) {
     const auto& tt = *arr->get(i)->as_table();
     const std::string where = "sources[" + std::to_string(i) + "]";
     source_spec s;
-    require(tt.contains("position"), where + ": needs key position = [x, y, z]");
-    triple(tt, "position", where, s.position);
+    require(tt.contains("position") != tt.contains("follow"),
+            where + ": needs key position = [x, y, z] or follow = [I, id, k], one of them");
+    if (tt.contains("position")) triple(tt, "position", where, s.position);
+    if (const auto* f = tt.get_as<toml::array>("follow")) {
+      require(f->size() == 3, where +
+                                  ".follow = [I, id, k]: a [[fibers]] table, a fiber id in "
+                                  "it and a point of that fiber (from 0)");
+      long v[3];
+      for (int c = 0; c < 3; ++c) v[c] = long(f->get(c)->value<int64_t>().value_or(-1));
+      require(v[0] >= 0 && v[0] < long(sc.fibers.size()),
+              where + ".follow: no [[fibers]] table " + std::to_string(v[0]));
+      require(v[1] >= 0 && v[2] >= 0, where + ".follow: a fiber id and a point index >= 0");
+      s.follow = {int(v[0]), v[1], v[2]};
+    }
     if ((s.paired = tt.contains("return_position")))
       triple(tt, "return_position", where, s.return_position);
     s.radius = get_or(tt, "radius", 0.0);

@@ -196,6 +196,11 @@ class fiber_markers {
   }
 
   int points() const { return points_; }
+  // Point p's marker position (X^n between steps), x y z into v.
+  void position(int p, double* v) const {
+    const int m = pslot_[p];
+    v[0] = double(mk.x[m]), v[1] = double(mk.y[m]), v[2] = double(mk.z[m]);
+  }
   // Frees what sort() needs: a part's owned points whose lattice markers are sorted elsewhere
   // (partition.hpp's routes); these markers stay in fiber-major order.
   void drop_sort() {

@@ -180,6 +180,18 @@ class ib_fibers {
   fiber_markers<T>& markers() { return fm_; }  // the points this part owns
   const fiber_markers<T>& markers() const { return fm_; }
   const fiber_share& shares() const { return share_; }
+  // X^n of point k of fiber l of group g on every part: its owner's, the others adding 0 (a
+  // collective call when the lattice has several parts).
+  void point_position(int g, int l, int k, double x[3]) {
+    double v[3] = {0, 0, 0};
+    const std::vector<fiber_share::piece>& of = share_.of[parts_.part()];
+    for (std::size_t i = 0; i < of.size(); ++i)
+      if (of[i].group == g && l >= of[i].l0 && l < of[i].l1) {
+        const fiber_group<T>& fg = fm_.groups[i];
+        fm_.position(fg.offset + (l - of[i].l0) * fg.X.np + k, v);
+      }
+    for (int c = 0; c < 3; ++c) x[c] = parts_.sum_over(v[c]);
+  }
   partition<T>& parts() const { return parts_; }
 
   // The implicit coupling (implicit.hpp), on vectors in marker order (x, y, z of the points in

@@ -50,7 +50,8 @@ class ib_step {
       st_ = std::make_unique<streamed_step<T>>(cfg, nt_, so);
     else {
       const std::size_t before = heap_bytes();
-      ph_ = std::make_unique<phases_step<T>>(cfg, nt_, parts_);
+      find_followed(cfg_.sources, init);
+      ph_ = std::make_unique<phases_step<T>>(cfg_, nt_, parts_);
       lattice_bytes_ = heap_bytes() - before;
     }
   }

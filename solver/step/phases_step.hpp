@@ -32,6 +32,7 @@ class phases_step : public phases_lattice<T> {
   // One step (44)-(54). Returns the Newton iterations (max over fibers), -1 if Newton failed,
   // -2 if the implicit coupling's Krylov solve did not converge.
   int step(ib_fibers<T>& fib, timer& t) {
+    if (this->src_ && this->src_->moving()) move_sources(fib);  // to their points' X^n
     double c0 = markers_seconds();
     fib.route();  // X^n by plane, sorted (the plane owners' markers)
     t.lap(ph_update), t.shift(ph_update, ph_comm, markers_seconds() - c0);
@@ -68,6 +69,17 @@ class phases_step : public phases_lattice<T> {
     t.lap(ph_update);
     step_of_ = stamp_;  // p_, X^n and the forces kept: this step's
     return its;
+  }
+
+  // The sources that follow a fiber point: each at its point's X^n (lattice_sources::move).
+  void move_sources(ib_fibers<T>& fib) {
+    const std::vector<source_spec>& sp = this->src_->specs();
+    for (std::size_t j = 0; j < sp.size(); ++j)
+      if (sp[j].moves()) {
+        double x[3];
+        fib.point_position(sp[j].follow_group, sp[j].follow_fiber, int(sp[j].follow.point), x);
+        this->src_->move(j, x);
+      }
   }
 
   // The fluid's pressure. The divergence-free pair's lattice force M g is divergence-free, so

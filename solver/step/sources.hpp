@@ -34,6 +34,7 @@ class lattice_sources {
       : spec_(s), g_(g), lo_(lo), hi_(hi), rho_(rho), dt_(dt), h_(1.0 / g.n) {
     for (const source_spec& x : s) {
       const int m = std::max(1, int(std::lround(x.radius / (2 * h_))));
+      m_.push_back(m), stale_.push_back(1);
       half_.push_back(2 * m * h_);
       at_.push_back(make_support(x.position, h_, g.n, m));
       back_.push_back(x.paired ? make_support(x.return_position, h_, g.n, m) : source_support{});
@@ -41,7 +42,22 @@ class lattice_sources {
     }
   }
   std::size_t size() const { return spec_.size(); }
-  bool ready() const { return !q_.empty(); }
+  // The unit responses and A are current (none stale: every source's support where it is).
+  bool ready() const {
+    return !q_.empty() && std::find(stale_.begin(), stale_.end(), 1) == stale_.end();
+  }
+  // Whether a source follows a fiber point (source_spec::follow).
+  bool moving() const {
+    for (const auto& s : spec_)
+      if (s.moves()) return true;
+    return false;
+  }
+  // Source j at x (a following source, each step at its point's X^n): its support there, its
+  // unit response made again at the next projection.
+  void move(std::size_t j, const double* x) {
+    for (int c = 0; c < 3; ++c) spec_[j].position[c] = x[c];
+    at_[j] = make_support(x, h_, g_.n, m_[j]), stale_[j] = 1;
+  }
   const source_state& state() const { return state_; }
   void set_state(const source_state& s) { state_ = s; }
   const std::vector<source_spec>& specs() const { return spec_; }
@@ -108,10 +124,12 @@ class lattice_sources {
     }
   }
   // The unit responses q_j (respond(j, q_j): L q_j = -(rho/dt) s_j, this part's planes) and A.
+  // Only the stale ones (every one at first); A whole.
   void setup(const std::function<void(std::size_t, scalar_field<T>&)>& respond,
              const plane_sum& sum) {
-    q_.clear();
-    for (std::size_t j = 0; j < size(); ++j) q_.emplace_back(g_), respond(j, q_.back());
+    while (q_.size() < size()) q_.emplace_back(g_);
+    for (std::size_t j = 0; j < size(); ++j)
+      if (stale_[j]) respond(j, q_[j]), stale_[j] = 0;
     a_.assign(size() * size(), 0.0);
     for (std::size_t i = 0; i < size(); ++i)
       for (std::size_t j = 0; j < size(); ++j) a_[i * size() + j] = average(i, q_[j].data(), sum);
@@ -156,6 +174,8 @@ class lattice_sources {
   double rho_, dt_, h_;
   std::vector<source_support> at_, back_;
   std::vector<double> half_;        // the supports' half widths
+  std::vector<int> m_;              // their widening
+  std::vector<char> stale_;         // a support moved since its response was made
   std::vector<scalar_field<T>> q_;  // the unit responses (this part's planes)
   std::vector<double> a_;           // A, row-major
   source_state state_;
