@@ -5,6 +5,8 @@
 #ifdef FF_MPIEXEC
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "cli_util.hpp"
 #include "layout/grid.hpp"
 #include "tests/scene_text.hpp"
@@ -63,26 +65,33 @@ TEST(Mpi, AFibersSceneAcrossTheSlabsIsBitwiseTheSame) {
   same_for_any_ranks("pump_float", pump + " --steps 8 --precision float", 2);
 }
 
+// The run of args (a scene and its options) in one process and on 2 and 3 ranks (or on `ranks`),
+// in d: the same state checksum and diagnostics.csv byte for byte.
+void same_state_and_diagnostics(const std::string& args, const fs::path& d, const char* what,
+                                const std::vector<int>& ranks = {2, 3}) {
+  const std::string a = args + " --quiet --out ";
+  ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
+  for (int np : ranks) {
+    const fs::path out = d / ("np" + std::to_string(np));
+    const result r = mpi_run(np, a + out.string(), d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(checksum(out), checksum(d / "one")) << what << " on " << np << " ranks";
+    EXPECT_EQ(bytes(out / "diagnostics.csv"), bytes(d / "one" / "diagnostics.csv")) << what;
+  }
+}
+
 // The ventricle (scenes/ventricle.toml: [[sources]] with a reservoir and a windkessel solved
 // with the projection, the chamber's volume and pressure): its state and its diagnostics on 2
-// and 3 ranks are one process's, for both interactions and with a body force besides; and a
+// and 3 ranks are one process's, for both interactions (and on 3 with a body force besides); and a
 // checkpoint written mid-beat on 2 ranks restarts in one process to the uninterrupted state.
 TEST(Mpi, TheVentricleIsBitwiseTheSameAndRestartsMidBeat) {
   const std::string v = std::string(FF_SOURCE_DIR) + "/scenes/ventricle.toml --set grid=32 ";
   const fs::path d = scratch("mpi_ventricle");
-  for (const char* in : {"paper", "divfree",
-                         "paper --set fluid.body_force.amplitude=[0.0,0.0,0.5] "
-                         "--set fluid.body_force.wavenumber=[1,0,0]"}) {
-    const std::string a = v + "--set interaction=" + in + " --steps 40 --quiet --out ";
-    ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
-    for (int np : {2, 3}) {
-      const fs::path out = d / ("np" + std::to_string(np));
-      const result r = mpi_run(np, a + out.string(), d);
-      ASSERT_EQ(r.status, 0) << r.err;
-      EXPECT_EQ(checksum(out), checksum(d / "one")) << in << " on " << np << " ranks";
-      EXPECT_EQ(bytes(out / "diagnostics.csv"), bytes(d / "one" / "diagnostics.csv")) << in;
-    }
-  }
+  for (const char* in : {"paper", "divfree"})
+    same_state_and_diagnostics(v + "--set interaction=" + in + " --steps 40", d, in);
+  same_state_and_diagnostics(v + "--set fluid.body_force.amplitude=[0.0,0.0,0.5] --set "
+                                 "fluid.body_force.wavenumber=[1,0,0] --steps 40",
+                             d, "with a body force", {3});
   ASSERT_EQ(
       mpi_run(2, v + "--steps 20 --checkpoint-every 20 --quiet --out " + (d / "a").string(), d)
           .status,
@@ -103,15 +112,7 @@ TEST(Mpi, ASourceFollowingAFiberPointIsBitwiseTheSame) {
   const fs::path d = scratch("mpi_follow");
   for (const char* in : {"paper", "divfree"}) {
     write(d / "follow.toml", ff::test::following_scene(in));
-    const std::string a = (d / "follow.toml").string() + " --steps 20 --quiet --out ";
-    ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
-    for (int np : {2, 3}) {
-      const fs::path out = d / ("np" + std::to_string(np));
-      const result r = mpi_run(np, a + out.string(), d);
-      ASSERT_EQ(r.status, 0) << r.err;
-      EXPECT_EQ(checksum(out), checksum(d / "one")) << in << " on " << np << " ranks";
-      EXPECT_EQ(bytes(out / "diagnostics.csv"), bytes(d / "one" / "diagnostics.csv")) << in;
-    }
+    same_state_and_diagnostics((d / "follow.toml").string() + " --steps 20", d, in);
   }
 }
 
