@@ -69,7 +69,7 @@ TEST(Mpi, AFibersSceneAcrossTheSlabsIsBitwiseTheSame) {
 // in d: the same state checksum and diagnostics.csv byte for byte.
 void same_state_and_diagnostics(const std::string& args, const fs::path& d, const char* what,
                                 const std::vector<int>& ranks = {2, 3}) {
-  const std::string a = args + " --quiet --out ";
+  const std::string a = args + " --threads 1 --quiet --out ";  // (the ranks share 2 cores)
   ASSERT_EQ(mpi_run(0, a + (d / "one").string(), d).status, 0);
   for (int np : ranks) {
     const fs::path out = d / ("np" + std::to_string(np));

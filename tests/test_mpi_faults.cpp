@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <sstream>
 
 #include "cli_util.hpp"
 #include "solver/output/checkpoint.hpp"
@@ -39,6 +40,15 @@ ended run2(const std::string& args, const fs::path& dir, const std::string& wrap
 }
 
 int lines(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
+// s without the warnings of mpirun's bundled libevent ("[warn] Epoll MOD(1) on fd 25 failed ...:
+// Bad file descriptor", met once on this machine when SIGINT tore mpirun down): mpirun's, not ours.
+std::string without_libevent(const std::string& s) {
+  std::istringstream in(s);
+  std::string out;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("[warn] Epoll", 0) != 0) out += line + "\n";
+  return out;
+}
 
 void expect_end(const ended& e, int status, const std::string& says, int rank) {
   EXPECT_EQ(e.status, status) << e.err;
@@ -150,7 +160,7 @@ TEST(MpiFaults, ASignalAtMpirunEndsTheRunWithACheckpoint) {
     SCOPED_TRACE(sig);
     EXPECT_LT(s, 60.0);
     EXPECT_EQ(std::stoi(rc.str()), std::string(sig) == "USR1" ? 138 : 1) << err.str();
-    EXPECT_LE(lines(err.str()), 1) << err.str();
+    EXPECT_LE(lines(without_libevent(err.str())), 1) << err.str();
     std::vector<fs::path> ck;
     for (const auto& e : fs::directory_iterator(out))
       if (e.path().extension() == ".ck") ck.push_back(e.path());

@@ -18,6 +18,9 @@
 namespace {
 
 using ff::simulation;
+// The long runs on one thread: ctest -j2 runs two tests at once, and OpenMP's waiting threads
+// would make them share the cores.
+const ff::simulation_options one_thread{"double", "simd", 1};
 
 // The gradient of the unit box's periodic Green's function, -lap G = delta - 1, at r (Ewald:
 // the images' erfc part within 2 boxes, the spectrum's up to |m| = 8, alpha = 5; both parts'
@@ -222,13 +225,13 @@ void inside_outside(simulation& s, double r, double& in, double& out) {
 // to a reservoir of pressure p_res through a resistance and an ideal valve, its return outside;
 // an outflow port into a windkessel whose pressure is far above the chamber's (its valve shut:
 // no outflow). The sphere fills until the fluid inside is at p_res; the inflow falls to the
-// wall's leak (under 2% of its peak: 1.6% paper's, 0.26% divfree). Then the pressure jump, inside
-// (2h or more inside the wall) against outside (2h or more outside, away from the returns'
-// supports), is the membrane's 2 T / r = sigma dq M / (2 r^2) at the radius reached (T = sigma dq
-// lambda / 2, lambda = M / (2 r) the fibers' length per area), sigma = k (t - t0)^2 the law at t =
-// r / r0, r the points' mean distance from the centre; within 1% (measured: 0.3% paper's, 0.4%
-// divfree; 0.07% with 96 circles), the inside within 1% of p_res (the leak's flow through the
-// source's resistances: 0.5%, 0.15%).
+// wall's leak (under 2% of its peak: 1.6% paper's at t = 3.9, 1.4% divfree at 2.3). Then the
+// pressure jump, inside (2h or more inside the wall) against outside (2h or more outside, away from
+// the returns' supports), is the membrane's 2 T / r = sigma dq M / (2 r^2) at the radius reached (T
+// = sigma dq lambda / 2, lambda = M / (2 r) the fibers' length per area), sigma = k (t - t0)^2 the
+// law at t = r / r0, r the points' mean distance from the centre; within 1% (measured: 0.34% for
+// both; 0.07% with 96 circles), the inside within 1% of p_res (the leak's flow through the source's
+// resistances: 0.5%, 0.36%).
 class SphereLaplace : public ::testing::TestWithParam<const char*> {};
 INSTANTIATE_TEST_SUITE_P(Interaction, SphereLaplace, ::testing::Values("paper", "divfree"));
 TEST_P(SphereLaplace, ASourceHoldsASphereAtItsReservoirsPressure) {
@@ -242,10 +245,11 @@ TEST_P(SphereLaplace, ASourceHoldsASphereAtItsReservoirsPressure) {
      << "position = [0.5, 0.5, 0.55]\nreturn_position = [0.0, 0.5, 0.5]\nradius = 0.125\n"
      << "resistance = 1.0\nwindkessel = [1.0, 1.0, 100.0]\nwindkessel_pressure = 50.0\n"
      << "valve = true\n";
-  simulation s = simulation::from_text(os.str(), "sphere.toml", {}, {});
+  simulation s = simulation::from_text(os.str(), "sphere.toml", {}, one_thread);
   double peak = 0;
   std::map<std::string, double> d;
-  for (int i = 0; i < 40; ++i) d = s.step(100), peak = std::max(peak, d.at("inflow"));
+  const int chunks = std::string(GetParam()) == "divfree" ? 24 : 40;  // (divfree settles sooner)
+  for (int i = 0; i < chunks; ++i) d = s.step(100), peak = std::max(peak, d.at("inflow"));
   const std::vector<double> x = s.points();
   double r = 0;
   for (std::size_t q = 0; q < x.size(); q += 3)
@@ -280,7 +284,7 @@ std::vector<double> power_mismatch(int beats, int refine) {
   std::ostringstream set;
   set.precision(17);
   set << "dt=" << dt;
-  simulation s = simulation::from_file(v, {"grid=32", set.str()}, {});
+  simulation s = simulation::from_file(v, {"grid=32", set.str()}, one_thread);
   auto d = s.diagnostics();
   std::vector<double> out;
   for (int beat = 0; beat < beats; ++beat) {

@@ -15,6 +15,8 @@ std::vector<group_init> build_fibers(const scene& sc) {
       init.push_back(std::move(g));
     }
   apply_tethers(sc, init);
+  std::vector<source_spec> followed = sc.sources;  // (their points exist: refused here)
+  find_followed(followed, init);
   return init;
 }
 

@@ -40,6 +40,9 @@ std::vector<group_init> fibers_from_points(const fiber_file_spec& f);
 // A scene's fibers as built (no relaxation): the torus's layers, or its [[fibers]] tables'
 // (files or inline points) with their [[tethers]].
 std::vector<group_init> build_fibers(const scene& sc);
+// Each following source's point (source_spec::follow) as the solver's group and fiber l;
+// input_error where its table has no such fiber or point (build_fibers checks it too).
+void find_followed(std::vector<source_spec>& src, const std::vector<group_init>& init);
 
 // The scene's [[tethers]] onto the groups of its fibers; input_error for a fiber or point that
 // is not there.

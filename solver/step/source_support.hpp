@@ -1,15 +1,12 @@
-// A source's support on the lattice, the fiber point a following source is at, and the small
-// dense solve of the loads' strengths (sources.hpp: a handful of unknowns a step).
+// A source's support on the lattice, and the small dense solve of the loads' strengths
+// (sources.hpp: a handful of unknowns a step).
 #pragma once
 #include <cmath>
 #include <cstddef>
-#include <string>
 #include <utility>
 #include <vector>
 
 #include "kernels/delta.hpp"
-#include "solver/scene/scene.hpp"
-#include "solver/scene/setup.hpp"
 
 namespace ff {
 
@@ -70,27 +67,6 @@ inline source_support make_support(const double* x, double h, int n, int m) {
     sp.w[q] *= 0.125 / cls[c];
   }
   return sp;
-}
-
-// Each following source's point (source_spec::follow) as the solver's group and fiber;
-// input_error where its table has no such fiber or point.
-inline void find_followed(std::vector<source_spec>& src, const std::vector<group_init>& init) {
-  for (std::size_t j = 0; j < src.size(); ++j) {
-    source_spec& s = src[j];
-    if (!s.moves()) continue;
-    for (int g = 0; g < int(init.size()) && s.follow_group < 0; ++g)
-      for (int l = 0; init[g].entry == s.follow.table && l < int(init[g].ids.size()); ++l)
-        if (init[g].ids[l] == s.follow.fiber) s.follow_group = g, s.follow_fiber = l;
-    const std::string where = "sources[" + std::to_string(j) + "].follow: ";
-    if (s.follow_group < 0)
-      throw input_error(where + "[[fibers]] table " + std::to_string(s.follow.table) +
-                        " has no fiber id " + std::to_string(s.follow.fiber));
-    const int np = init[s.follow_group].np;
-    if (s.follow.point >= np)
-      throw input_error(where + "fiber " + std::to_string(s.follow.fiber) + " of table " +
-                        std::to_string(s.follow.table) + " has points 0 to " +
-                        std::to_string(np - 1) + ", not " + std::to_string(s.follow.point));
-  }
 }
 
 }  // namespace ff
