@@ -75,12 +75,7 @@ class ib_step {
   // collective call when the lattice has several parts.
   double source_power() {
     const T* p = pressure();
-    return sources()->power(p, velocity(), [&](std::vector<double>& v) {
-      parts_.plane_values(v);
-      double s = 0;
-      for (double x : v) s += x;
-      return s;
-    });
+    return sources()->power(p, velocity(), [&](std::vector<double>& v) { return ph_->plane_sum(v); });
   }
   // Steps done (the time of the state is steps * dt): a restart sets it.
   long steps() const { return steps_; }

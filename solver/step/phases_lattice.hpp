@@ -80,6 +80,14 @@ class phases_lattice {
     parts_.plane_values(sum), parts_.plane_values(max);
   }
 
+  // The sum of a value per plane (this part's filled), in plane order, every part alike.
+  double plane_sum(std::vector<double>& v) {
+    parts_.plane_values(v);
+    double s = 0;
+    for (int k = 0; k < g_.n; ++k) s += v[k];
+    return s;
+  }
+
  protected:
   static bool divfree(const step_config& c) { return c.interaction == interaction_kind::divfree; }
   // u^n, the sweeps' convection coefficients, before the forces are added.
@@ -201,13 +209,6 @@ class phases_lattice {
       b[i] = src_->average(i, q.data(), sum) + (phi ? src_->average(i, phi, sum) : 0.0);
     src_->solve(b, time);
     by_planes([&](int, int k0, int k1) { src_->add_pressure(q.data(), k0, k1); });
-  }
-  // The sum of a value per plane (this part's filled), in plane order, every part alike.
-  double plane_sum(std::vector<double>& v) {
-    parts_.plane_values(v);
-    double s = 0;
-    for (int k = 0; k < g_.n; ++k) s += v[k];
-    return s;
   }
   // The markers' forces times scale added into `into` (zeroed first if zero): each thread its
   // planes, cut where the markers that reach them balance (paper: by delta_h even with the
