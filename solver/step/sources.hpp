@@ -53,8 +53,11 @@ class lattice_sources {
     return false;
   }
   // Source j at x (a following source, each step at its point's X^n): its support there, its
-  // unit response made again at the next projection.
+  // unit response made again at the next projection; none when x is its position to the bit
+  // (the same support gives the same response).
   void move(std::size_t j, const double* x) {
+    const double* at = spec_[j].position;
+    if (at[0] == x[0] && at[1] == x[1] && at[2] == x[2]) return;
     for (int c = 0; c < 3; ++c) spec_[j].position[c] = x[c];
     at_[j] = make_support(x, h_, g_.n, m_[j]), stale_[j] = 1;
   }
