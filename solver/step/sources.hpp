@@ -92,7 +92,8 @@ class lattice_sources {
   }
   // <delta_i, f> = sum w f over source i's support (at its position), in plane order.
   double average(std::size_t i, const T* f, const plane_sum& sum) const {
-    std::vector<double> v(g_.n, 0.0);
+    std::vector<double>& v = planes_;
+    v.assign(g_.n, 0.0);
     const source_support& sp = at_[i];
     for (std::size_t e = 0; e < sp.w.size(); ++e)
       if (sp.k[e] >= lo_ && sp.k[e] < hi_)
@@ -181,6 +182,7 @@ class lattice_sources {
   std::vector<char> stale_;         // a support moved since its response was made
   std::vector<scalar_field<T>> q_;  // the unit responses (this part's planes)
   std::vector<double> a_;           // A, row-major
+  mutable std::vector<double> planes_;  // average's and power's plane sums (kept: no allocation)
   source_state state_;
 };
 
@@ -274,7 +276,8 @@ double lattice_sources<T>::load_pressure(double t) const {
 
 template <class T>
 double lattice_sources<T>::power(const T* p, const vec_view<T>& u, const plane_sum& sum) const {
-  std::vector<double> v(g_.n, 0.0);
+  std::vector<double>& v = planes_;
+  v.assign(g_.n, 0.0);
   const auto head = [&](index_t a) {
     const double x = u.c[0][a], y = u.c[1][a], z = u.c[2][a];
     return double(p[a]) + 0.5 * rho_ * (x * x + y * y + z * z);
