@@ -107,13 +107,29 @@ TEST(Mpi, TheVentricleIsBitwiseTheSameAndRestartsMidBeat) {
 
 // A source that follows a fiber point (tests/scene_text.hpp: fiber 1 of 2, so another rank
 // than the first may own it; the rings cross the slabs): the state and diagnostics on 2 and 3
-// ranks are one process's, for both interactions.
+// ranks are one process's, for both interactions; and a checkpoint restarted on 2 ranks is the
+// one process's restart, its first row (the support where the checkpoint has it) and all, and
+// the uninterrupted run's state.
 TEST(Mpi, ASourceFollowingAFiberPointIsBitwiseTheSame) {
   const fs::path d = scratch("mpi_follow");
+  const std::string f = (d / "follow.toml").string() + " --threads 1 --quiet";
   for (const char* in : {"paper", "divfree"}) {
     write(d / "follow.toml", ff::test::following_scene(in));
     same_state_and_diagnostics((d / "follow.toml").string() + " --steps 20", d, in);
   }
+  ASSERT_EQ(
+      mpi_run(0, f + " --steps 10 --checkpoint-every 10 --out " + (d / "a").string(), d).status, 0);
+  ASSERT_EQ(mpi_run(0, f + " --steps 20 --out " + (d / "whole").string(), d).status, 0);
+  for (int np : {0, 2}) {
+    const std::string out = (d / ("re" + std::to_string(np))).string();
+    const result r = mpi_run(np,
+                             "--restart " + (d / "a" / "checkpoint_10.ck").string() +
+                                 " --steps 10 --threads 1 --quiet --out " + out,
+                             d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(checksum(out), checksum(d / "whole")) << np << " ranks";
+  }
+  EXPECT_EQ(bytes(d / "re2" / "diagnostics.csv"), bytes(d / "re0" / "diagnostics.csv"));
 }
 
 // The divergence-free pair on slabs: M by plane transforms and transposes, the mean and the

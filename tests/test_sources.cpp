@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -120,6 +122,28 @@ TEST(Follow, ASourceMovesWithItsFiberPoint) {
   EXPECT_NEAR(box_flux(s, now, 4), 0.01, 1e-12);
   EXPECT_NEAR(box_flux(s, start, 3), 0.0, 1e-12);
   EXPECT_LT(max_div, 1e-10);  // max |D.u - s|
+}
+
+// A checkpoint of a following source restarts to the uninterrupted run: its first row (before
+// any step) sees the support where the last projection had it (the checkpoint's; at the
+// point's X^n, a step's move away, D.u - s would be of the order of Q / h^3), so D.u = s; the
+// sources' power needs p, which a checkpoint does not hold: NaN, not a number of another state.
+// 10 steps on, the uninterrupted state.
+TEST(Follow, ACheckpointRestartsToTheUninterruptedStateAndItsFirstRow) {
+  const std::string ck = (std::filesystem::temp_directory_path() / "ff_follow_restart.ck").string();
+  simulation a = simulation::from_text(ff::test::following_scene("paper"), "follow.toml", {}, {});
+  a.step(10);
+  const std::map<std::string, double> row = a.diagnostics();
+  a.checkpoint(ck);
+  a.step(10);
+  simulation b = simulation::restart(ck);
+  const std::map<std::string, double> first = b.diagnostics();
+  EXPECT_LT(first.at("max_div"), 1e-10);  // max |D.u - s|
+  EXPECT_TRUE(std::isnan(first.at("source_power")));
+  EXPECT_TRUE(std::isfinite(row.at("source_power")));
+  b.step(10);
+  EXPECT_EQ(b.state_checksum(), a.state_checksum());
+  std::filesystem::remove(ck);
 }
 
 }  // namespace

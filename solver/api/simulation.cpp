@@ -58,12 +58,12 @@ std::map<std::string, double> as_map(const diag_row& r) {
   for (std::size_t i = 0; i < r.length.size(); ++i)
     m["fibers" + std::to_string(i) + "_length"] = r.length[i],
                                      m["fibers" + std::to_string(i) + "_area"] = r.area[i];
-  if (!std::isnan(r.inflow)) m["inflow"] = r.inflow, m["outflow"] = r.outflow;
+  if (!std::isnan(r.inflow))  // (source_power: NaN in a row whose p no step made)
+    m["inflow"] = r.inflow, m["outflow"] = r.outflow, m["source_power"] = r.source_power;
   if (!std::isnan(r.load)) m["load_pressure"] = r.load;
   if (!std::isnan(r.chamber_volume))
     m["chamber_volume"] = r.chamber_volume, m["chamber_pressure"] = r.chamber_pressure;
   if (!std::isnan(r.active_power)) m["active_power"] = r.active_power;
-  if (!std::isnan(r.source_power)) m["source_power"] = r.source_power;
   return m;
 }
 

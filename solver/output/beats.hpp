@@ -36,7 +36,8 @@ inline nlohmann::json beats_of(const beat_series& s, double period, double phase
     std::size_t i = a;
     for (; i + 1 < s.t.size() && s.t[i + 1] <= t1 + eps; ++i) {
       const double dt = s.t[i + 1] - s.t[i];
-      work -= (s.pressure[i] + s.pressure[i + 1]) / 2 * (s.volume[i + 1] - s.volume[i]);
+      if (!std::isnan(s.pressure[i] + s.pressure[i + 1]))  // (a run's first row has no p)
+        work -= (s.pressure[i] + s.pressure[i + 1]) / 2 * (s.volume[i + 1] - s.volume[i]);
       ejected += dt * (s.outflow[i] + s.outflow[i + 1]) / 2;
       back += dt * (s.back[i] + s.back[i + 1]) / 2;
       esv = std::min(esv, s.volume[i + 1]);

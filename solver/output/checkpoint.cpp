@@ -48,9 +48,13 @@ void check_header(const nlohmann::json& h, const std::string& name, std::uint32_
     return v.is_array() &&
            std::all_of(v.begin(), v.end(), [](const J& e) { return e.is_number(); });
   };
-  const auto loads = [&](const J& v) {  // the [[sources]]' Q and windkessels' P
-    return v.is_object() && v.size() == 2 && v.contains("q") && v.contains("windkessel") &&
-           numbers(v["q"]) && numbers(v["windkessel"]) && v["q"].size() == v["windkessel"].size();
+  const auto loads = [&](const J& v) {  // the [[sources]]' Q, windkessels' P, supports' centres
+    if (!v.is_object() || !v.contains("q") || !v.contains("windkessel") || !numbers(v["q"]) ||
+        !numbers(v["windkessel"]) || v["q"].size() != v["windkessel"].size())
+      return false;
+    const bool at = v.contains("at");  // (not in checkpoints before it)
+    return v.size() == 2u + at &&
+           (!at || (numbers(v["at"]) && v["at"].size() == 3 * v["q"].size()));
   };
   const struct {
     const char* key;
@@ -70,7 +74,8 @@ void check_header(const nlohmann::json& h, const std::string& name, std::uint32_
               {"sets", false, texts, "a list of strings"},
               {"kernels", false, text, "a string"},
               {"volumes_initial", false, volumes, "an object of numbers"},
-              {"sources_state", false, loads, "an object {q, windkessel} of as many numbers"}};
+              {"sources_state", false, loads,
+               "an object {q, windkessel[, at]} of as many numbers (at: 3 each)"}};
   for (const auto& k : keys) {
     const auto it = h.find(k.key);
     if (it == h.end()) {

@@ -121,7 +121,8 @@ void write_checkpoint(const std::filesystem::path& file, nlohmann::json header, 
   header["points"] = m.x.size();
   header["f_size"] = m.f.size();
   if (const auto* src = s.sources())
-    header["sources_state"] = {{"q", src->state().q}, {"windkessel", src->state().wk}};
+    header["sources_state"] = {
+        {"q", src->state().q}, {"windkessel", src->state().wk}, {"at", src->state().at}};
   checkpoint_writer w(file, header);
   std::vector<T> plane(g.sz);
   for (int c = 0; c < 3; ++c)
@@ -172,7 +173,8 @@ void write_checkpoint_ranks(const std::filesystem::path& file, nlohmann::json he
   header["points"] = std::size_t(s.points());
   header["f_size"] = s.marker_f_size();
   if (const auto* src = s.sources())  // (every rank's alike)
-    header["sources_state"] = {{"q", src->state().q}, {"windkessel", src->state().wk}};
+    header["sources_state"] = {
+        {"q", src->state().q}, {"windkessel", src->state().wk}, {"at", src->state().at}};
   const std::string lead = checkpoint_lead(header);  // rank 0's (its diagnostics are the run's)
   double len = double(lead.size());
   w.broadcast(len);

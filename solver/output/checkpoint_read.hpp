@@ -129,8 +129,9 @@ void read_state(const checkpoint_source& src, const nlohmann::json& h, std::uint
       if (it == h.end() || (*it)["q"].size() != loads->size())
         checkpoint_refused(src, "checkpoint holds no state of the scene's [[sources]]");
     });
-    loads->set_state(
-        {(*it)["q"].get<std::vector<double>>(), (*it)["windkessel"].get<std::vector<double>>()});
+    loads->set_state({(*it)["q"].get<std::vector<double>>(),
+                      (*it)["windkessel"].get<std::vector<double>>(),
+                      it->value("at", std::vector<double>{})});  // (none: at their points' X^n)
   }
 }
 

@@ -119,6 +119,7 @@ struct torus_probe {
     if (sc.chamber >= 0) {
       chamber_probe<T> c{sc.chamber, init, {}, {}};
       c.measure(s, r.chamber_volume, r.chamber_pressure);
+      if (!s.pressure_known()) r.chamber_pressure = NAN;  // (no step has made p yet)
     }
     if (sc.kind != "torus") r.length.assign(sc.fibers.size(), 0), r.area = r.length;
     r.elastic = 0, r.active_power = powered_fibers(sc) ? 0.0 : NAN;
@@ -182,7 +183,7 @@ diag_row measure_row(ib_solver<T>& s, torus_probe<T>& probe, const step_config& 
   if (const auto* src = s.sources())
     r.inflow = src->inflow(), r.outflow = src->outflow(), r.load = src->load_pressure(r.t),
     r.backflow = src->backflow();
-  if (full && s.sources()) r.source_power = s.source_power();
+  if (full && s.sources() && s.pressure_known()) r.source_power = s.source_power();
   probe.measure(s, r, full);
   return r;
 }

@@ -152,9 +152,13 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
   // restore (a checkpoint's: every point; under MPI every rank restores its own points).
   void save_markers(marker_state<T>& m) { S::save_own_markers(m); }
   void restore_markers(const marker_state<T>& m) {
-    if (!w_) return S::restore_own_markers(m);
-    S::restore_own_markers(own_part(S::shares(), w_->rank(), S::corrections(), shapes_, m));
-    this->fibers_of_step().markers().fiber_major();
+    if (!w_)
+      S::restore_own_markers(m);
+    else {
+      S::restore_own_markers(own_part(S::shares(), w_->rank(), S::corrections(), shapes_, m));
+      this->fibers_of_step().markers().fiber_major();
+    }
+    S::place_sources();  // (the followers at the restored points)
   }
 
  private:

@@ -53,6 +53,7 @@ class ib_step {
       find_followed(cfg_.sources, init);
       ph_ = std::make_unique<phases_step<T>>(cfg_, nt_, parts_);
       lattice_bytes_ = heap_bytes() - before;
+      place_sources();
     }
   }
   static int padded(int nf) { return (nf + lane_pad - 1) / lane_pad * lane_pad; }
@@ -75,7 +76,8 @@ class ib_step {
   // collective call when the lattice has several parts.
   double source_power() {
     const T* p = pressure();
-    return sources()->power(p, velocity(), [&](std::vector<double>& v) { return ph_->plane_sum(v); });
+    return sources()->power(p, velocity(),
+                            [&](std::vector<double>& v) { return ph_->plane_sum(v); });
   }
   // Steps done (the time of the state is steps * dt): a restart sets it.
   long steps() const { return steps_; }
@@ -223,6 +225,9 @@ class ib_step {
   // call when the lattice has several parts.)
   const T* pressure() { return ph_ ? ph_->physical_pressure(fib_).data() : nullptr; }
   void velocity_changed() { ph_ ? ph_->velocity_changed() : st_->velocity_changed(); }
+  // Whether pressure() is the state's: the projection of the step that made it. Not before the
+  // first step, nor after a restore (a checkpoint holds u and X, not p): outputs of p say NaN.
+  bool pressure_known() const { return ph_ && ph_->pressure_current(); }
 
   // This part's state between steps (u^n and the markers'), saved and restored bit for bit.
   // velocity = false keeps the markers only: the streamed step can still undo one step (its
@@ -280,6 +285,12 @@ class ib_step {
     if (st_) st_->store().flush();
     fib_.markers().restore(m);
     velocity_changed();
+  }
+  // The sources that follow a fiber point at its X^n (a step moves them there before it
+  // projects): at construction and after restore_own_markers, until the loads' state (which has
+  // their last supports) is restored. Collective when the lattice has several parts.
+  void place_sources() {
+    if (ph_ && sources() && sources()->moving()) ph_->move_sources(fib_);
   }
   size_t marker_f_size() const { return f_size_; }  // of every point, in every part
   // The fiber points this part owns (Newton, the update), and the markers it holds for the

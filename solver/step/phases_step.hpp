@@ -136,6 +136,8 @@ class phases_step : public phases_lattice<T> {
   }
 
   void velocity_changed() { ++stamp_; }
+  // Whether p_ is the state's: a step made it (not a construction, a restore or a new u).
+  bool pressure_current() const { return step_of_ == stamp_; }
   // The divergence-free pair's p holds none of the fibers' load: its potential phi, L phi =
   // D.(S f*) at X^n (physical_pressure's), into a_[0] for the loads' pressures (a_ is free from
   // the spreading to the interpolation; the spectrum may live in u^n's arrays, free too).

@@ -21,6 +21,7 @@ namespace ff {
 // The loads' state between steps: each source's last Q, each windkessel's P (0 without one).
 struct source_state {
   std::vector<double> q, wk;
+  std::vector<double> at;  // the supports' centres, x y z per source (a follower's: its last)
 };
 
 template <class T>
@@ -39,6 +40,7 @@ class lattice_sources {
       at_.push_back(make_support(x.position, h_, g.n, m));
       back_.push_back(x.paired ? make_support(x.return_position, h_, g.n, m) : source_support{});
       state_.q.push_back(0), state_.wk.push_back(x.windkessel_pressure);
+      state_.at.insert(state_.at.end(), x.position, x.position + 3);
     }
   }
   std::size_t size() const { return spec_.size(); }
@@ -58,11 +60,18 @@ class lattice_sources {
   void move(std::size_t j, const double* x) {
     const double* at = spec_[j].position;
     if (at[0] == x[0] && at[1] == x[1] && at[2] == x[2]) return;
-    for (int c = 0; c < 3; ++c) spec_[j].position[c] = x[c];
+    for (int c = 0; c < 3; ++c) spec_[j].position[c] = state_.at[3 * j + c] = x[c];
     at_[j] = make_support(x, h_, g_.n, m_[j]), stale_[j] = 1;
   }
   const source_state& state() const { return state_; }
-  void set_state(const source_state& s) { state_ = s; }
+  // The loads' state, and the followers' supports where s has them (none: where they are).
+  void set_state(const source_state& s) {
+    const std::vector<double> at = state_.at;
+    state_ = s;
+    if (s.at.size() != 3 * size()) state_.at = at;
+    for (std::size_t j = 0; j < size(); ++j)
+      if (spec_[j].moves()) move(j, &state_.at[3 * j]);
+  }
   const std::vector<source_spec>& specs() const { return spec_; }
 
   // out += scale * sum_j Q_j s_j (Q: the strengths, or a unit j) on planes [k0, k1), each node
@@ -177,11 +186,11 @@ class lattice_sources {
   int lo_, hi_;
   double rho_, dt_, h_;
   std::vector<source_support> at_, back_;
-  std::vector<double> half_;        // the supports' half widths
-  std::vector<int> m_;              // their widening
-  std::vector<char> stale_;         // a support moved since its response was made
-  std::vector<scalar_field<T>> q_;  // the unit responses (this part's planes)
-  std::vector<double> a_;           // A, row-major
+  std::vector<double> half_;            // the supports' half widths
+  std::vector<int> m_;                  // their widening
+  std::vector<char> stale_;             // a support moved since its response was made
+  std::vector<scalar_field<T>> q_;      // the unit responses (this part's planes)
+  std::vector<double> a_;               // A, row-major
   mutable std::vector<double> planes_;  // average's and power's plane sums (kept: no allocation)
   source_state state_;
 };
