@@ -6,6 +6,7 @@
 // the ports' power).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "solver/api/simulation.hpp"
+#include "tests/cli_util.hpp"
 
 namespace {
 
@@ -320,6 +322,34 @@ TEST(PowerBalance, TheFibersWorkIsTheFluidsEnergyDissipationAndThePortsPower) {
     EXPECT_LT(std::abs(a[beat]), 0.02) << "beat " << beat + 1;
   }
   EXPECT_GT(std::abs(a[1]) / std::abs(b[1]), 1.5) << "the second beat at dt and dt / 2";
+}
+
+// `fiberflow run` of the ventricle for two periods has two beats, the first from t = 0: the run's
+// first row, whose pressure no step made (empty, NaN, in the CSV), still starts it with its
+// volume.
+TEST(Beats, ARunOfTwoPeriodsHasTwoBeatsTheFirstFromTheStart) {
+  const fs::path d = scratch("beats_two");
+  const std::string v = std::string(FF_SOURCE_DIR) + "/scenes/ventricle.toml --set grid=32 ";
+  const result r = run(v + "--steps 512 --threads 1 --quiet --out " + (d / "o").string(), d);
+  ASSERT_EQ(r.status, 0) << r.err;  // (the paper's dt at 32^3, 2^-10; the period 0.25)
+  const nlohmann::json b = summary(d / "o")["beats"];
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[0]["t_start"].get<double>(), 0.0);
+  EXPECT_EQ(b[1]["t_end"].get<double>(), 0.5);
+  std::ifstream csv(d / "o" / "diagnostics.csv");
+  std::vector<std::vector<std::string>> rows(3);
+  for (auto& row : rows) {
+    std::string line, cell;
+    std::getline(csv, line);
+    std::stringstream ss(line);
+    while (std::getline(ss, cell, ',')) row.push_back(cell);
+    if (line.back() == ',') row.push_back("");
+  }
+  const auto at = std::find(rows[0].begin(), rows[0].end(), "chamber_pressure") - rows[0].begin();
+  ASSERT_LT(std::size_t(at), rows[0].size());
+  EXPECT_EQ(rows[1][at], "");      // step 0
+  EXPECT_NE(rows[2][at], "");      // step 1: its projection's
+  EXPECT_NE(rows[1][at - 1], "");  // chamber_volume
 }
 
 }  // namespace

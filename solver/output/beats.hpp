@@ -16,7 +16,7 @@ namespace ff {
 struct beat_series {
   std::vector<double> t, volume, pressure, outflow, back;
   void add(double tt, double v, double p, double out, double b) {
-    if (!std::isfinite(v) || !std::isfinite(p)) return;
+    if (!std::isfinite(v)) return;  // (p is NaN in a run's first row: the work skips it there)
     t.push_back(tt), volume.push_back(v), pressure.push_back(p), outflow.push_back(out),
         back.push_back(b);
   }
