@@ -24,6 +24,17 @@ fs::path scratch(const std::string& name) {
   return d;
 }
 
+// s without the warnings of mpirun's bundled libevent ("[warn] Epoll MOD(1) on fd 25 failed ...:
+// Bad file descriptor", met on this machine under load when mpirun tore down, after SIGINT or a
+// rank's error): mpirun's lines, not ours.
+inline std::string without_libevent(const std::string& s) {
+  std::istringstream in(s);
+  std::string out;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("[warn] Epoll", 0) != 0) out += line + "\n";
+  return out;
+}
+
 result run(const std::string& args, const fs::path& dir, const std::string& sub = "run",
            int timeout_s = 300) {
   const std::string cmd = "timeout " + std::to_string(timeout_s) + " " + std::string(FF_BINARY) +

@@ -27,7 +27,7 @@ result mpi_run(int np, const std::string& args, const fs::path& dir, int timeout
   const int rc = std::system(cmd.c_str());
   std::stringstream ss;
   ss << std::ifstream(dir / "stderr").rdbuf();
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, without_libevent(ss.str())};  // (mpirun's)
 }
 
 std::string checksum(const fs::path& out) { return summary(out)["state_checksum"]; }

@@ -40,20 +40,11 @@ ended run2(const std::string& args, const fs::path& dir, const std::string& wrap
 }
 
 int lines(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
-// s without the warnings of mpirun's bundled libevent ("[warn] Epoll MOD(1) on fd 25 failed ...:
-// Bad file descriptor", met once on this machine when SIGINT tore mpirun down): mpirun's, not ours.
-std::string without_libevent(const std::string& s) {
-  std::istringstream in(s);
-  std::string out;
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("[warn] Epoll", 0) != 0) out += line + "\n";
-  return out;
-}
 
 void expect_end(const ended& e, int status, const std::string& says, int rank) {
   EXPECT_EQ(e.status, status) << e.err;
   EXPECT_LT(e.seconds, 60.0);
-  EXPECT_EQ(lines(e.err), 1) << e.err;
+  EXPECT_EQ(lines(without_libevent(e.err)), 1) << e.err;
   EXPECT_NE(e.err.find(says), std::string::npos) << "'" << says << "' not in " << e.err;
   const bool named = e.err.find("on rank 1") != std::string::npos;
   EXPECT_EQ(named, rank == 1) << e.err;  // the rank named where it was not rank 0
