@@ -9,7 +9,7 @@ namespace ff::test {
 // Two rings (in x z planes at y = 0.35 and 0.65, 60 points, slack law at rest) carried in x by
 // a uniform body force at 32^3, a source at point 15 of fiber 1 (at (0.3, 0.65, 0.65) at first)
 // following it, its return fixed at (0.5, 0.05, 0.05), strength 0.01.
-inline std::string following_scene(const std::string& interaction) {
+inline std::string following_scene(const std::string& interaction, const std::string& more = "") {
   std::ostringstream os, ids;
   os.precision(17);
   os << "scene = \"fibers\"\ngrid = 32\ninteraction = \"" << interaction << "\"\n[fluid]\nmu = "
@@ -23,7 +23,8 @@ inline std::string following_scene(const std::string& interaction) {
       ids << (f + k ? ", " : "") << f;
     }
   os << "]\nfiber = [" << ids.str() << "]\n[[sources]]\nfollow = [0, 1, 15]\n"
-     << "return_position = [0.5, 0.05, 0.05]\nstrength = 0.01\n";
+     << "return_position = [0.5, 0.05, 0.05]\nstrength = 0.01\n"
+     << more;
   return os.str();
 }
 

@@ -124,6 +124,23 @@ TEST(Follow, ASourceMovesWithItsFiberPoint) {
   EXPECT_LT(max_div, 1e-10);  // max |D.u - s|
 }
 
+// With an offset the source stays that far from its point: 8h below it in y, after the point
+// has moved 10h in x the strength leaves a box about the offset node, and none a box about the
+// point's own node.
+TEST(Follow, AnOffsetSourceKeepsItsOffsetFromThePoint) {
+  const std::string off = "offset = [0.0, -0.25, 0.0]\n";
+  simulation s = simulation::from_text(ff::test::following_scene("paper", off), "f.toml", {}, {});
+  s.step(40);
+  const std::vector<double> x = s.points();
+  const std::size_t q = 3 * (60 + 15);  // fiber 1's point 15
+  const int at[3] = {int(std::lround(x[q] * 32)), int(std::lround(x[q + 1] * 32)),
+                     int(std::lround(x[q + 2] * 32))};
+  const int below[3] = {at[0], at[1] - 8, at[2]};
+  ASSERT_GT(x[q] - 0.3, 8.0 / 32);
+  EXPECT_NEAR(box_flux(s, below, 3), 0.01, 1e-12);
+  EXPECT_NEAR(box_flux(s, at, 3), 0.0, 1e-12);
+}
+
 // A checkpoint of a following source restarts to the uninterrupted run: its first row (before
 // any step) sees the support where the last projection had it (the checkpoint's; at the
 // point's X^n, a step's move away, D.u - s would be of the order of Q / h^3), so D.u = s; the

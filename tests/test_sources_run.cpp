@@ -314,8 +314,8 @@ std::vector<double> power_mismatch(int beats, int refine) {
 }
 
 // The power balance holds within 2% over the second and third beats, and its mismatch is the
-// scheme's first-order error in time: it falls 1.5x or more at dt / 2 (measured: 1.44% and
-// 1.36%, then 0.82% and 0.78%; at 64^3 2.2% and 1.1% at dt / 2).
+// scheme's first-order error in time: it falls 1.5x or more at dt / 2 (measured: 1.21% and
+// 1.10%, then 0.71%; at 64^3 2.3% and 1.2% at dt / 2).
 TEST(PowerBalance, TheFibersWorkIsTheFluidsEnergyDissipationAndThePortsPower) {
   const std::vector<double> a = power_mismatch(3, 1), b = power_mismatch(2, 2);
   for (int beat = 1; beat < 3; ++beat) {

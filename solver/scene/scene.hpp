@@ -111,6 +111,7 @@ struct source_spec {
     int table = -1;
     long fiber = -1, point = -1;
   } follow;
+  double offset[3] = {0, 0, 0};              // a follower's: at the point's X^n + offset
   int follow_group = -1, follow_fiber = -1;  // the solver's group and fiber l of the point
   bool moves() const { return follow.table >= 0; }
   bool loaded() const { return resistance > 0; }

@@ -196,6 +196,9 @@ const key_info schema[] = {
     {"sources[].follow", ktype::ids,
      "[I, id, k] instead of position: the source moves with point k (from 0) of fiber id of "
      "[[fibers]] table I, at its X^n each step (its pressure response solved again each step)"},
+    {"sources[].offset", ktype::triple,
+     "[dx, dy, dz] with follow: the source at the point's X^n plus this (default [0, 0, 0]; "
+     "|d| <= 0.5 each: inside a chamber whose wall the point is on)"},
     {"sources[].return_position", ktype::triple,
      "[x, y, z]: where the same rate is taken out again (a source-sink pair; default: a uniform "
      "sink takes a lone source's net rate)"},

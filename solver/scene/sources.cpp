@@ -81,6 +81,11 @@ void read_sources(const toml::table& t, scene& sc) {
       require(v[1] >= 0 && v[2] >= 0, where + ".follow: a fiber id and a point index >= 0");
       s.follow = {int(v[0]), v[1], v[2]};
     }
+    require(!tt.contains("offset") || s.moves(),
+            where + ".offset goes with follow (a fixed source's position says where it is)");
+    if (tt.contains("offset")) triple(tt, "offset", where, s.offset);
+    for (int c = 0; c < 3; ++c)
+      require(std::abs(s.offset[c]) <= 0.5, where + ".offset must be within [-0.5, 0.5] each");
     if ((s.paired = tt.contains("return_position")))
       triple(tt, "return_position", where, s.return_position);
     s.radius = get_or(tt, "radius", 0.0);

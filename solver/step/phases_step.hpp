@@ -71,13 +71,15 @@ class phases_step : public phases_lattice<T> {
     return its;
   }
 
-  // The sources that follow a fiber point: each at its point's X^n (lattice_sources::move).
+  // The sources that follow a fiber point: each at its point's X^n plus its offset
+  // (lattice_sources::move).
   void move_sources(ib_fibers<T>& fib) {
     const std::vector<source_spec>& sp = this->src_->specs();
     for (std::size_t j = 0; j < sp.size(); ++j)
       if (sp[j].moves()) {
         double x[3];
         fib.point_position(sp[j].follow_group, sp[j].follow_fiber, int(sp[j].follow.point), x);
+        for (int c = 0; c < 3; ++c) x[c] += sp[j].offset[c];
         this->src_->move(j, x);
       }
   }
