@@ -352,4 +352,36 @@ TEST(Beats, ARunOfTwoPeriodsHasTwoBeatsTheFirstFromTheStart) {
   EXPECT_NE(rows[1][at - 1], "");  // chamber_volume
 }
 
+// A chamber on the streamed schedule, which keeps no pressure: its volume is measured and its
+// pressure is NaN (empty) in every row; the run ends 0 (it was a segfault).
+TEST(Beats, AChamberOnTheStreamedScheduleHasItsVolumeAndNoPressure) {
+  const fs::path d = scratch("chamber_streamed");
+  std::ifstream in(std::string(FF_SOURCE_DIR) + "/scenes/ventricle.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string all = text.str();
+  std::ofstream(d / "v.toml") << all.substr(0, all.find("\n[[sources]]")) << "\n";  // no ports
+  for (const char* f : {"ventricle_rings.csv", "ventricle_meridians.csv"})
+    fs::copy_file(fs::path(FF_SOURCE_DIR) / "scenes" / f, d / f);
+  const result r =
+      run((d / "v.toml").string() +
+              " --set grid=32 --steps 2 --schedule streamed --threads 1 --quiet --out " +
+              (d / "o").string(),
+          d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream csv(d / "o" / "diagnostics.csv");
+  std::string head, row;
+  std::getline(csv, head);
+  const std::size_t cols = std::count(head.begin(), head.end(), ',');
+  const std::size_t v = std::count(head.begin(), head.begin() + head.find("chamber_volume"), ',');
+  for (int i = 0; i < 3 && std::getline(csv, row); ++i) {
+    std::vector<std::string> cell;
+    std::stringstream ss(row);
+    for (std::string c; std::getline(ss, c, ',');) cell.push_back(c);
+    cell.resize(cols + 1);
+    EXPECT_NEAR(std::stod(cell[v]), 0.0207, 0.001) << row;  // the chamber's volume at rest
+    EXPECT_EQ(cell[v + 1], "") << row;                      // chamber_pressure
+  }
+}
+
 }  // namespace

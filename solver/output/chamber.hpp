@@ -101,6 +101,7 @@ struct chamber_probe {
   // coordinates; each node read at its image in the box), this rank's planes.
   double inside_pressure(ib_solver<T>& s) {
     const T* p = s.pressure();  // (collective: the divergence-free pair's is made on a read)
+    if (!p) return NAN;         // the streamed schedule keeps no pressure (one process only)
     const grid_shape& g = s.shape();
     const double h = 1.0 / g.n;
     std::vector<double> sum(g.n, 0.0), count(g.n, 0.0);
