@@ -108,6 +108,11 @@ struct resume_point {
 // FNV-1a of a file's bytes, hex (the scene's fingerprint).
 std::string file_fingerprint(const std::filesystem::path& file);
 
+// The header's sources_state: the loads' Q and P, the supports' centres.
+inline nlohmann::json sources_header(const source_state& x) {
+  return {{"q", x.q}, {"windkessel", x.wk}, {"at", x.at}};
+}
+
 // The state of `s` and `header` (scene, parameters, step...) as a checkpoint file: the
 // velocity plane by plane (from memory or the plane store), then the markers'.
 template <class T>
@@ -120,9 +125,7 @@ void write_checkpoint(const std::filesystem::path& file, nlohmann::json header, 
   header["lattice_size"] = std::size_t(g.sz) * g.n;  // the whole lattice (a rank holds a slab)
   header["points"] = m.x.size();
   header["f_size"] = m.f.size();
-  if (const auto* src = s.sources())
-    header["sources_state"] = {
-        {"q", src->state().q}, {"windkessel", src->state().wk}, {"at", src->state().at}};
+  if (const auto* src = s.sources()) header["sources_state"] = sources_header(src->state());
   checkpoint_writer w(file, header);
   std::vector<T> plane(g.sz);
   for (int c = 0; c < 3; ++c)
@@ -173,8 +176,7 @@ void write_checkpoint_ranks(const std::filesystem::path& file, nlohmann::json he
   header["points"] = std::size_t(s.points());
   header["f_size"] = s.marker_f_size();
   if (const auto* src = s.sources())  // (every rank's alike)
-    header["sources_state"] = {
-        {"q", src->state().q}, {"windkessel", src->state().wk}, {"at", src->state().at}};
+    header["sources_state"] = sources_header(src->state());
   const std::string lead = checkpoint_lead(header);  // rank 0's (its diagnostics are the run's)
   double len = double(lead.size());
   w.broadcast(len);

@@ -183,11 +183,7 @@ diag_row measure_row(ib_solver<T>& s, torus_probe<T>& probe, const step_config& 
   if (const auto* src = s.sources())
     r.inflow = src->inflow(), r.outflow = src->outflow(), r.load = src->load_pressure(r.t),
     r.backflow = src->backflow();
-  if (full && s.sources()) {  // (no p yet, as in a restart's first row: known only if no Q)
-    const std::vector<double>& q = s.sources()->state().q;
-    if (s.pressure_known() || std::all_of(q.begin(), q.end(), [](double x) { return x == 0; }))
-      r.source_power = s.source_power();
-  }
+  if (full && s.sources()) r.source_power = s.source_power();
   probe.measure(s, r, full);
   return r;
 }

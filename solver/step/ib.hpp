@@ -72,10 +72,10 @@ class ib_step {
   }
   // [[sources]] and their loads' state (nullptr: none; the phases schedule only).
   lattice_sources<T>* sources() { return ph_ ? ph_->sources() : nullptr; }
-  // The sources' power (lattice_sources::power) in the state's u and the fluid's pressure; a
-  // collective call when the lattice has several parts.
+  // The sources' power (lattice_sources::power) in the state's u and the fluid's pressure (none
+  // before a step has made it); a collective call when the lattice has several parts.
   double source_power() {
-    const T* p = pressure();
+    const T* p = pressure_known() ? pressure() : nullptr;
     return sources()->power(p, velocity(),
                             [&](std::vector<double>& v) { return ph_->plane_sum(v); });
   }

@@ -18,10 +18,11 @@
 
 namespace ff {
 
-// The loads' state between steps: each source's last Q, each windkessel's P (0 without one).
+// The loads' state between steps: each source's last Q, each windkessel's P (0 without one),
+// and (as a checkpoint holds it) the supports' centres, x y z per source (a follower's: its last).
 struct source_state {
   std::vector<double> q, wk;
-  std::vector<double> at;  // the supports' centres, x y z per source (a follower's: its last)
+  std::vector<double> at;
 };
 
 template <class T>
@@ -40,7 +41,6 @@ class lattice_sources {
       at_.push_back(make_support(x.position, h_, g.n, m));
       back_.push_back(x.paired ? make_support(x.return_position, h_, g.n, m) : source_support{});
       state_.q.push_back(0), state_.wk.push_back(x.windkessel_pressure);
-      state_.at.insert(state_.at.end(), x.position, x.position + 3);
     }
   }
   std::size_t size() const { return spec_.size(); }
@@ -60,17 +60,21 @@ class lattice_sources {
   void move(std::size_t j, const double* x) {
     const double* at = spec_[j].position;
     if (at[0] == x[0] && at[1] == x[1] && at[2] == x[2]) return;
-    for (int c = 0; c < 3; ++c) spec_[j].position[c] = state_.at[3 * j + c] = x[c];
+    for (int c = 0; c < 3; ++c) spec_[j].position[c] = x[c];
     at_[j] = make_support(x, h_, g_.n, m_[j]), stale_[j] = 1;
   }
-  const source_state& state() const { return state_; }
-  // The loads' state, and the followers' supports where s has them (none: where they are).
+  source_state state() const {
+    source_state s{state_.q, state_.wk, {}};
+    for (const source_spec& x : spec_) s.at.insert(s.at.end(), x.position, x.position + 3);
+    return s;
+  }
+  // The loads' state, and the followers' supports where s has them (none: where they are; a
+  // fixed source stays at its scene's position).
   void set_state(const source_state& s) {
-    const std::vector<double> at = state_.at;
-    state_ = s;
-    if (s.at.size() != 3 * size()) state_.at = at;
-    for (std::size_t j = 0; j < size(); ++j)
-      if (spec_[j].moves()) move(j, &state_.at[3 * j]);
+    state_.q = s.q, state_.wk = s.wk;
+    if (s.at.size() == 3 * size())
+      for (std::size_t j = 0; j < size(); ++j)
+        if (spec_[j].moves()) move(j, &s.at[3 * j]);
   }
   const std::vector<source_spec>& specs() const { return spec_; }
 
@@ -172,7 +176,8 @@ class lattice_sources {
   // The sources' power, sum_j Q_j <delta_j - delta_R_j, p + rho |u|^2 / 2> (a lone source's
   // uniform sink: minus the box's mean of p + rho |u|^2 / 2): the energy the fluid gains at the
   // sources per unit time, the pressure's work p D.u and the kinetic energy the flow carries in
-  // (negative: what the loads take). p and u on this part's planes.
+  // (negative: what the loads take). p and u on this part's planes; p null when no step has
+  // made it (a run's first row): 0 if every Q is 0 (a fresh start), else NaN (not known).
   double power(const T* p, const vec_view<T>& u, const plane_sum& sum) const;
   bool loaded() const {
     for (const auto& s : spec_)
@@ -285,6 +290,9 @@ double lattice_sources<T>::load_pressure(double t) const {
 
 template <class T>
 double lattice_sources<T>::power(const T* p, const vec_view<T>& u, const plane_sum& sum) const {
+  if (!p)
+    return std::all_of(state_.q.begin(), state_.q.end(), [](double q) { return q == 0; }) ? 0.0
+                                                                                          : NAN;
   std::vector<double>& v = planes_;
   v.assign(g_.n, 0.0);
   const auto head = [&](index_t a) {
