@@ -91,6 +91,8 @@ add_library(ffcore STATIC
   solver/commands/tradeoff.cpp
   solver/commands/trial.cpp
   solver/ranks/errors.cpp
+  solver/ranks/ib_solver_double.cpp
+  solver/ranks/ib_solver_float.cpp
   solver/output/shared_file.cpp
   solver/ranks/slabs_none.cpp)
 # xsimd's exported target names a library 'xtl' that Debian does not need: take its headers only.

@@ -168,4 +168,29 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
   std::vector<T> component_;        // rank 0 under MPI: the last component gathered
 };
 
+// The solver's class templates, compiled once per precision (ib_solver_float.cpp and
+// ib_solver_double.cpp): code that includes this header uses those instances and does not make
+// its own (a third of the build's time under the sanitizers). X: "extern template class", or
+// "template class" where they are made.
+#define FF_SOLVER_CLASSES(X, T) \
+  X ib_solver<T>;               \
+  X ib_step<T>;                 \
+  X phases_step<T>;             \
+  X phases_lattice<T>;          \
+  X streamed_step<T>;           \
+  X streamed_interp<T>;         \
+  X streamed_lattice<T>;        \
+  X implicit_coupling<T>;       \
+  X ib_fibers<T>;               \
+  X fiber_markers<T>;           \
+  X partition<T>;               \
+  X lattice_sources<T>;         \
+  X marker_exchange<T>;         \
+  X slab_partition<T>;          \
+  X slab_zlines<T>;             \
+  X zline_sweep<T>;             \
+  X marker_routes<T>;
+FF_SOLVER_CLASSES(extern template class, float)
+FF_SOLVER_CLASSES(extern template class, double)
+
 }  // namespace ff
