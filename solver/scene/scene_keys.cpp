@@ -195,7 +195,8 @@ const key_info schema[] = {
      "[x, y, z]: where the source makes fluid (spread with the cosine delta_h)"},
     {"sources[].follow", ktype::ids,
      "[I, id, k] instead of position: the source moves with point k (from 0) of fiber id of "
-     "[[fibers]] table I, at its X^n each step (its pressure response solved again whenever the point moved)"},
+     "[[fibers]] table I, at its X^n each step (its pressure response solved again whenever the "
+     "point moved)"},
     {"sources[].offset", ktype::triple,
      "[dx, dy, dz] with follow: the source at the point's X^n plus this (default [0, 0, 0]; "
      "|d| <= 0.5 each: inside a chamber whose wall the point is on)"},

@@ -132,7 +132,7 @@ class phases_step : public phases_lattice<T> {
     this->divergence(T(1), u);
     if (this->src_)
       this->by_planes([&](int, int k0, int k1) {
-        this->src_->add(this->src_->state().q, -1.0, rhs_.data(), k0, k1);
+        this->src_->add(this->src_->strengths(), -1.0, rhs_.data(), k0, k1);
       });
     this->over_planes(sum, max, [&](index_t q) { return double(std::abs(rhs_.v[q])); });
   }

@@ -63,6 +63,7 @@ class lattice_sources {
     for (int c = 0; c < 3; ++c) spec_[j].position[c] = x[c];
     at_[j] = make_support(x, h_, g_.n, m_[j]), stale_[j] = 1;
   }
+  const std::vector<double>& strengths() const { return state_.q; }  // the last step's Q
   source_state state() const {
     source_state s{state_.q, state_.wk, {}};
     for (const source_spec& x : spec_) s.at.insert(s.at.end(), x.position, x.position + 3);
