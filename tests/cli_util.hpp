@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 namespace fs = std::filesystem;
@@ -49,6 +50,17 @@ result run(const std::string& args, const fs::path& dir, const std::string& sub 
 // A run's summary.json.
 inline nlohmann::json summary(const fs::path& out) {
   return nlohmann::json::parse(std::ifstream(out / "summary.json"));
+}
+
+// A CSV line's cells, an empty last one kept ("1,2," has three; an empty cell is a NaN).
+inline std::vector<std::string> csv_cells(const std::string& line) {
+  std::vector<std::string> cells(1);
+  for (char c : line)
+    if (c == ',')
+      cells.emplace_back();
+    else
+      cells.back().push_back(c);
+  return cells;
 }
 
 inline void write(const fs::path& p, const std::string& text) {

@@ -339,11 +339,9 @@ TEST(Beats, ARunOfTwoPeriodsHasTwoBeatsTheFirstFromTheStart) {
   std::ifstream csv(d / "o" / "diagnostics.csv");
   std::vector<std::vector<std::string>> rows(3);
   for (auto& row : rows) {
-    std::string line, cell;
+    std::string line;
     std::getline(csv, line);
-    std::stringstream ss(line);
-    while (std::getline(ss, cell, ',')) row.push_back(cell);
-    if (line.back() == ',') row.push_back("");
+    row = csv_cells(line);
   }
   const auto at = std::find(rows[0].begin(), rows[0].end(), "chamber_pressure") - rows[0].begin();
   ASSERT_LT(std::size_t(at), rows[0].size());
@@ -372,13 +370,12 @@ TEST(Beats, AChamberOnTheStreamedScheduleHasItsVolumeAndNoPressure) {
   std::ifstream csv(d / "o" / "diagnostics.csv");
   std::string head, row;
   std::getline(csv, head);
-  const std::size_t cols = std::count(head.begin(), head.end(), ',');
-  const std::size_t v = std::count(head.begin(), head.begin() + head.find("chamber_volume"), ',');
+  const std::vector<std::string> cols = csv_cells(head);
+  const std::size_t v = std::find(cols.begin(), cols.end(), "chamber_volume") - cols.begin();
+  ASSERT_LT(v + 1, cols.size());
   for (int i = 0; i < 3 && std::getline(csv, row); ++i) {
-    std::vector<std::string> cell;
-    std::stringstream ss(row);
-    for (std::string c; std::getline(ss, c, ',');) cell.push_back(c);
-    cell.resize(cols + 1);
+    const std::vector<std::string> cell = csv_cells(row);
+    ASSERT_EQ(cell.size(), cols.size()) << row;
     EXPECT_NEAR(std::stod(cell[v]), 0.0207, 0.001) << row;  // the chamber's volume at rest
     EXPECT_EQ(cell[v + 1], "") << row;                      // chamber_pressure
   }

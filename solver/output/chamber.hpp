@@ -24,7 +24,7 @@ struct chamber_probe {
   std::vector<double> v, ring;  // per ring, in id order: cx cy cz ax ay az (every rank)
 
   bool on() const { return table >= 0; }
-  // The chamber's volume and the pressure inside (collective: every rank calls it).
+  // The chamber's volume and the pressure inside, NaN until a step makes p (collective).
   void measure(ib_solver<T>& s, double& volume, double& pressure) {
     rings(s);
     volume = 0;
@@ -100,8 +100,8 @@ struct chamber_probe {
   // Over the nodes of the rings' bounding box, 2h or more inside the wall (in the rings' unwrapped
   // coordinates; each node read at its image in the box), this rank's planes.
   double inside_pressure(ib_solver<T>& s) {
+    if (!s.pressure_known()) return NAN;  // no step made p (or the streamed schedule's)
     const T* p = s.pressure();  // (collective: the divergence-free pair's is made on a read)
-    if (!p) return NAN;         // the streamed schedule keeps no pressure (one process only)
     const grid_shape& g = s.shape();
     const double h = 1.0 / g.n;
     std::vector<double> sum(g.n, 0.0), count(g.n, 0.0);

@@ -119,7 +119,6 @@ struct torus_probe {
     if (sc.chamber >= 0) {
       chamber_probe<T> c{sc.chamber, init, {}, {}};
       c.measure(s, r.chamber_volume, r.chamber_pressure);
-      if (!s.pressure_known()) r.chamber_pressure = NAN;  // (no step has made p yet)
     }
     if (sc.kind != "torus") r.length.assign(sc.fibers.size(), 0), r.area = r.length;
     r.elastic = 0, r.active_power = powered_fibers(sc) ? 0.0 : NAN;
