@@ -187,6 +187,7 @@ PYBIND11_MODULE(fiberflow, m) {
       .def("points", [](simulation& s) { return rows3(s.points()); })
       .def("forces", [](simulation& s) { return rows3(s.forces()); })
       .def("tensions", [](simulation& s) { return py::array_t<double>(py::cast(s.tensions())); })
+      .def("weights", [](simulation& s) { return py::array_t<double>(py::cast(s.weights())); })
       .def("fiber_sizes", &simulation::fiber_sizes);
   m.def(
       "restart",

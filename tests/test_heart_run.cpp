@@ -99,7 +99,9 @@ TEST(HeartRun, SlowlyContractingRingFollowsItsRestLength) {
 // The law at t = 0 already (frame 0, tensions before a step) and after torus.relax_time (the
 // relaxation is passive, the run then contractile): an activation held at 1 with an active
 // tension k_a t^2 on a tension-free ring (rest stretch 1) gives tension k_a t^2 = k_a.
-TEST(HeartRun, ActivationActsFromTheStartAndAfterARelaxation) {
+// A ring of 40 points, radius 0.2 about (1/2, 1/2, 1/2) in z = 1/2, dq 1/32, its tension 5 (an
+// activation held at 1, active tension k_a t^2 = 5 at rest stretch 1).
+std::string active_ring() {
   std::ostringstream os;
   os.precision(17);
   os << "scene = \"fibers\"\ngrid = 16\n[[fibers]]\nlaw = \"slack\"\nrest_length = 1.0\n"
@@ -107,8 +109,11 @@ TEST(HeartRun, ActivationActsFromTheStartAndAfterARelaxation) {
   for (int k = 0; k < 40; ++k)
     os << (k ? ", " : "") << "[" << 0.5 + 0.2 * std::cos(2 * M_PI * k / 40) << ", "
        << 0.5 + 0.2 * std::sin(2 * M_PI * k / 40) << ", 0.5]";
-  os << "]\n[fibers.activation]\ntable = [[0.0, 1.0]]\nactive_stiffness = 5.0\n";
-  simulation ring = simulation::from_text(os.str(), "ring.toml", {}, {});
+  return os.str() + "]\n[fibers.activation]\ntable = [[0.0, 1.0]]\nactive_stiffness = 5.0\n";
+}
+
+TEST(HeartRun, ActivationActsFromTheStartAndAfterARelaxation) {
+  simulation ring = simulation::from_text(active_ring(), "ring.toml", {}, {});
   for (double t : ring.tensions()) EXPECT_NEAR(t, 5.0, 1e-9);
   const std::string act = "torus.activation.table=[[0.0, 1.0]]";
   simulation passive = simulation::from_file(std::string(FF_SOURCE_DIR) + "/scenes/torus.toml",
@@ -120,6 +125,28 @@ TEST(HeartRun, ActivationActsFromTheStartAndAfterARelaxation) {
   ASSERT_EQ(tp.size(), ta.size());
   EXPECT_EQ(passive.points(), active.points());  // the same passive relaxation
   for (size_t i = 0; i < tp.size(); i += 97) EXPECT_GT(ta[i], tp[i] + 50);
+}
+
+// A point's force is its density times its weight dq ds: on the ring, each point's is the
+// resultant of its two links' tensions T dq, 2 T dq sin(pi / 40) inward (T the tension after
+// a step of 1e-6: Newton's points, where f* is, are that step's), and the weights sum to dq
+// times the polygon's perimeter.
+TEST(HeartRun, APointsForceIsItsForceDensityTimesItsWeight) {
+  simulation ring = simulation::from_text(active_ring(), "ring.toml", {"dt=1e-6"}, {});
+  ring.step(1);
+  const std::vector<double> x = ring.points(), f = ring.forces(), w = ring.weights();
+  const std::vector<double> T = ring.tensions();
+  ASSERT_EQ(w.size(), 40u);
+  const double dq = 0.03125;
+  double sum = 0;
+  for (size_t k = 0; k < w.size(); ++k) {
+    const double rx = x[3 * k] - 0.5, ry = x[3 * k + 1] - 0.5, r = std::hypot(rx, ry);
+    const double inward = -(f[3 * k] * rx + f[3 * k + 1] * ry) / r * w[k];
+    const double want = 2 * T[k] * dq * std::sin(M_PI / 40);
+    EXPECT_NEAR(inward / want, 1.0, 1e-6) << k;
+    sum += w[k];
+  }
+  EXPECT_NEAR(sum, dq * 40 * 2 * 0.2 * std::sin(M_PI / 40), 1e-12);
 }
 
 // Elastic energy sum over links of E(|dX|/ds) ds dq, E(t) = k (t - t0)^3 / 3 (t > t0), plus the

@@ -278,9 +278,14 @@ TEST_P(SphereLaplace, ASourceHoldsASphereAtItsReservoirsPressure) {
 // fluid, -(the change of elastic_energy) plus the integral of active_power (the activation's
 // dE/dt at fixed positions), against the change of kinetic_energy plus the integral of
 // dissipation plus the power the fluid gives the ports (minus source_power: at the sources and
-// their returns, p + rho |u|^2 / 2 times the rate); the trapezoid rule over every step. The
-// ventricle at 32^3, the paper's interaction and coupling. Returns fluid / work - 1 per beat.
-std::vector<double> power_mismatch(int beats, int refine) {
+// their returns, p + rho |u|^2 / 2 times the rate); the trapezoid rule over every step. And the
+// work the steps' forces did, W = sum over steps and points of f* dq ds . (X^n+1 - X^n). The
+// ventricle at 32^3, the paper's interaction and coupling. Per beat: fluid / work - 1 and
+// W / work - 1.
+struct beat_energy {
+  double fluid, delivered;
+};
+std::vector<beat_energy> power_mismatch(int beats, int refine) {
   const std::string v = std::string(FF_SOURCE_DIR) + "/scenes/ventricle.toml";
   const double dt = ff::scene::paper_dt(32) / refine;
   std::ostringstream set;
@@ -288,12 +293,16 @@ std::vector<double> power_mismatch(int beats, int refine) {
   set << "dt=" << dt;
   simulation s = simulation::from_file(v, {"grid=32", set.str()}, one_thread);
   auto d = s.diagnostics();
-  std::vector<double> out;
+  const std::vector<double> w = s.weights();
+  std::vector<beat_energy> out;
   for (int beat = 0; beat < beats; ++beat) {
     const double e0 = d.at("elastic_energy"), k0 = d.at("kinetic_energy");
-    double work = 0, loss = 0;
+    double work = 0, loss = 0, W = 0;
     for (int i = 0; i < int(std::lround(0.25 / dt)); ++i) {
+      const std::vector<double> x0 = s.points();
       const auto n = s.step(1);
+      const std::vector<double> x1 = s.points(), f = s.forces();
+      for (std::size_t q = 0; q < f.size(); ++q) W += f[q] * w[q / 3] * (x1[q] - x0[q]);
       const double h = n.at("t") - d.at("t");
       work += h * (d.at("active_power") + n.at("active_power")) / 2;
       loss += h *
@@ -305,23 +314,27 @@ std::vector<double> power_mismatch(int beats, int refine) {
     work -= d.at("elastic_energy") - e0;
     const double fluid = d.at("kinetic_energy") - k0 + loss;
     std::printf(
-        "dt / %d, beat %d: the fibers' work %.5f, the fluid's energy, dissipation and "
-        "ports %.5f (%+.2f%%)\n",
-        refine, beat + 1, work, fluid, 100 * (fluid / work - 1));
-    out.push_back(fluid / work - 1);
+        "dt / %d, beat %d: the fibers' work %.5f, the forces' W %.5f (%+.2f%%), the fluid's "
+        "energy, dissipation and ports %.5f (%+.2f%%; %+.2f%% of W)\n",
+        refine, beat + 1, work, W, 100 * (W / work - 1), fluid, 100 * (fluid / work - 1),
+        100 * (fluid / W - 1));
+    out.push_back({fluid / work - 1, W / work - 1});
   }
   return out;
 }
 
 // The power balance holds within 2% over the second and third beats, and its mismatch is the
 // scheme's first-order error in time: it falls 1.5x or more at dt / 2 (measured: 1.21% and
-// 1.10%, then 0.71%; at 64^3 2.3% and 1.2% at dt / 2).
+// 1.10%, then 0.71%; at 64^3 2.3% and 1.2% at dt / 2). The forces' work W tends to the fibers'
+// work as dt does (f* is Newton's, at X* near X^n+1, not at X^n: -1.25%, then -0.64%).
 TEST(PowerBalance, TheFibersWorkIsTheFluidsEnergyDissipationAndThePortsPower) {
-  const std::vector<double> a = power_mismatch(3, 1), b = power_mismatch(2, 2);
+  const std::vector<beat_energy> a = power_mismatch(3, 1), b = power_mismatch(2, 2);
   for (int beat = 1; beat < 3; ++beat) {
-    EXPECT_LT(std::abs(a[beat]), 0.02) << "beat " << beat + 1;
+    EXPECT_LT(std::abs(a[beat].fluid), 0.02) << "beat " << beat + 1;
+    EXPECT_LT(std::abs(a[beat].delivered), 0.02) << "beat " << beat + 1;
   }
-  EXPECT_GT(std::abs(a[1]) / std::abs(b[1]), 1.5) << "the second beat at dt and dt / 2";
+  EXPECT_GT(std::abs(a[1].fluid) / std::abs(b[1].fluid), 1.5) << "the second beat at dt and dt / 2";
+  EXPECT_GT(std::abs(a[1].delivered) / std::abs(b[1].delivered), 1.5) << "W, the same";
 }
 
 // `fiberflow run` of the ventricle for two periods has two beats, the first from t = 0: the run's

@@ -32,7 +32,7 @@ struct simulation::impl {
   virtual std::string checksum() = 0;
   virtual lattice_array field(int c) = 0;
   virtual void fibers(std::vector<double>* xyz, std::vector<double>* f, std::vector<double>* t,
-                      std::vector<int>* sizes) = 0;
+                      std::vector<double>* w, std::vector<int>* sizes) = 0;
   virtual void write(const std::string& file, const nlohmann::json& header) = 0;
   virtual void read(const resume_point& rp) = 0;
 };
@@ -100,7 +100,7 @@ struct solver_of final : simulation::impl {
     return {p, g.n, long(g.sy), long(g.sz), int(sizeof(T))};
   }
   void fibers(std::vector<double>* xyz, std::vector<double>* f, std::vector<double>* t,
-              std::vector<int>* sizes) override {
+              std::vector<double>* w, std::vector<int>* sizes) override {
     for (const auto& fg : s->fibers())
       for (int l = 0; l < fg.X.nf; ++l) {
         if (sizes) sizes->push_back(fg.X.np);
@@ -110,6 +110,7 @@ struct solver_of final : simulation::impl {
             xyz->insert(xyz->end(), {double(fg.X.x[q]), double(fg.X.y[q]), double(fg.X.z[q])});
           if (f) f->insert(f->end(), {double(fg.f.x[q]), double(fg.f.y[q]), double(fg.f.z[q])});
           if (t) t->push_back(double(point_tension(fg, l, k)));
+          if (w) w->push_back(double(fg.dq) * double(fg.ds));
         }
       }
   }
@@ -225,25 +226,31 @@ lattice_array simulation::field(int c) {
 std::vector<double> simulation::points() {
   one_at_a_time g(p_->busy, false);
   std::vector<double> v;
-  p_->fibers(&v, nullptr, nullptr, nullptr);
+  p_->fibers(&v, nullptr, nullptr, nullptr, nullptr);
   return v;
 }
 std::vector<double> simulation::forces() {
   one_at_a_time g(p_->busy, false);
   std::vector<double> v;
-  p_->fibers(nullptr, &v, nullptr, nullptr);
+  p_->fibers(nullptr, &v, nullptr, nullptr, nullptr);
   return v;
 }
 std::vector<double> simulation::tensions() {
   one_at_a_time g(p_->busy, false);
   std::vector<double> v;
-  p_->fibers(nullptr, nullptr, &v, nullptr);
+  p_->fibers(nullptr, nullptr, &v, nullptr, nullptr);
+  return v;
+}
+std::vector<double> simulation::weights() {
+  one_at_a_time g(p_->busy, false);
+  std::vector<double> v;
+  p_->fibers(nullptr, nullptr, nullptr, &v, nullptr);
   return v;
 }
 std::vector<int> simulation::fiber_sizes() {
   one_at_a_time g(p_->busy, false);
   std::vector<int> v;
-  p_->fibers(nullptr, nullptr, nullptr, &v);
+  p_->fibers(nullptr, nullptr, nullptr, nullptr, &v);
   return v;
 }
 

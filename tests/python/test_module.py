@@ -138,6 +138,8 @@ class Module(unittest.TestCase):
         self.assertEqual(sim.points().shape, (80, 3))
         self.assertEqual(sim.forces().shape, (80, 3))
         self.assertEqual(sim.tensions().shape, (80,))
+        link = 2 * 0.2 * np.sin(np.pi / 40)  # each point's dq ds: spacing times its link
+        np.testing.assert_allclose(sim.weights(), np.full(80, 0.03 * link), rtol=1e-12)
 
     def test_a_blow_up_is_its_own_exception_and_keeps_the_last_good_state(self):
         sim = fiberflow.Simulation(TORUS, set={"grid": 16})  # the 64^3 dt at 16^3: unstable
