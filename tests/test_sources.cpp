@@ -64,6 +64,52 @@ TEST_P(SourceFlux, TheFluxOutOfABoxAroundASourceIsItsStrength) {
   EXPECT_NEAR(d.at("outflow"), 0.0, 1e-15);
 }
 
+// The sources' power is the energy the scheme gives the fluid there. A pair at strength 0.05 in
+// the unsteady Stokes equations (no convection), steady after 1000 steps at 16^3: what the
+// sources give is what the fluid dissipates, which for the scheme's steps, u = P S u (S the
+// sweeps' prod_c (I - a delta_cc)^-1, P the projection onto D.u = s), is (rho / dt) sum
+// u.(S^-1 - I) u h^3, summed here from u; a = mu dt / (rho h^2) = 0.5. The pressure's own work,
+// sum (D.u) p h^3, falls short of it by 45%: the projection corrects the swept field, so its p
+// works through S^-1.
+TEST(SourcePower, ItIsTheEnergyTheStepsDissipateInASteadyStokesFlow) {
+  simulation s = simulation::from_text(
+      "scene = \"fibers\"\ngrid = 16\n[fluid]\nmu = 0.5\nconvection = false\n[[sources]]\n"
+      "position = [0.3, 0.5, 0.5]\nreturn_position = [0.7, 0.5, 0.5]\nradius = 0.125\n"
+      "strength = 0.05\n",
+      "steady.toml", {}, {});
+  s.step(900);
+  const double ke = s.diagnostics().at("kinetic_energy");
+  const auto d = s.step(100);
+  ASSERT_NEAR(d.at("kinetic_energy") / ke, 1.0, 1e-13);  // steady
+  const int n = 16;
+  const double h = 1.0 / n, dt = s.time() / 1000, a = 0.5 * dt / (h * h);
+  const ff::lattice_array f[4] = {s.field(0), s.field(1), s.field(2), s.field(3)};
+  auto at = [&](int c, int i, int j, int k) {
+    i = (i + n) % n, j = (j + n) % n, k = (k + n) % n;
+    return static_cast<const double*>(f[c].data)[k * f[c].sz + j * f[c].sy + i];
+  };
+  const double w1[3] = {-a, 1 + 2 * a, -a};
+  double dissipated = 0, pressure_work = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        for (int c = 0; c < 3; ++c) {
+          double su = 0;  // S^-1 u_c at (i, j, k)
+          for (int z = -1; z <= 1; ++z)
+            for (int y = -1; y <= 1; ++y)
+              for (int x = -1; x <= 1; ++x)
+                su += w1[x + 1] * w1[y + 1] * w1[z + 1] * at(c, i + x, j + y, k + z);
+          dissipated += at(c, i, j, k) * (su - at(c, i, j, k)) / dt * h * h * h;
+        }
+        const double div = (at(0, i + 1, j, k) - at(0, i - 1, j, k) + at(1, i, j + 1, k) -
+                            at(1, i, j - 1, k) + at(2, i, j, k + 1) - at(2, i, j, k - 1)) /
+                           (2 * h);
+        pressure_work += div * at(3, i, j, k) * h * h * h;
+      }
+  EXPECT_NEAR(d.at("source_power") / dissipated, 1.0, 1e-9);
+  EXPECT_LT(pressure_work / dissipated, 0.6);  // the truth has teeth: p's work is not it
+}
+
 // A windkessel whose valve stays shut (its P above the fluid's pressure, which is 0 at rest):
 // load_pressure = P = P0 exp(-t / (R_d C)), the exponential integrator exact.
 TEST(Windkessel, ItsPressureDecaysAsExpOfMinusTOverRdC) {
