@@ -96,9 +96,6 @@ TEST(HeartRun, SlowlyContractingRingFollowsItsRestLength) {
   }
 }
 
-// The law at t = 0 already (frame 0, tensions before a step) and after torus.relax_time (the
-// relaxation is passive, the run then contractile): an activation held at 1 with an active
-// tension k_a t^2 on a tension-free ring (rest stretch 1) gives tension k_a t^2 = k_a.
 // A ring of 40 points, radius 0.2 about (1/2, 1/2, 1/2) in z = 1/2, dq 1/32, its tension 5 (an
 // activation held at 1, active tension k_a t^2 = 5 at rest stretch 1).
 std::string active_ring() {
@@ -112,6 +109,9 @@ std::string active_ring() {
   return os.str() + "]\n[fibers.activation]\ntable = [[0.0, 1.0]]\nactive_stiffness = 5.0\n";
 }
 
+// The law at t = 0 already (frame 0, tensions before a step) and after torus.relax_time (the
+// relaxation is passive, the run then contractile): an activation held at 1 with an active
+// tension k_a t^2 on a tension-free ring (rest stretch 1) gives tension k_a t^2 = k_a.
 TEST(HeartRun, ActivationActsFromTheStartAndAfterARelaxation) {
   simulation ring = simulation::from_text(active_ring(), "ring.toml", {}, {});
   for (double t : ring.tensions()) EXPECT_NEAR(t, 5.0, 1e-9);

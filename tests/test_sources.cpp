@@ -1,6 +1,7 @@
 // [[sources]] and their loads, each against an independent truth: the flux out of a box around
 // a source is its strength (the discrete divergence, exact), a lone source's less the uniform
-// sink's share; a windkessel with its valve shut decays as exp(-t / (R_d C)); the beats' analysis
+// sink's share; the sources' power is what the steps dissipate in a steady Stokes flow; a
+// windkessel with its valve shut decays as exp(-t / (R_d C)); the beats' analysis
 // against a made-up loop of known area; a source that follows a fiber point carries its flux
 // with it. The runs for physics are in test_sources_run.cpp.
 #include <gtest/gtest.h>
@@ -64,26 +65,28 @@ TEST_P(SourceFlux, TheFluxOutOfABoxAroundASourceIsItsStrength) {
   EXPECT_NEAR(d.at("outflow"), 0.0, 1e-15);
 }
 
-// The sources' power is the energy the scheme gives the fluid there. A pair at strength 0.05 in
-// the unsteady Stokes equations (no convection), steady after 1000 steps at 16^3: what the
-// sources give is what the fluid dissipates, which for the scheme's steps, u = P S u (S the
-// sweeps' prod_c (I - a delta_cc)^-1, P the projection onto D.u = s), is (rho / dt) sum
-// u.(S^-1 - I) u h^3, summed here from u; a = mu dt / (rho h^2) = 0.5. The pressure's own work,
-// sum (D.u) p h^3, falls short of it by 45%: the projection corrects the swept field, so its p
-// works through S^-1.
+// The sources' power is the energy the scheme gives the fluid there. A pair at strength 0.05
+// and a lone source of 0.02 (its uniform sink besides) in the unsteady Stokes equations (no
+// convection), rho 2, mu 1, steady after 1000 steps at 16^3: what the sources give is what the
+// fluid dissipates, which for the scheme's steps, u = P S u (S the sweeps' prod_c
+// (I - a delta_cc)^-1, P the projection onto D.u = s), is (rho / dt) sum u.(S^-1 - I) u h^3,
+// summed here from u; a = mu dt / (rho h^2) = 0.5. The pressure's own work, sum (D.u) p h^3,
+// falls short of it by 45%: the projection corrects the swept field, so p works through S^-1.
 TEST(SourcePower, ItIsTheEnergyTheStepsDissipateInASteadyStokesFlow) {
   simulation s = simulation::from_text(
-      "scene = \"fibers\"\ngrid = 16\n[fluid]\nmu = 0.5\nconvection = false\n[[sources]]\n"
-      "position = [0.3, 0.5, 0.5]\nreturn_position = [0.7, 0.5, 0.5]\nradius = 0.125\n"
-      "strength = 0.05\n",
+      "scene = \"fibers\"\ngrid = 16\n[fluid]\nrho = 2.0\nmu = 1.0\nconvection = false\n"
+      "[[sources]]\nposition = [0.3, 0.5, 0.5]\nreturn_position = [0.7, 0.5, 0.5]\n"
+      "radius = 0.125\nstrength = 0.05\n[[sources]]\nposition = [0.5, 0.2, 0.8]\n"
+      "radius = 0.125\nstrength = 0.02\n",
       "steady.toml", {}, {});
   s.step(900);
   const double ke = s.diagnostics().at("kinetic_energy");
   const auto d = s.step(100);
   ASSERT_NEAR(d.at("kinetic_energy") / ke, 1.0, 1e-13);  // steady
   const int n = 16;
-  const double h = 1.0 / n, dt = s.time() / 1000, a = 0.5 * dt / (h * h);
+  const double rho = 2, h = 1.0 / n, dt = s.time() / 1000, a = 1.0 * dt / (rho * h * h);
   const ff::lattice_array f[4] = {s.field(0), s.field(1), s.field(2), s.field(3)};
+  for (const auto& c : f) ASSERT_EQ(c.bytes, 8);
   auto at = [&](int c, int i, int j, int k) {
     i = (i + n) % n, j = (j + n) % n, k = (k + n) % n;
     return static_cast<const double*>(f[c].data)[k * f[c].sz + j * f[c].sy + i];
@@ -99,7 +102,7 @@ TEST(SourcePower, ItIsTheEnergyTheStepsDissipateInASteadyStokesFlow) {
             for (int y = -1; y <= 1; ++y)
               for (int x = -1; x <= 1; ++x)
                 su += w1[x + 1] * w1[y + 1] * w1[z + 1] * at(c, i + x, j + y, k + z);
-          dissipated += at(c, i, j, k) * (su - at(c, i, j, k)) / dt * h * h * h;
+          dissipated += rho / dt * at(c, i, j, k) * (su - at(c, i, j, k)) * h * h * h;
         }
         const double div = (at(0, i + 1, j, k) - at(0, i - 1, j, k) + at(1, i, j + 1, k) -
                             at(1, i, j - 1, k) + at(2, i, j, k + 1) - at(2, i, j, k - 1)) /

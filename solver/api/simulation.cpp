@@ -110,7 +110,7 @@ struct solver_of final : simulation::impl {
             xyz->insert(xyz->end(), {double(fg.X.x[q]), double(fg.X.y[q]), double(fg.X.z[q])});
           if (f) f->insert(f->end(), {double(fg.f.x[q]), double(fg.f.y[q]), double(fg.f.z[q])});
           if (t) t->push_back(double(point_tension(fg, l, k)));
-          if (w) w->push_back(double(fg.dq) * double(fg.ds));
+          if (w) w->push_back(double(T(fg.dq * fg.ds)));  // (the spreading's, in T)
         }
       }
   }

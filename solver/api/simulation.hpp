@@ -61,8 +61,9 @@ class simulation {
   // u, v, w (c = 0, 1, 2) and the pressure (c = 3) in place; valid while the simulation lives.
   lattice_array field(int c);
   // The fiber points, fiber after fiber (x y z of each), f* and the tension of each point, and
-  // each point's weight dq ds (its fiber table's spacing times its fiber's mean link length):
-  // point k spreads the force forces()[k] * weights()[k] onto the fluid.
+  // each point's weight dq ds (its fiber table's spacing times the mean link length of its
+  // fiber's group, the table's fibers of its size and length): point k's force is
+  // forces()[k] * weights()[k].
   std::vector<double> points();
   std::vector<double> forces();
   std::vector<double> tensions();

@@ -76,7 +76,6 @@ class ib_step {
   // before a step has made it); a collective call when the lattice has several parts.
   double source_power() {
     const T* p = pressure_known() ? pressure() : nullptr;
-    if (p) ph_->pressure_ghosts();  // (power reads one plane each side)
     return sources()->power(p, velocity(),
                             [&](std::vector<double>& v) { return ph_->plane_sum(v); });
   }

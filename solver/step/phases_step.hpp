@@ -154,7 +154,6 @@ class phases_step : public phases_lattice<T> {
   // u's ghost planes current (a collective call when the lattice has several parts; p's are,
   // after a projection).
   void refresh_ghosts() { u_ghosts(); }
-  void pressure_ghosts() { this->ghosts({p_.data()}, 1, 1); }  // (collective)
   const implicit_coupling<T>* coupling() const { return im_.get(); }
   implicit_coupling<T>* coupling() { return im_.get(); }
 
