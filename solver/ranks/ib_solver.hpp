@@ -172,8 +172,7 @@ class ib_solver : private ranks_detail::slab_part<T>, public ib_step<T> {
 // ib_solver_double.cpp): code that includes this header uses those instances of their
 // members, not its own (a third of the build's time under the sanitizers); only the member
 // templates (with_planes, each_plane, each_own_plane, by_planes, fiber_values) are still made
-// where they are called. X:
-// "extern template class", or "template class" where they are made.
+// where they are called. X: "extern template class", or "template class" where they are made.
 #define FF_SOLVER_CLASSES(X, T) \
   X ib_solver<T>;               \
   X ib_step<T>;                 \

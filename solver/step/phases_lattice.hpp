@@ -45,8 +45,8 @@ class phases_lattice {
     if (divfree(cfg)) vp_ = std::make_unique<vector_potential<T>>(g_, cfg.simd, nt_, lo_, hi_);
     if (!cfg.sources.empty())
       src_ = std::make_unique<lattice_sources<T>>(
-          cfg.sources, g_, lo_, hi_, cfg.convection ? cfg.rho : 0.0,
-          cfg.mu * cfg.dt * double(cfg.n) * cfg.n / cfg.rho, cfg.dt);  // (a: the sweeps')
+          cfg.sources, g_, lo_, hi_, cfg.convection ? cfg.rho : 0.0, double(coeffs().nu),
+          cfg.dt);  // (the sweeps' own a, as they take it)
     for (int t = 0; t < nt_; ++t) line_.emplace_back(adi_scratch_size<T>(cfg.n));
     // The Poisson spectrum (this part's planes, its rows) may live in u^n's arrays, free from
     // the z-sweep to the end of the projection (which refills them); not with the implicit
