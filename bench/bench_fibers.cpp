@@ -1,6 +1,8 @@
 // Fiber forces (34)-(38) and the implicit forces by Newton (44)-(47) on the torus layers.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "bench/bench_util.hpp"
 
 template <class T, bool Simd>
@@ -31,7 +33,9 @@ BENCHMARK_TEMPLATE(BM_FiberForce_Simd, float)->Arg(64)->Unit(benchmark::kMicrose
 // beta = 1 (a stiff implicit system: several iterations), lanes = fibers in the SIMD version.
 // Tethered: the same fibers cut open (the non-periodic block solve), every point tethered to
 // where it was (kappa 1e4, the Jacobian's diagonal term), and an active tension a k_a t^2.
-template <class T, bool Simd, bool Tethered = false>
+// Bending: tethered, and stiff in bending on the scale of a step (lam kappa_b / ds^4 = 10,
+// bending.hpp), which makes each solve block-pentadiagonal.
+template <class T, bool Simd, bool Tethered = false, bool Bending = false>
 static void newton_bench(benchmark::State& st) {
   const int n = int(st.range(0));
   const auto g = ffb::torus(n)[0];
@@ -49,6 +53,7 @@ static void newton_bench(benchmark::State& st) {
     prm.open = true, prm.kappa = kappa.data(), prm.anchor = Y.cview();
     L.law.ka = T(0.5 * g.law.k);
   }
+  if (Bending) prm.bending = T(10 * std::pow(g.ds, 4) / double(prm.lam));
   int its = 0;
   for (auto _ : st)
     its = Simd ? ff::simd::implicit_force(L.law, L.ds, prm, L.X.cview(), L.f.view(), ws)
@@ -78,3 +83,14 @@ static void BM_NewtonTethered_Simd(benchmark::State& st) {
 }
 BENCHMARK_TEMPLATE(BM_NewtonTethered_Ref, double)->Arg(64)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_NewtonTethered_Simd, double)->Arg(64)->Unit(benchmark::kMillisecond);
+
+template <class T>
+static void BM_NewtonBending_Ref(benchmark::State& st) {
+  newton_bench<T, false, true, true>(st);
+}
+template <class T>
+static void BM_NewtonBending_Simd(benchmark::State& st) {
+  newton_bench<T, true, true, true>(st);
+}
+BENCHMARK_TEMPLATE(BM_NewtonBending_Ref, double)->Arg(64)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_NewtonBending_Simd, double)->Arg(64)->Unit(benchmark::kMillisecond);

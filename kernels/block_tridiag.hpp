@@ -76,6 +76,38 @@ void block_tridiag(int np, Blocks&& abc, const vec3<T>* R, vec3<T>* Z, block_wor
   for (int k = np - 2; k >= 0; --k) Z[k] = w.Y[k] + w.E[k] * Z[k + 1];
 }
 
+template <class T>
+struct blocks5 {
+  mat3<T> E, A, B, C, D;  // row k's blocks at columns k-2 .. k+2
+};
+
+// An open fiber's block-pentadiagonal system (with bending, bending.hpp): E_k Z_{k-2} + A_k
+// Z_{k-1} + B_k Z_k + C_k Z_{k+1} + D_k Z_{k+2} = R_k, k = 0..np-1 (np >= 1; blocks outside
+// the matrix not used), rows from ebcd(k). Block elimination without pivoting (the Newton
+// matrix is symmetric positive definite): each row becomes Z_k + E'_k Z_{k+1} + Q_k Z_{k+2} =
+// Y_k, then back substitution. w.E, w.Q, w.Y hold E'_k, Q_k, Y_k.
+template <class T, class Blocks>
+void block_pentadiag(int np, Blocks&& ebcd, const vec3<T>* R, vec3<T>* Z, block_work<T>& w) {
+  const mat3<T> zero = T(0) * identity3<T>();
+  for (int k = 0; k < np; ++k) {
+    const blocks5<T> b = ebcd(k);
+    mat3<T> A = k >= 1 ? b.A : zero, B = b.B;
+    vec3<T> r = R[k];
+    if (k >= 2) A = A - b.E * w.E[k - 2], B = B - b.E * w.Q[k - 2], r = r - b.E * w.Y[k - 2];
+    mat3<T> C = k + 1 < np ? b.C : zero;
+    if (k >= 1) B = B - A * w.E[k - 1], C = C - A * w.Q[k - 1], r = r - A * w.Y[k - 1];
+    const mat3<T> inv = inverse(B);
+    w.E[k] = inv * C;
+    w.Q[k] = k + 2 < np ? inv * b.D : zero;
+    w.Y[k] = inv * r;
+  }
+  for (int k = np - 1; k >= 0; --k) {
+    Z[k] = w.Y[k];
+    if (k + 1 < np) Z[k] = Z[k] - w.E[k] * Z[k + 1];
+    if (k + 2 < np) Z[k] = Z[k] - w.Q[k] * Z[k + 2];
+  }
+}
+
 // The same with the blocks stored in three arrays.
 template <class T>
 void periodic_block_tridiag(int np, const mat3<T>* A, const mat3<T>* B, const mat3<T>* C,

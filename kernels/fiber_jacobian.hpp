@@ -1,6 +1,7 @@
 // The implicit coupling's fiber kernels: the force's Jacobian K = df/dX (67), (75)-(78) applied
 // to a displacement z, and its preconditioner, the Newton matrix (76)-(79) at X with a chosen
-// lam: Z = (I - lam K(X))^-1 R. Tethers add -kappa z to K z (unless explicit: then no term).
+// lam: Z = (I - lam K(X))^-1 R. Tethers add -kappa z to K z (unless explicit: then no term),
+// bending -kappa/ds^4 P z (bending.hpp: the force is linear in X).
 #pragma once
 #include "kernels/newton.hpp"
 
@@ -27,6 +28,9 @@ void fiber_jacobian(const tension_law<T>& law, T ds, const newton_params<T>& prm
                   dp = point_of(z, (k + np - 1) % np, l) - zk;
     vec3<T> v = (T(1) / ds) * (gn * dn + gp * dp);
     if (prm.kappa && !prm.explicit_tethers) v = v - prm.kappa[X.at(k, l)] * zk;
+    if (prm.bending != T(0))
+      v = v - bending_scale(prm.bending, ds) *
+                  bending_row<T, T>(k, np, [&](int i) { return point_of(z, i, l); });
     const index_t q = out.at(k, l);
     out.x[q] = v.x, out.y[q] = v.y, out.z[q] = v.z;
     gp = gn;
@@ -46,7 +50,7 @@ void coupling_precondition(const tension_law<T>& law, T ds, const newton_params<
   }
   newton_matrices(law, ds, prm.lam, w, prm.open);
   const auto kappa = [&](int k) { return prm.kappa[X.at(k, l)]; };
-  newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np);
+  newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np, ds);
   for (int k = 0; k < np; ++k) {
     const index_t q = Z.at(k, l);
     Z.x[q] = w.Z[k].x, Z.y[q] = w.Z[k].y, Z.z[q] = w.Z[k].z;
@@ -78,6 +82,9 @@ void fiber_jacobian(const tension_law<T>& law, T ds, const newton_params<T>& prm
     const vec3<V> dp = load_point(z, (k + np - 1) % np, l0) - zk;
     vec3<V> v = inv * (gn * dn + gp * dp);
     if (prm.kappa && !prm.explicit_tethers) v = v - load_a(prm.kappa + X.at(k, l0)) * zk;
+    if (prm.bending != T(0))
+      v = v - V(bending_scale(prm.bending, ds)) *
+                  bending_row<V, T>(k, np, [&](int i) { return load_point(z, i, l0); });
     const index_t q = out.at(k, l0);
     store_a(out.x + q, v.x), store_a(out.y + q, v.y), store_a(out.z + q, v.z);
     gp = gn;
@@ -97,7 +104,7 @@ void coupling_precondition(const tension_law<T>& law, T ds, const newton_params<
   }
   newton_matrices(law, ds, prm.lam, w, prm.open);
   const auto kappa = [&](int k) { return load_a(prm.kappa + X.at(k, l0)); };
-  ref::newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np);
+  ref::newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np, ds);
   for (int k = 0; k < np; ++k) {
     const index_t q = Z.at(k, l0);
     store_a(Z.x + q, w.Z[k].x), store_a(Z.y + q, w.Z[k].y), store_a(Z.z + q, w.Z[k].z);

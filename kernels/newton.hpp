@@ -1,11 +1,12 @@
 // Implicit fiber forces (44)-(47): Newton on X* = X0 + lam f(X*) (55), one periodic
-// block-tridiagonal solve (76)-(79) per iteration, every fiber of a group to its tolerance.
+// block-tridiagonal solve (76)-(79) per iteration (newton_solve.hpp), every fiber of a group to
+// its tolerance.
 #pragma once
 #include <algorithm>
 #include <vector>
 
-#include "kernels/block_tridiag.hpp"
 #include "kernels/fiber_force.hpp"
+#include "kernels/newton_solve.hpp"
 
 namespace ff {
 
@@ -27,17 +28,12 @@ struct newton_params {
   const T* kappa = nullptr;
   fiber_view<const T> anchor{};
   bool explicit_tethers = false;  // instead, -kappa (X0 - Y): no Jacobian term (for comparison)
+  // An open fiber's bending stiffness kappa (bending.hpp; 0: none): its force -kappa/ds^4 P X
+  // in f, its Jacobian lam kappa/ds^4 P in the blocks (then a block-pentadiagonal solve).
+  T bending = 0;
 };
 
 namespace ref {
-
-// (77)-(79) from the segment blocks S[k + 1] = lam G(X_{k+1} - X_k)/ds, k = 0..np-1, with
-// S[0] = S[np] (the segment before point 0): A_k = S[k], C_k = S[k + 1], B_k = I + A_k + C_k,
-// formed on the fly (T may be a SIMD batch).
-template <class T>
-blocks3<T> newton_blocks(const mat3<T>* S, int k) {
-  return {S[k], identity3<T>() + S[k] + S[k + 1], S[k + 1]};
-}
 
 template <class T>
 struct newton_work {
@@ -64,8 +60,9 @@ T newton_residual(const tension_law<T>& law, T ds, const newton_params<T>& prm,
   const int np = X0.np;
   const T lam = prm.lam;
   fiber_view<const T> X{w.x.data(), w.y.data(), w.z.data(), np, 1, 1};
-  fiber_force(law, ds, X, fiber_view<T>{w.fx.data(), w.fy.data(), w.fz.data(), np, 1, 1}, -1,
-              prm.open);
+  const fiber_view<T> f{w.fx.data(), w.fy.data(), w.fz.data(), np, 1, 1};
+  fiber_force(law, ds, X, f, -1, prm.open);
+  bending_force(prm.bending, ds, X, f);
   T res = 0, sum = 0;
   for (int k = 0; k < np; ++k) {
     if (prm.kappa) {  // -kappa (X - Y)
@@ -96,25 +93,6 @@ void newton_matrices(const tension_law<T>& law, T ds, T lam, newton_work<T>& w, 
   w.S[0] = w.S[np];
 }
 
-// One Newton correction Z from R: the blocks (77)-(79) plus lam kappa_k I of the tethers (T a
-// lane batch, kappa(k) its lanes' stiffness), the open or the periodic solve.
-template <class T, class P, class Kappa>
-void newton_solve(const P& prm, const mat3<T>* S, Kappa&& kappa, const vec3<T>* R, vec3<T>* Z,
-                  block_work<T>& bw, int np) {
-  const auto blocks = [&](int k) {
-    blocks3<T> b = newton_blocks(S, k);
-    if (prm.kappa && !prm.explicit_tethers) {
-      const T d = T(prm.lam) * kappa(k);
-      b.B.a[0][0] += d, b.B.a[1][1] += d, b.B.a[2][2] += d;
-    }
-    return b;
-  };
-  if (prm.open)
-    block_tridiag(np, blocks, R, Z, bw);
-  else
-    periodic_block_tridiag(np, blocks, R, Z, bw);
-}
-
 // Newton for fiber l from the guess X0 (or, prm.warm, X0 + lam f with f as given); writes
 // f(X*) into f. Returns its iterations (fixed-point
 // steps and Newton solves), or -1 if it did not reach tol within max_iter + fixed_point.
@@ -139,7 +117,7 @@ int newton_fiber(const tension_law<T>& law, T ds, const newton_params<T>& prm,
       for (int k = 0; k < np; ++k) w.x[k] += w.R[k].x, w.y[k] += w.R[k].y, w.z[k] += w.R[k].z;
     } else {
       newton_matrices(law, ds, prm.lam, w, prm.open);
-      newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np);
+      newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np, ds);
       for (int k = 0; k < np; ++k) w.x[k] += w.Z[k].x, w.y[k] += w.Z[k].y, w.z[k] += w.Z[k].z;
       ++w.solves;
     }
@@ -205,9 +183,14 @@ vec<T> newton_residual(const tension_law<T>& law, T ds, const newton_params<T>& 
   const vec3<V> none{zero, zero, zero};
   vec3<V> gprev = prm.open ? none : link_force(law, X(0) - X(np - 1), ds);
   V res(T(0)), sum(T(0));
+  const V cb(prm.bending != T(0) ? bending_scale(prm.bending, ds) : T(0));
   for (int k = 0; k < np; ++k) {
     const vec3<V> g = prm.open && k == np - 1 ? none : link_force(law, X((k + 1) % np) - X(k), ds);
     vec3<V> fk = inv * (g - gprev);
+    if (prm.bending != T(0)) {  // -kappa/ds^4 (P X)_k, as ref::bending_force
+      const vec3<V> b = bending_row<V, T>(k, np, X);
+      fk.x = fk.x - cb * b.x, fk.y = fk.y - cb * b.y, fk.z = fk.z - cb * b.z;
+    }
     if (prm.kappa) {  // -kappa (X - Y), as ref::
       const V kap = load_a(prm.kappa + X0.at(k, l0));
       const vec3<V> d =
@@ -264,7 +247,7 @@ int newton_lanes(const tension_law<T>& law, T ds, const newton_params<T>& prm,
     const M fpa = active & fp, nwa = active & !fp;
     if (xsimd::any(nwa)) {
       newton_matrices(law, ds, prm.lam, w, prm.open);
-      ref::newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np);
+      ref::newton_solve(prm, w.S.data(), kappa, w.R.data(), w.Z.data(), w.bw, np, ds);
       ++w.solves;
     }
     if (xsimd::any(fpa)) w.xs = w.x, w.ys = w.y, w.zs = w.z;

@@ -6,7 +6,7 @@ if(FF_SANITIZE)
   # step in one process, the hardening and CLI cases. The long studies and the runs that repeat
   # the step for physics (the Release suite runs them) are left out, and MPI is off.
   foreach(long study heart_run divfree_run implicit cli_streamed torus relax mpi mpi_faults
-      mpi_pressure sources_run own_structure_run)
+      mpi_pressure sources_run own_structure_run bending_run)
     list(REMOVE_ITEM FF_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${long}.cpp)
   endforeach()
 endif()

@@ -57,11 +57,11 @@ inline nlohmann::json operations_per_step(const op_counts& now, const op_counts&
           {"interpolations", (now.interpolations - before.interpolations) / n}};
 }
 
-// A fiber's stored energy E (its links' dq ds energy(t), closed: the closing link too, and its
-// tethers' dq ds kappa |X - Y|^2 / 2), its length, for a closed fiber the area it encloses (the
-// magnitude of its vector area 1/2 sum X_k x X_k+1), and dE/dt at its positions at time `time`
-// (the activation's rate times dE/da: the slack law's sigma t0 rest_shortening and k_a t^3 / 3
-// per unit reference length; a moving anchor's -kappa (X - Y).dY/dt); a: its points.
+// A fiber's stored energy E (its links' dq ds energy(t), closed: the closing link too, its
+// tethers' dq ds kappa |X - Y|^2 / 2, its bending energy), its length, for a closed fiber the area
+// it encloses (the magnitude of its vector area 1/2 sum X_k x X_k+1), and dE/dt at its positions at
+// time `time` (the activation's rate times dE/da: the slack law's sigma t0 rest_shortening and k_a
+// t^3 / 3 per unit reference length; a moving anchor's -kappa (X - Y).dY/dt); a: its points.
 template <class T>
 void fiber_measures(const fiber_group<T>& fg, int l, const double* a, double time, double out[4]) {
   const int np = fg.X.np, links = fg.open ? np - 1 : np;
@@ -97,6 +97,9 @@ void fiber_measures(const fiber_group<T>& fg, int l, const double* a, double tim
             (dx * double(fg.amp.x[q]) + dy * double(fg.amp.y[q]) + dz * double(fg.amp.z[q])) * c;
     }
   }
+  if (fg.bending != T(0))  // an open fiber's kappa dq / 2 sum |D2 X|^2 / ds^3 (bending.hpp)
+    e += ref::bending_energy(double(fg.bending), ds, double(fg.dq),
+                             fiber_view<const double>{a, a + np, a + 2 * np, np, 1, 1}, 0);
   out[0] = e, out[1] = len, out[3] = de;
   out[2] = fg.open ? 0.0 : 0.5 * std::sqrt(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]);
 }

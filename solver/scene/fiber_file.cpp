@@ -213,6 +213,7 @@ std::vector<group_init> grouped(std::vector<raw_fiber> fibers, const fiber_file_
     g.dq = spec.spacing;
     g.law = {spec.law, spec.stiffness, spec.rest_length};
     g.closed = spec.closed;
+    g.bending = spec.bending;
     g.activation = act;
     g.activation.phase = phase(*members[0]);
     for (const auto* f : members) g.ids.push_back(f->id);

@@ -112,6 +112,10 @@ void read_fibers(const toml::table& t, const std::filesystem::path& dir, scene& 
     require(std::isfinite(f.spacing) && f.spacing > 0, where + ".spacing must be > 0");
     check_law(f.law, f.stiffness, f.rest_length, where);
     f.closed = get_or(ft, "closed", true);
+    f.bending = get_or(ft, "bending", 0.0);
+    require(std::isfinite(f.bending) && f.bending >= 0, where + ".bending must be >= 0");
+    require(f.bending == 0 || !f.closed,
+            where + ".bending acts on open fibers only (closed = false)");
     f.activation = read_activation(ft, "activation", where + ".activation", f.law, true);
     sc.fibers.push_back(f);
   }

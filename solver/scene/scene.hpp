@@ -145,6 +145,7 @@ struct fiber_file_spec {
   double spacing = 0;      // dq: transverse spacing of neighbouring fibers
   double rest_length = 0;  // slack law: rest stretch t0
   bool closed = true;      // false: open fibers (ends with one link each)
+  double bending = 0;      // open fibers: bending stiffness kappa (0: none), kernels/bending.hpp
   activation_spec activation;
 };
 

@@ -155,6 +155,9 @@ const key_info schema[] = {
     {"fibers[].rest_length", ktype::real, "slack law: rest stretch t0 (0 <= t0 < 2)"},
     {"fibers[].closed", ktype::boolean,
      "true (default): closed fibers; false: open ones, >= 2 points, ends with one link"},
+    {"fibers[].bending", ktype::real,
+     "open fibers: bending stiffness kappa >= 0 (force x length; default 0), energy "
+     "kappa / 2 int |X_ss|^2 ds per unit spacing, free ends"},
     {"fibers[].activation.period", ktype::real,
      "contractile: > 0, the period of a beat a(t) (rise over contraction, fall over relaxation)"},
     {"fibers[].activation.contraction", ktype::real, "rise time of a beat (> 0)"},
@@ -366,7 +369,10 @@ void apply_override(toml::table& root, const std::string& kv) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos || eq == 0)
     throw input_error("--set expects key=value, got '" + kv + "'");
-  const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+  std::string key = kv.substr(0, eq);
+  const std::string value = kv.substr(eq + 1);
+  for (char& c : key) c = c == '[' ? '.' : c;  // fibers[0].key, as the messages name it
+  key.erase(std::remove(key.begin(), key.end(), ']'), key.end());
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + value);

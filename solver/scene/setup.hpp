@@ -16,6 +16,7 @@ struct group_init {
   int layer = -1;         // torus: 0 outer layer, 1 inner layer; -1 for other fibers
   int wrap_shift = 0;     // layers: fiber nf (wrapped to 0) is fiber 0 with points shifted by this
   bool closed = true;     // false: open fibers
+  double bending = 0;     // open fibers' bending stiffness kappa (0: none)
   activation_spec activation;  // its phase is this group's (fibers of one phase form a group)
   int entry = -1;              // the [[fibers]] table it came from (-1: the torus)
   std::vector<long> ids;       // each fiber's id in its file

@@ -27,6 +27,7 @@ struct fiber_group {
   T ds, dq;
   int offset = 0;  // its first fiber point in the solver's numbering (l * np + k within)
   bool open = false;
+  T bending = 0;  // open fibers' bending stiffness kappa (kernels/bending.hpp; 0: none)
   // Contractile: law = the passive law (rest stretch t0) at the activation a of its time.
   activation_spec activation;
   double t0 = 0, a = 0;
@@ -291,6 +292,7 @@ class fiber_markers {
     fg.law = {gi.law.kind, T(gi.law.k), T(gi.law.t0)};
     fg.ds = T(gi.ds), fg.dq = T(gi.dq);
     fg.open = !gi.closed, fg.activation = gi.activation, fg.t0 = gi.law.t0;
+    fg.bending = T(gi.bending);
     if (!gi.kappa.empty()) add_tethers(gi, fg);
     fg.explicit_tethers = gi.explicit_tethers;
     return fg;

@@ -327,7 +327,7 @@ class ib_fibers {
     const double lam = lam_of(fg, cfg_.beta);
     const double tol = cfg_.newton_tol > 0 ? cfg_.newton_tol : (sizeof(T) == 8 ? 1e-10 : 1e-4);
     newton_params<T> p{T(lam), T(tol * h_), cfg_.newton_max_iter, cfg_.newton_fixed_point, true};
-    p.open = fg.open;
+    p.open = fg.open, p.bending = fg.bending;
     if (!fg.kappa.empty()) p.kappa = fg.kappa.data(), p.anchor = fg.anchor.cview();
     p.explicit_tethers = fg.explicit_tethers;
     return p;
