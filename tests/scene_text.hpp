@@ -28,4 +28,23 @@ inline std::string following_scene(const std::string& interaction, const std::st
   return os.str();
 }
 
+// A sheet of nf open fibers across the periodic y, each a circular arc of radius r and angle
+// 2 rad in x-z, np points; slack strings (rest stretch 1.5: no tension), bending kappa.
+inline std::string arc_sheet(double kappa, int nf = 64, int np = 20, double r = 0.15) {
+  std::ostringstream os, ids;
+  os.precision(17);
+  os << "scene = \"fibers\"\ngrid = 32\n[fluid]\nmu = 0.02\n[[fibers]]\nclosed = false\n"
+     << "law = \"slack\"\nstiffness = 1.0\nrest_length = 1.5\nspacing = " << 1.0 / nf
+     << "\nbending = " << kappa << "\npoints = [";
+  for (int l = 0; l < nf; ++l)
+    for (int k = 0; k < np; ++k) {
+      const double a = M_PI / 2 - 1 + 2.0 * k / (np - 1);
+      os << (l + k ? ", " : "") << "[" << 0.5 + r * std::cos(a) << ", " << (l + 0.5) / nf << ", "
+         << 0.35 + r * std::sin(a) << "]";
+      ids << (l + k ? ", " : "") << l;
+    }
+  os << "]\nfiber = [" << ids.str() << "]\n";
+  return os.str();
+}
+
 }  // namespace ff::test

@@ -132,6 +132,15 @@ TEST(Mpi, ASourceFollowingAFiberPointIsBitwiseTheSame) {
   EXPECT_EQ(bytes(d / "re2" / "diagnostics.csv"), bytes(d / "re0" / "diagnostics.csv"));
 }
 
+// Open fibers with bending stiffness (an arc sheet, 16 fibers across y: each rank its share),
+// on both couplings: the state and diagnostics on 2 and 3 ranks are one process's.
+TEST(Mpi, BendingSheetsAreBitwiseTheSame) {
+  const fs::path d = scratch("mpi_bending");
+  write(d / "arc.toml", ff::test::arc_sheet(0.003, 16));
+  for (const char* c : {"paper", "implicit"})
+    same_state_and_diagnostics((d / "arc.toml").string() + " --steps 20 --set coupling=" + c, d, c);
+}
+
 // The divergence-free pair on slabs: M by plane transforms and transposes, the mean and the
 // force sum in plane order, so the same bits for any P (at 32^3 the B-spline needs a dt below
 // the paper's). Its pressure (the solve's p plus the load's potential, made at each step's end
