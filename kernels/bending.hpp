@@ -21,11 +21,14 @@ inline double bending_coef(int k, int j, int np) {
 
 // (P X)_k from the points X(i), i = k-2..k+2 within the fiber, in that order (T a lane batch
 // of S or an S): the one sum of the force, the Newton residual and the Jacobian's products.
+// P's rows sum to 0 (D2 of a constant is 0), so it sums P_kj (X_{k+j} - X_k): differences of
+// size ds, not positions of size 1, whose round-off lam kappa / ds^4 would multiply.
 template <class T, class S, class Point>
 vec3<T> bending_row(int k, int np, Point&& X) {
   vec3<T> s{T(0), T(0), T(0)};
+  const vec3<T> x = X(k);
   for (int j = std::max(-2, -k); j <= std::min(2, np - 1 - k); ++j)
-    s = s + T(S(bending_coef(k, j, np))) * X(k + j);
+    if (j != 0) s = s + T(S(bending_coef(k, j, np))) * (X(k + j) - x);
   return s;
 }
 

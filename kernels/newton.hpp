@@ -1,6 +1,6 @@
-// Implicit fiber forces (44)-(47): Newton on X* = X0 + lam f(X*) (55), one periodic
-// block-tridiagonal solve (76)-(79) per iteration (newton_solve.hpp), every fiber of a group to
-// its tolerance.
+// Implicit fiber forces (44)-(47): Newton on X* = X0 + lam f(X*) (55), one block solve per
+// iteration (newton_solve.hpp: the periodic block-tridiagonal (76)-(79), an open fiber's, or
+// with bending the block-pentadiagonal one), every fiber of a group to its tolerance.
 #pragma once
 #include <algorithm>
 #include <vector>
@@ -39,7 +39,7 @@ template <class T>
 struct newton_work {
   std::vector<T> x, y, z, fx, fy, fz, xs, ys, zs;  // xs..zs: X before a fixed-point step
   std::vector<vec3<T>> R, Z;
-  long solves = 0;         // block-tridiagonal solves so far (for tests and diagnostics)
+  long solves = 0;         // block solves so far (for tests and diagnostics)
   std::vector<mat3<T>> S;  // np + 1 segment blocks (see newton_blocks)
   block_work<T> bw;
   void resize(int np) {

@@ -2,6 +2,8 @@
 // an open fiber's bending lam kappa / ds^4 P (bending.hpp), and the solve that takes them:
 // periodic or open block-tridiagonal, or block-pentadiagonal with bending.
 #pragma once
+#include <cassert>
+
 #include "kernels/bending.hpp"
 #include "kernels/block_tridiag.hpp"
 
@@ -17,7 +19,8 @@ blocks3<T> newton_blocks(const mat3<T>* S, int k) {
 
 // One Newton correction Z from R: the blocks (77)-(79) plus lam kappa_k I of the tethers (T a
 // lane batch, kappa(k) its lanes' stiffness), the open or the periodic solve; with prm.bending
-// (open fibers of spacing ds), its rows plus lam kappa / ds^4 P, the pentadiagonal solve.
+// (requires prm.open: fibers of spacing ds), its rows plus lam kappa / ds^4 P, the
+// pentadiagonal solve.
 template <class T, class P, class Kappa>
 void newton_solve(const P& prm, const mat3<T>* S, Kappa&& kappa, const vec3<T>* R, vec3<T>* Z,
                   block_work<T>& bw, int np, decltype(prm.lam) ds) {
@@ -31,6 +34,7 @@ void newton_solve(const P& prm, const mat3<T>* S, Kappa&& kappa, const vec3<T>* 
   };
   using S1 = decltype(prm.lam);
   if (prm.bending != S1(0)) {  // + lam kappa/ds^4 P (an open fiber's), in the + convention
+    assert(prm.open && "bending acts on open fibers only (the scene refuses it on closed ones)");
     const S1 cb = prm.lam * bending_scale(prm.bending, ds);
     const auto c = [&](int k, int j) {
       return T(S1(cb * S1(bending_coef(k, j, np)))) * identity3<T>();

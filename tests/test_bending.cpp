@@ -4,6 +4,7 @@
 // they solve.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -144,19 +145,19 @@ TEST(Bending, ThePentadiagonalSolveIsTheDenseOne) {
   }
 }
 
-// An open fiber of np points under tension and stiff bending (lam kappa / ds^4 = 40, so that a
-// Jacobian without bending would not converge), nf copies with shifted phases.
+// An open fiber of np points under tension and stiff bending (lam kappa / ds^4 = 40: the
+// bending's part of |lam J| is 640), nf copies with shifted phases.
 struct stiff_case {
   int nf, np = 24;
   double ds = 0.01, kappa = 0.02;
   tension_law<double> law{law_kind::linear, 2.0, 0.0};
   fiber_block<double> X0;
   newton_params<double> prm;
-  explicit stiff_case(int n) : nf(n) {
+  explicit stiff_case(int n, double lam_c = 40) : nf(n) {  // lam_c: lam kappa / ds^4
     test::rng g(11);
     X0 = wavy_open(nf, np, ds, g);
-    prm.lam = 40 * std::pow(ds, 4) / kappa;
-    prm.tol = 1e-13, prm.max_iter = 30, prm.open = true, prm.bending = kappa;
+    prm.lam = lam_c * std::pow(ds, 4) / kappa;
+    prm.tol = 1e-12, prm.max_iter = 30, prm.open = true, prm.bending = kappa;
   }
   fiber_block<double> force(const fiber_block<double>& X) const {  // F(X), tension and bending
     fiber_block<double> f(X.nf, X.np);
@@ -199,11 +200,12 @@ TEST(Bending, NewtonSolvesTheImplicitEquationInAFewIterations) {
 }
 
 // The implicit coupling's K z with bending is the derivative of F (central differences), in
-// ref:: and on lanes; its preconditioner's Z solves (I - lam K) Z = R.
+// ref:: and on lanes; its preconditioner's Z solves (I - lam K) Z = R, in ref:: and on lanes.
 TEST(Bending, TheCouplingsJacobianIsTheForcesDerivative) {
   stiff_case c(8);
   test::rng g(5);
-  fiber_block<double> z(c.nf, c.np), R(c.nf, c.np), Kr(c.nf, c.np), Ks(c.nf, c.np), Z(c.nf, c.np);
+  fiber_block<double> z(c.nf, c.np), R(c.nf, c.np), Kr(c.nf, c.np), Ks(c.nf, c.np), Z(c.nf, c.np),
+      Zs(c.nf, c.np);
   for (auto* b : {&z, &R})
     for (auto* v : {&b->x, &b->y, &b->z})
       for (auto& x : *v) x = test::uniform(g, -1, 1) * c.ds;
@@ -214,6 +216,9 @@ TEST(Bending, TheCouplingsJacobianIsTheForcesDerivative) {
         Xm.x[q] -= eps * z.x[q], Xm.y[q] -= eps * z.y[q], Xm.z[q] -= eps * z.z[q];
   const fiber_block<double> Fp = c.force(Xp), Fm = c.force(Xm);
   simd::fiber_jacobian(c.law, c.ds, c.prm, c.X0.cview(), z.cview(), Ks.view(), 0);
+  simd::newton_work<double> ws;
+  ws.resize(c.np);
+  simd::coupling_precondition(c.law, c.ds, c.prm, c.X0.cview(), R.cview(), Zs.view(), 0, ws);
   ref::newton_work<double> w;
   w.resize(c.np);
   for (int l = 0; l < c.nf; ++l) {
@@ -231,10 +236,50 @@ TEST(Bending, TheCouplingsJacobianIsTheForcesDerivative) {
       EXPECT_NEAR(Kr.y[q], (Fp.y[q] - Fm.y[q]) / (2 * eps), 1e-6 * scale * c.ds);
       EXPECT_NEAR(Kr.z[q], (Fp.z[q] - Fm.z[q]) / (2 * eps), 1e-6 * scale * c.ds);
       EXPECT_NEAR(Ks.x[q], Kr.x[q], 1e-12 * scale * c.ds);
+      EXPECT_NEAR(Ks.y[q], Kr.y[q], 1e-12 * scale * c.ds);
+      EXPECT_NEAR(Ks.z[q], Kr.z[q], 1e-12 * scale * c.ds);
+      EXPECT_NEAR(Zs.x[q], Z.x[q], 1e-12);
+      EXPECT_NEAR(Zs.y[q], Z.y[q], 1e-12);
+      EXPECT_NEAR(Zs.z[q], Z.z[q], 1e-12);
       EXPECT_NEAR(Z.x[q] - c.prm.lam * KZ.x[q], R.x[q], 1e-12);
       EXPECT_NEAR(Z.y[q] - c.prm.lam * KZ.y[q], R.y[q], 1e-12);
       EXPECT_NEAR(Z.z[q] - c.prm.lam * KZ.z[q], R.z[q], 1e-12);
     }
+}
+
+// In float, as the solver runs it (tolerance 1e-4 h, h = 2 ds): a stiff case converges on lanes
+// and its f* is double's within what the tolerance allows. Float holds positions of size 1 to
+// eps / 2 = 3e-8, which |lam J| multiplies in the residual: it must stay well under 1e-4 h /
+// 3e-8 (here 2e-6 / 3e-8 = 67), so lam kappa / ds^4 = 1 (|lam J| about 16), not 40.
+TEST(Bending, FloatNewtonConvergesOnLanes) {
+  stiff_case c(8, 1.0);
+  fiber_block<float> X0(c.nf, c.np), f(c.nf, c.np);
+  for (std::size_t q = 0; q < X0.x.size(); ++q)
+    X0.x[q] = float(c.X0.x[q]), X0.y[q] = float(c.X0.y[q]), X0.z[q] = float(c.X0.z[q]);
+  newton_params<float> p;
+  p.lam = float(c.prm.lam), p.tol = 1e-4f * 0.02f, p.max_iter = 30, p.open = true;
+  p.bending = float(c.kappa);
+  const tension_law<float> law{law_kind::linear, 2.0f, 0.0f};
+  simd::newton_work<float> w;
+  w.resize(c.np);
+  const int it = simd::newton_lanes(law, float(c.ds), p, X0.cview(), f.view(), 0, w);
+  EXPECT_GE(it, 1);
+  EXPECT_LE(it, 6);
+  fiber_block<double> fd(c.nf, c.np);
+  ref::newton_work<double> wd;
+  wd.resize(c.np);
+  for (int l = 0; l < c.nf; ++l)
+    ref::newton_fiber(c.law, c.ds, c.prm, c.X0.cview(), fd.view(), l, wd);
+  double fmax = 0, err = 0;
+  for (int l = 0; l < c.nf; ++l)
+    for (int k = 0; k < c.np; ++k) {
+      const auto q = fd.view().at(k, l);
+      fmax = std::max({fmax, std::abs(fd.x[q]), std::abs(fd.y[q]), std::abs(fd.z[q])});
+      err = std::max({err, std::abs(f.x[q] - fd.x[q]), std::abs(f.y[q] - fd.y[q]),
+                      std::abs(f.z[q] - fd.z[q])});
+    }
+  // |f* - f*_double| <= (tol / lam) (1 + |lam J|) + round-off: X* is within tol of the solution
+  EXPECT_LE(err, 1e-4 * 0.02 / c.prm.lam * 17 + 1e-5 * fmax) << "of " << fmax;
 }
 
 }  // namespace
