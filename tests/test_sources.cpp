@@ -131,6 +131,27 @@ TEST(Windkessel, ItsPressureDecaysAsExpOfMinusTOverRdC) {
 
 // The beats of a made-up loop: a rectangle in (V, p), filling at p = 1 from V = 1 to 2, then
 // ejecting at p = 3 back to 1: stroke work (3 - 1) (2 - 1) = 2, EDV 2, ESV 1, EF 1/2.
+// A pair's reservoir sees the pressure at the source against its return's. The box is symmetric
+// under x -> 1 - x, which swaps the two supports, so a reservoir of -P gives the flow of +P
+// reversed, convection and all (to round-off: 0.207451733 both ways). Measured against the box's
+// mean, the law missed it: the same runs gave 0.327 forward and 0.195 back. The dynamic pressure
+// is low at both supports, so the box's mean is not halfway between them.
+double pair_flow(double p_res) {
+  std::ostringstream os;
+  os << "scene = \"fibers\"\ngrid = 32\nsteps = 200\n[fluid]\nmu = 0.005\n[[sources]]\n"
+     << "position = [0.25, 0.5, 0.5]\nreturn_position = [0.75, 0.5, 0.5]\nradius = 0.1\n"
+     << "resistance = 20.0\npressure = " << p_res << "\n";
+  simulation s = simulation::from_text(os.str(), "pair.toml", {}, {"double", "simd", 1});
+  const std::map<std::string, double> d = s.step(200);
+  return d.at("inflow") - d.at("outflow");
+}
+TEST(PairLoad, ItsFlowReversesWithItsPressure) {
+  const double fwd = pair_flow(5.0), back = pair_flow(-5.0);
+  std::printf("forward %.9f, back %.9f\n", fwd, back);
+  EXPECT_GT(fwd, 0.01);  // a flow, with convection (mu 0.005: the supports' jets)
+  EXPECT_NEAR(back / fwd, -1.0, 1e-9);
+}
+
 TEST(Beats, AMadeUpLoopHasItsArea) {
   ff::beat_series s;
   for (int b = 0; b < 3; ++b)

@@ -226,14 +226,22 @@ void inside_outside(simulation& s, double r, double& in, double& out) {
 // prestressed at r0 = 0.25, the net's mean spacing 0.67h at 32^3) about a source inside tied
 // to a reservoir of pressure p_res through a resistance and an ideal valve, its return outside;
 // an outflow port into a windkessel whose pressure is far above the chamber's (its valve shut:
-// no outflow). The sphere fills until the fluid inside is at p_res; the inflow falls to the
-// wall's leak (under 2% of its peak: 1.6% paper's at t = 3.9, 1.4% divfree at 2.3). Then the
-// pressure jump, inside (2h or more inside the wall) against outside (2h or more outside, away from
-// the returns' supports), is the membrane's 2 T / r = sigma dq M / (2 r^2) at the radius reached (T
-// = sigma dq lambda / 2, lambda = M / (2 r) the fibers' length per area), sigma = k (t - t0)^2 the
-// law at t = r / r0, r the points' mean distance from the centre; within 1% (measured: 0.34% for
-// both; 0.07% with 96 circles), the inside within 1% of p_res (the leak's flow through the source's
-// resistances: 0.5%, 0.36%).
+// no outflow). The sphere fills until the fluid inside is p_res above the fluid its return takes
+// from (outside): the reservoir's pressure is against its return's. Then the inflow is the wall's
+// leak (3.6% of its peak the paper's at t = 4.7, 1.8% divfree's at 3.9), and the pressure jump,
+// inside (2h or more inside the wall) against outside (2h or more outside, away from the returns'
+// supports), has settled (changed by 0.27% and 0.49% over the last quarter of the run) to the
+// membrane's 2 T / r = sigma dq M / (2 r^2) at the radius reached (T = sigma dq lambda / 2,
+// lambda = M / (2 r) the fibers' length per area), sigma = k (t - t0)^2 the law at t = r / r0, r
+// the points' mean distance from the centre; within 1% (measured: 0.32%, 0.44%), and to p_res
+// within 1% (0.85%, 0.38%: the leak's flow through the source's resistance and support).
+double mean_radius(const std::vector<double>& x) {  // the points' mean distance from the centre
+  double r = 0;
+  for (std::size_t q = 0; q < x.size(); q += 3)
+    r += std::sqrt(std::pow(x[q] - 0.5, 2) + std::pow(x[q + 1] - 0.5, 2) +
+                   std::pow(x[q + 2] - 0.5, 2));
+  return r / (x.size() / 3.0);
+}
 class SphereLaplace : public ::testing::TestWithParam<const char*> {};
 INSTANTIATE_TEST_SUITE_P(Interaction, SphereLaplace, ::testing::Values("paper", "divfree"));
 TEST_P(SphereLaplace, ASourceHoldsASphereAtItsReservoirsPressure) {
@@ -248,30 +256,30 @@ TEST_P(SphereLaplace, ASourceHoldsASphereAtItsReservoirsPressure) {
      << "resistance = 1.0\nwindkessel = [1.0, 1.0, 100.0]\nwindkessel_pressure = 50.0\n"
      << "valve = true\n";
   simulation s = simulation::from_text(os.str(), "sphere.toml", {}, one_thread);
-  double peak = 0;
+  double peak = 0, r_late = 0, in, out, jump_late = 0;
   std::map<std::string, double> d;
-  const int chunks = std::string(GetParam()) == "divfree" ? 24 : 40;  // (divfree settles sooner)
-  for (int i = 0; i < chunks; ++i) d = s.step(100), peak = std::max(peak, d.at("inflow"));
-  const std::vector<double> x = s.points();
-  double r = 0;
-  for (std::size_t q = 0; q < x.size(); q += 3)
-    r += std::sqrt(std::pow(x[q] - 0.5, 2) + std::pow(x[q + 1] - 0.5, 2) +
-                   std::pow(x[q + 2] - 0.5, 2));
-  r /= x.size() / 3.0;
-  double in, out;
+  const int chunks = std::string(GetParam()) == "divfree" ? 40 : 48;
+  for (int i = 0; i < chunks; ++i) {
+    d = s.step(100), peak = std::max(peak, d.at("inflow"));
+    if (i != chunks * 3 / 4 - 1) continue;
+    r_late = mean_radius(s.points());
+    inside_outside(s, r_late, in, out);
+    jump_late = in - out;
+  }
+  const double r = mean_radius(s.points());
   inside_outside(s, r, in, out);
   const double t = r / r0, sigma = k * (t - t0) * (t - t0);
   const double laplace = sigma * (2 * r0 / M) * M / (2 * r * r);
   std::printf(
-      "%s: r %.5f (r0 %.2f), inflow %.3e of %.3e at its peak, jump %.5f against 2T/r %.5f "
-      "(%+.3f%%), inside %.5f against p_res %.2f\n",
-      GetParam(), r, r0, d.at("inflow"), peak, in - out, laplace, 100 * ((in - out) / laplace - 1),
-      in, p_res);
-  EXPECT_GT(r, 1.02 * r0);  // it filled
+      "%s: r %.5f (r0 %.2f), inflow %.3e of %.3e at its peak, jump %.5f (%+.3f%% over the last "
+      "quarter) against 2T/r %.5f (%+.3f%%) and p_res %.2f\n",
+      GetParam(), r, r0, d.at("inflow"), peak, in - out, 100 * ((in - out) / jump_late - 1),
+      laplace, 100 * ((in - out) / laplace - 1), p_res);
+  EXPECT_GT(r, 1.02 * r0);                                // it filled
+  EXPECT_LT(std::abs((in - out) / jump_late - 1), 0.01);  // and its jump settled (to 1%)
   EXPECT_EQ(d.at("outflow"), 0.0);
-  EXPECT_LT(d.at("inflow"), 0.02 * peak);
   EXPECT_NEAR((in - out) / laplace, 1.0, 0.01);
-  EXPECT_NEAR(in / p_res, 1.0, 0.01);
+  EXPECT_NEAR((in - out) / p_res, 1.0, 0.01);
 }
 
 // The energy of each beat (of `beats`, at grid^3, dt the paper's / refine): the fibers' work

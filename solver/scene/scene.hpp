@@ -89,13 +89,16 @@ struct body_force_spec {
 // the box's fluid kept); a lone source's net rate is taken out by a uniform sink (the periodic
 // box's). Q is given (`strength`: a number or a table [[t, Q], ...]) or set through a
 // `resistance` R by a load, solved with the projection: Q = (p_load - p_bar) / R, p_bar the
-// fluid pressure averaged over the source's support. The load: a reservoir of `pressure` (a
+// fluid pressure averaged over the source's support, against the same over its return's (a
+// pair's default, `reference = "return"`) or against the box's mean (`"mean"`; a lone
+// source's). The load: a reservoir of `pressure` (a
 // number or a table [[t, p]]), or a 3-element windkessel [R_p, C, R_d] that takes the outflow
 // F = -Q: C dP/dt = F - P / R_d, p_load = P + R_p F. `valve`: forward flow only (Q >= 0 from a
 // reservoir, F >= 0 into a windkessel).
 struct source_spec {
   double position[3] = {0, 0, 0}, return_position[3] = {0, 0, 0};
   bool paired = false;
+  bool against_return = false;  // p_bar less the return's (a pair's default), not the box's mean
   double strength = 0;
   std::vector<double> t, q;  // strength as a table (linear between, held beyond its ends)
   double resistance = 0;     // > 0: the load sets Q

@@ -215,8 +215,12 @@ const key_info schema[] = {
     {"sources[].resistance", ktype::real,
      "R > 0: Q = (p_load - p_bar) / R, solved with the projection (p_bar: the fluid pressure "
      "over the source's support), with a load: pressure or windkessel"},
+    {"sources[].reference", ktype::string,
+     "with a load: what p_bar is against. \"return\" (a pair's default): the pressure over "
+     "the return's support, so the law is the same when the pair's roles swap; \"mean\" (a "
+     "lone source's, the only one it has): the box's mean pressure"},
     {"sources[].pressure", ktype::number_or_pairs,
-     "a reservoir's pressure (relative to the box's mean): a number or a table [[t, p], ...]"},
+     "a reservoir's pressure (against reference's): a number or a table [[t, p], ...]"},
     {"sources[].windkessel", ktype::triple,
      "[R_p, C, R_d]: a 3-element windkessel takes the outflow F = -Q: C dP/dt = F - P / R_d, "
      "p_load = P + R_p F"},

@@ -112,9 +112,18 @@ void read_sources(const toml::table& t, scene& sc) {
                 where + ".windkessel_pressure must be finite");
       }
       s.valve = get_or(tt, "valve", false);
+      const std::string ref = get_or(tt, "reference", std::string(s.paired ? "return" : "mean"));
+      require(ref == "return" || ref == "mean",
+              where + ".reference must be \"return\" or \"mean\", not \"" + ref + "\"");
+      require(ref == "mean" || s.paired,
+              where +
+                  ".reference = \"return\" needs a return_position (a lone source's "
+                  "pressure is against the box's mean)");
+      s.against_return = ref == "return";
     } else {
-      require(!tt.contains("valve") && !tt.contains("pressure") && !tt.contains("windkessel"),
-              where + ": valve, pressure and windkessel go with a resistance");
+      require(!tt.contains("valve") && !tt.contains("pressure") && !tt.contains("windkessel") &&
+                  !tt.contains("reference"),
+              where + ": valve, pressure, windkessel and reference go with a resistance");
     }
     require(!tt.contains("windkessel_pressure") || s.has_windkessel(),
             where + ".windkessel_pressure goes with windkessel");

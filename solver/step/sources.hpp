@@ -2,9 +2,10 @@
 // delta_h(x - R_j) at its return, or minus a uniform sink 1 / V for a lone source (each parity
 // sub-lattice's sum of s_j is then 0, as D.u's is: the Poisson solve's null modes get none), the
 // projection's pressure response q_j, L q_j = -(rho/dt) s_j, and A_ij = <delta_i, q_j>, the
-// pressure source i sees per unit Q_j. Each step the strengths are solved with the projection:
-// q* (no source) gives b_i = <delta_i, q*>, the loads Q_i = (p0_i - b_i - A_i. Q) / R_i (a valve's
-// forward flow only), then p = q* + sum Q_j q_j and D.u^{n+1} = sum Q_j s_j exactly.
+// pressure source i sees per unit Q_j (delta_i less its return's with reference = "return"). Each
+// step the strengths are solved with the projection: q* (no source) gives b_i = <delta_i, q*>, the
+// loads Q_i = (p0_i - b_i - A_i. Q) / R_i (a valve's forward flow only), then p = q* + sum Q_j q_j
+// and D.u^{n+1} = sum Q_j s_j exactly.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -107,14 +108,20 @@ class lattice_sources {
     e[j] = 1;
     return e;
   }
-  // <delta_i, f> = sum w f over source i's support (at its position), in plane order.
+  // <delta_i, f> = sum w f over source i's support (at its position), less <delta_R_i, f> over
+  // its return's with reference = "return" (source_spec::against_return), in plane order: the
+  // pressure at the source against the fluid its pair takes from or gives to, so the law is
+  // the same when the roles swap; else against the box's mean, which the solves keep 0.
   double average(std::size_t i, const T* f, const plane_sum& sum) const {
     std::vector<double>& v = planes_;
     v.assign(g_.n, 0.0);
-    const source_support& sp = at_[i];
-    for (std::size_t e = 0; e < sp.w.size(); ++e)
-      if (sp.k[e] >= lo_ && sp.k[e] < hi_)
-        v[sp.k[e]] += sp.w[e] * double(f[g_.at(sp.i[e], sp.j[e], sp.k[e])]);
+    for (int side = 0; side < 1 + int(spec_[i].against_return); ++side) {
+      const source_support& sp = side ? back_[i] : at_[i];
+      const double sg = side ? -1.0 : 1.0;
+      for (std::size_t e = 0; e < sp.w.size(); ++e)
+        if (sp.k[e] >= lo_ && sp.k[e] < hi_)
+          v[sp.k[e]] += sg * sp.w[e] * double(f[g_.at(sp.i[e], sp.j[e], sp.k[e])]);
+    }
     return sum(v);
   }
   // The sources' potential flow at x: sum_j Q_j (K(x - X_j) - K(x - R_j)) over the 27 images
