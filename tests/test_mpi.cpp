@@ -82,8 +82,9 @@ void same_state_and_diagnostics(const std::string& args, const fs::path& d, cons
 
 // The ventricle (scenes/ventricle.toml: [[sources]] with a reservoir and a windkessel solved
 // with the projection, the chamber's volume and pressure): its state and its diagnostics on 2
-// and 3 ranks are one process's, for both interactions (and on 3 with a body force besides); and a
-// checkpoint written mid-beat on 2 ranks restarts in one process to the uninterrupted state.
+// and 3 ranks are one process's, for both interactions (and on 3 with a body force besides), and
+// with its loads against their returns' pressure (the supports on other ranks than the ports');
+// and a checkpoint written mid-beat on 2 ranks restarts in one process to the uninterrupted state.
 TEST(Mpi, TheVentricleIsBitwiseTheSameAndRestartsMidBeat) {
   const std::string v = std::string(FF_SOURCE_DIR) + "/scenes/ventricle.toml --set grid=32 ";
   const fs::path d = scratch("mpi_ventricle");
@@ -92,6 +93,10 @@ TEST(Mpi, TheVentricleIsBitwiseTheSameAndRestartsMidBeat) {
   same_state_and_diagnostics(v + "--set fluid.body_force.amplitude=[0.0,0.0,0.5] --set "
                                  "fluid.body_force.wavenumber=[1,0,0] --steps 40",
                              d, "with a body force", {3});
+  same_state_and_diagnostics(
+      v + "--set sources.0.reference=return --set sources.1.reference=return "
+          "--steps 40",
+      d, "loads against the returns");
   ASSERT_EQ(
       mpi_run(2, v + "--steps 20 --checkpoint-every 20 --quiet --out " + (d / "a").string(), d)
           .status,
