@@ -1,7 +1,8 @@
 // [[sources]] and their loads, each against an independent truth: the flux out of a box around
 // a source is its strength (the discrete divergence, exact), a lone source's less the uniform
 // sink's share; the sources' power is what the steps dissipate in a steady Stokes flow; a
-// windkessel with its valve shut decays as exp(-t / (R_d C)); the beats' analysis
+// windkessel with its valve shut decays as exp(-t / (R_d C)); a pair's flow reverses with its
+// reservoir's pressure (the box's mirror symmetry); the beats' analysis
 // against a made-up loop of known area; a source that follows a fiber point carries its flux
 // with it. The runs for physics are in test_sources_run.cpp.
 #include <gtest/gtest.h>
@@ -129,8 +130,6 @@ TEST(Windkessel, ItsPressureDecaysAsExpOfMinusTOverRdC) {
   }
 }
 
-// The beats of a made-up loop: a rectangle in (V, p), filling at p = 1 from V = 1 to 2, then
-// ejecting at p = 3 back to 1: stroke work (3 - 1) (2 - 1) = 2, EDV 2, ESV 1, EF 1/2.
 // A pair's reservoir sees the pressure at the source against its return's. The box is symmetric
 // under x -> 1 - x, which swaps the two supports, so a reservoir of -P gives the flow of +P
 // reversed, convection and all (to round-off: 0.207451733 both ways). Measured against the box's
@@ -152,6 +151,8 @@ TEST(PairLoad, ItsFlowReversesWithItsPressure) {
   EXPECT_NEAR(back / fwd, -1.0, 1e-9);
 }
 
+// The beats of a made-up loop: a rectangle in (V, p), filling at p = 1 from V = 1 to 2, then
+// ejecting at p = 3 back to 1: stroke work (3 - 1) (2 - 1) = 2, EDV 2, ESV 1, EF 1/2.
 TEST(Beats, AMadeUpLoopHasItsArea) {
   ff::beat_series s;
   for (int b = 0; b < 3; ++b)
